@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(mechfab VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MECHFAB_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(MECHFAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MECHFAB_FUZZ "Build libFuzzer targets (clang only) instead of the CLI and tests" OFF)
+option(MECHFAB_SANITIZE "Build everything with ASan and UBSan" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/warnings.cmake)
+include(cmake/dependencies.cmake)
+
+if(MECHFAB_SANITIZE OR MECHFAB_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_library(mechfab_core STATIC
+  src/polygon/clipper_adapter.cpp
+  src/polygon/outline_checks.cpp
+  src/scene/thyme_parser.cpp
+  src/scene/algodoo_scene.cpp
+  src/scene/scene.cpp
+  src/scene/validate_scene.cpp
+  src/scene/phz_archive.cpp
+  src/scene/read_scene.cpp
+  src/scene/write_thyme.cpp
+  src/io/scene_json.cpp
+  src/io/summary_json.cpp
+  src/io/atomic_file.cpp
+  src/pipeline/build.cpp
+)
+target_include_directories(mechfab_core PUBLIC include)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING)
+mechfab_warnings(mechfab_core)
+
+if(MECHFAB_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
+add_executable(mechfab app/main.cpp)
+target_link_libraries(mechfab PRIVATE mechfab_core CLI11::CLI11)
+mechfab_warnings(mechfab)
+# The CLI contract: the binary lives at build/mechfab whatever the generator.
+set_target_properties(mechfab PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+
+if(MECHFAB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MECHFAB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

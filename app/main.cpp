@@ -1,0 +1,232 @@
+// mechfab CLI: parses arguments, calls the pipeline, maps errors to exit codes.
+//
+// Exit codes (a contract): 0 done; 1 bad input; 2 bad usage; 3 read but cannot be
+// fabricated; 4 internal error.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "mechfab/pipeline.hpp"
+
+namespace {
+
+using namespace mechfab;
+
+int exit_code(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::BadInput: return 1;
+    case ErrorCode::BadUsage: return 2;
+    case ErrorCode::NotFabricable: return 3;
+    case ErrorCode::Internal: return 4;
+  }
+  return 4;
+}
+
+int fail(const Error& e) {
+  fmt::print(stderr, "mechfab: {}\n", to_string(e));
+  return exit_code(e.code);
+}
+
+void print_warnings(const std::vector<std::string>& lines) {
+  for (const std::string& w : lines) fmt::print(stderr, "warning: {}\n", w);
+}
+
+// --exclude values: a geomID or a colour "#rrggbb".
+Result<SceneSettings> parse_excludes(const std::vector<std::string>& values) {
+  SceneSettings s;
+  for (const std::string& v : values) {
+    if (v.starts_with("#")) {
+      auto rgb = parse_hex_color(v);
+      if (!rgb) return std::unexpected(rgb.error());
+      s.exclude_colors.push_back(*rgb);
+      continue;
+    }
+    std::size_t used = 0;
+    long long id = 0;
+    try {
+      id = std::stoll(v, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != v.size() || id <= 0)
+      return make_error(ErrorCode::BadUsage, fmt::format("--exclude '{}': expected a geomID or a colour #rrggbb", v));
+    s.exclude_geoms.push_back(id);
+  }
+  return s;
+}
+
+struct SceneArgs {
+  std::string scene;
+  std::vector<std::string> exclude;
+  std::string settings;
+  bool no_settings = false;
+  double size_mm = 150.0;
+
+  void add_to(CLI::App* cmd) {
+    cmd->add_option("SCENE", scene, "Algodoo scene (.phz, .phn) or mechfab JSON scene (.json)")->required();
+    cmd->add_option("--exclude", exclude,
+                    "Do not fabricate these geoms (simulation-only drivers): a geomID or a colour #rrggbb; repeatable");
+    cmd->add_option("--settings", settings, "Per-scene settings file (default: SCENE's .mechfab.json sidecar)");
+    cmd->add_flag("--no-settings", no_settings, "Ignore the sidecar settings file");
+    cmd->add_option("--size-mm", size_mm, "Scale the model so its bounding box fits this square (mm)")
+        ->check(CLI::Range(1.0, 10000.0));
+  }
+
+  Result<LoadOptions> options() const {
+    LoadOptions o;
+    o.input = scene;
+    o.size_mm = size_mm;
+    o.use_sidecar = !no_settings;
+    if (!settings.empty()) o.settings_file = settings;
+    auto s = parse_excludes(exclude);
+    if (!s) return std::unexpected(s.error());
+    o.settings = std::move(*s);
+    return o;
+  }
+};
+
+int run_inspect(const SceneArgs& args, bool json) {
+  auto options = args.options();
+  if (!options) return fail(options.error());
+  Diagnostics diag;
+  auto loaded = load_scene(*options, diag);
+  if (!loaded) return fail(loaded.error());
+  const SceneSummary s = summarize_scene(loaded->scene, options->size_mm);
+  const auto warnings = warning_lines(diag);
+  if (json) {
+    fmt::print("{}", inspect_to_json(options->input, loaded->format, s, warnings));
+    return 0;
+  }
+  print_warnings(warnings);
+  fmt::print("{} ({}){}\n", options->input.string(), to_string(loaded->format),
+             loaded->scene.title.empty() ? "" : fmt::format(" \"{}\"", loaded->scene.title));
+  fmt::print("  parts {} (bodies {}), background geoms {}, excluded {}\n", s.parts, s.bodies, s.background_geoms,
+             s.excluded);
+  fmt::print("  boxes {}, circles {}, polygons {}, planes {}\n", s.boxes, s.circles, s.polygons, s.planes);
+  fmt::print("  hinges {} (motors {}), fixjoints {}\n", s.hinges, s.motors, s.fixjoints);
+  fmt::print("  scale {:.3f} mm/m, size {:.1f} x {:.1f} mm\n", s.scale_mm_per_m, s.size_mm.x, s.size_mm.y);
+  if (loaded->settings_used) fmt::print("  settings from {}\n", loaded->settings_used->string());
+  return 0;
+}
+
+int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std::string& stop_after) {
+  auto load = args.options();
+  if (!load) return fail(load.error());
+  BuildOptions options;
+  options.load = std::move(*load);
+  options.out_dir = out_dir;
+  if (!stop_after.empty()) {
+    options.stop_after = stage_from_string(stop_after);
+    if (!options.stop_after)
+      return fail(Error{ErrorCode::BadUsage,
+                        fmt::format("--stop-after '{}': not a stage (read, simulate, analyze, layout, geometry, "
+                                    "chassis, verify)",
+                                    stop_after),
+                        {}});
+  }
+  Diagnostics diag;
+  auto report = run_build(options, diag);
+  if (!report) return fail(report.error());
+  print_warnings(report->warnings);
+  for (const StageReport& s : report->stages)
+    if (s.status == StageStatus::Done)
+      fmt::print(stderr, "  {:<9} done ({:.1f} ms)\n", to_string(s.stage), s.time_ms);
+    else
+      fmt::print(stderr, "  {:<9} {}: {}\n", to_string(s.stage), to_string(s.status), s.message);
+  fmt::print("wrote {}:\n", options.out_dir.string());
+  for (const std::string& f : report->outputs) fmt::print("  {}\n", (options.out_dir / f).string());
+  if (report->not_fabricable) return fail(*report->not_fabricable);
+  const bool incomplete = std::any_of(report->stages.begin(), report->stages.end(),
+                                      [](const StageReport& s) { return s.status != StageStatus::Done; });
+  if (incomplete)
+    fmt::print(stderr,
+               "note: the stages marked not_implemented are not written yet; no printable mesh was produced\n");
+  return 0;
+}
+
+int run_convert(const std::string& in, const std::string& out) {
+  auto out_format = format_from_path(out);
+  if (!out_format) return fail(out_format.error());
+  Diagnostics diag;
+  auto scene = read_scene(in, ReadOptions{}, diag);
+  if (!scene) return fail(scene.error());
+  print_warnings(warning_lines(diag));
+  std::string bytes;
+  if (*out_format == SceneFormat::Json) {
+    bytes = scene_to_json(*scene);
+  } else {
+    if (!scene->unsupported.empty())
+      fmt::print(stderr, "warning: objects mechfab does not model (springs, scripts, ...) are not carried over\n");
+    bytes = scene_to_thyme(*scene);
+    if (*out_format == SceneFormat::Phz) {
+      auto packed = pack_phz(bytes);
+      if (!packed) return fail(packed.error());
+      bytes = std::move(*packed);
+    }
+  }
+  if (auto r = write_file_atomic(out, bytes); !r) return fail(r.error());
+  fmt::print("wrote {}\n", out);
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"mechfab: turn a 2D Algodoo mechanism into a 3D-printable, pre-assembled mechanism"};
+  app.set_version_flag("--version", std::string("mechfab 0.1.0"));
+  app.require_subcommand(1);
+
+  SceneArgs inspect_args;
+  bool inspect_json = false;
+  CLI::App* inspect = app.add_subcommand("inspect", "Read and validate a scene, print its summary");
+  inspect_args.add_to(inspect);
+  inspect->add_flag("--json", inspect_json, "Print {input, scene} as JSON");
+
+  SceneArgs build_args;
+  std::string out_dir, stop_after;
+  CLI::App* build = app.add_subcommand("build", "Run every stage and write OUTDIR/summary.json and the outputs");
+  build_args.add_to(build);
+  build->add_option("-o,--out", out_dir, "Output folder")->required();
+  build->add_option("--stop-after", stop_after,
+                    "Stop after this stage: read, simulate, analyze, layout, geometry, chassis, verify");
+
+  std::string conv_in, conv_out;
+  CLI::App* convert = app.add_subcommand("convert", "Convert between .phz/.phn and mechfab's JSON scene format");
+  convert->add_option("IN", conv_in, "Input scene (.phz, .phn, .json)")->required();
+  convert->add_option("OUT", conv_out, "Output scene (.phz, .phn, .json)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  if (inspect->parsed()) return run_inspect(inspect_args, inspect_json);
+  if (build->parsed()) return run_build_verb(build_args, out_dir, stop_after);
+  if (convert->parsed()) return run_convert(conv_in, conv_out);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "mechfab: internal error: out of memory\n");
+    return 4;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "mechfab: internal error: {}\n", e.what());
+    return 4;
+  } catch (...) {
+    fmt::print(stderr, "mechfab: internal error\n");
+    return 4;
+  }
+}

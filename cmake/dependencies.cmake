@@ -1,0 +1,10 @@
+# Debian 12 packages (see ../shared/DEBIAN-NOTES.md for how each is found).
+find_package(PkgConfig REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+# libzip's CMake config names a zipcmp binary the -dev package lacks: use pkg-config.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
+if(NOT MECHFAB_FUZZ)
+  find_package(CLI11 REQUIRED)
+endif()

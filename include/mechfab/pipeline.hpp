@@ -1,0 +1,129 @@
+#pragma once
+/// The pipeline: stages in order, what `build` runs and what it reports.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mechfab/error.hpp"
+#include "mechfab/read_scene.hpp"
+#include "mechfab/scene.hpp"
+#include "mechfab/scene_json.hpp"
+
+namespace mechfab {
+
+/// The stages of `mechfab build`, in order. Their names are part of the CLI contract.
+enum class Stage { Read, Simulate, Analyze, Layout, Geometry, Chassis, Verify };
+inline constexpr std::array kAllStages{Stage::Read,     Stage::Simulate, Stage::Analyze, Stage::Layout,
+                                       Stage::Geometry, Stage::Chassis,  Stage::Verify};
+
+[[nodiscard]] std::string_view to_string(Stage stage);
+[[nodiscard]] std::optional<Stage> stage_from_string(std::string_view name);
+
+/// How a scene is found and prepared: shared by `inspect`, `build` and `convert`.
+struct LoadOptions {
+  std::filesystem::path input;
+  ReadOptions read;
+  SceneSettings settings;                          ///< from the command line
+  std::optional<std::filesystem::path> settings_file;  ///< explicit sidecar
+  bool use_sidecar = true;  ///< load `<scene>.mechfab.json` when it exists
+  double size_mm = 150.0;   ///< the model is scaled so its bounding box fits this square
+};
+
+struct LoadedScene {
+  Scene scene;
+  SceneFormat format = SceneFormat::Phn;
+  std::optional<std::filesystem::path> settings_used;  ///< the sidecar that was applied
+};
+
+/// Reads, validates and applies exclusions. Warnings go to `diagnostics`.
+[[nodiscard]] Result<LoadedScene> load_scene(const LoadOptions& options, Diagnostics& diagnostics);
+
+/// Counts and scale of a scene, as reported in `summary.json` under "scene".
+struct SceneSummary {
+  int parts = 0;             ///< fabricated moving geoms: not excluded, body != 0
+  int background_geoms = 0;  ///< fabricated geoms of the background (body 0): chassis base
+  int hinges = 0;
+  int fixjoints = 0;
+  int motors = 0;
+  int bodies = 0;            ///< distinct moving rigid bodies among the parts
+  int excluded = 0;
+  int boxes = 0;
+  int circles = 0;
+  int polygons = 0;
+  int planes = 0;
+  double scale_mm_per_m = 0.0;  ///< 0 when there is nothing to scale
+  Vec2 size_mm;                 ///< fabricated geoms' bounding box at rest, after scaling
+};
+
+[[nodiscard]] SceneSummary summarize_scene(const Scene& scene, double size_mm);
+
+enum class StageStatus { Done, NotImplemented, Failed };
+[[nodiscard]] std::string_view to_string(StageStatus status);
+
+struct StageReport {
+  Stage stage = Stage::Read;
+  StageStatus status = StageStatus::Done;
+  std::string message;
+  double time_ms = 0.0;
+};
+
+struct BuildOptions {
+  LoadOptions load;
+  std::filesystem::path out_dir;
+  std::optional<Stage> stop_after;  ///< run up to and including this stage; all when empty
+};
+
+/// What a build did; `summary.json` is this, serialized.
+struct BuildReport {
+  std::filesystem::path input;
+  SceneFormat format = SceneFormat::Phn;
+  Scene scene;
+  SceneSummary summary;
+  std::vector<std::string> warnings;  ///< "file:line:col: message" of every warning
+  std::vector<StageReport> stages;
+  std::vector<std::string> outputs;   ///< files written, relative to the output folder
+  std::optional<Error> not_fabricable;  ///< set when the scene cannot be fabricated (exit 3)
+  double total_ms = 0.0;
+  double export_ms = 0.0;
+};
+
+/// Runs the stages and writes `out_dir/summary.json` and each stage's outputs, every file
+/// under a temporary name renamed when complete. Bad input: an error and no file at all.
+[[nodiscard]] Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics);
+
+/// `summary.json` (schema mechfab.summary/1).
+[[nodiscard]] std::string summary_to_json(const BuildReport& report);
+
+/// What `inspect --json` prints: {input, scene} in the summary's form.
+[[nodiscard]] std::string inspect_to_json(const std::filesystem::path& input, SceneFormat format,
+                                          const SceneSummary& summary, const std::vector<std::string>& warnings);
+
+/// Writes files under temporary names and renames them all into place on `commit`; files
+/// not committed are removed when the set is destroyed.
+class OutputSet {
+ public:
+  explicit OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  ~OutputSet();
+  /// Creates the folder if needed and writes `name` under a temporary name.
+  [[nodiscard]] Result<void> add(const std::string& name, std::string_view bytes);
+  [[nodiscard]] Result<void> commit();
+  [[nodiscard]] const std::vector<std::string>& names() const { return names_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::string> names_;
+  bool committed_ = false;
+};
+
+/// Writes one file atomically (temporary name, then rename).
+[[nodiscard]] Result<void> write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// Warnings as "location: message" lines.
+[[nodiscard]] std::vector<std::string> warning_lines(const Diagnostics& diagnostics);
+
+}  // namespace mechfab

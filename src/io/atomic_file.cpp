@@ -1,0 +1,66 @@
+// Output files that are either complete or absent.
+#include <fstream>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "mechfab/pipeline.hpp"
+
+namespace mechfab {
+namespace {
+
+std::filesystem::path partial_name(const std::filesystem::path& path) {
+  return path.parent_path() / fmt::format(".{}.partial-{}", path.filename().string(), ::getpid());
+}
+
+Result<void> write_bytes(const std::filesystem::path& path, std::string_view bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (out) out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) {
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    return make_error(ErrorCode::Internal, fmt::format("cannot write '{}'", path.string()));
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<void> write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
+  const auto tmp = partial_name(path);
+  if (auto r = write_bytes(tmp, bytes); !r) return r;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return make_error(ErrorCode::Internal, fmt::format("cannot create '{}'", path.string()));
+  }
+  return {};
+}
+
+OutputSet::~OutputSet() {
+  if (committed_) return;
+  std::error_code ec;
+  for (const std::string& n : names_) std::filesystem::remove(partial_name(dir_ / n), ec);
+}
+
+Result<void> OutputSet::add(const std::string& name, std::string_view bytes) {
+  std::error_code ec;
+  std::filesystem::create_directories((dir_ / name).parent_path(), ec);
+  if (ec) return make_error(ErrorCode::BadUsage, fmt::format("cannot create the output folder '{}': {}", dir_.string(), ec.message()));
+  names_.push_back(name);
+  return write_bytes(partial_name(dir_ / name), bytes);
+}
+
+Result<void> OutputSet::commit() {
+  for (const std::string& n : names_) {
+    std::error_code ec;
+    std::filesystem::rename(partial_name(dir_ / n), dir_ / n, ec);
+    if (ec) return make_error(ErrorCode::Internal, fmt::format("cannot create '{}'", (dir_ / n).string()));
+  }
+  committed_ = true;
+  return {};
+}
+
+}  // namespace mechfab

@@ -1,0 +1,75 @@
+// summary.json and `inspect --json` (schema mechfab.summary/1): keys are a contract.
+#include <nlohmann/json.hpp>
+
+#include "mechfab/pipeline.hpp"
+
+namespace mechfab {
+namespace {
+
+using ordered = nlohmann::ordered_json;
+
+ordered input_json(const std::filesystem::path& input, SceneFormat format) {
+  return ordered{{"file", input.string()}, {"format", std::string(to_string(format))}};
+}
+
+ordered scene_json(const SceneSummary& s, const std::vector<std::string>& warnings) {
+  ordered o;
+  o["parts"] = s.parts;
+  o["hinges"] = s.hinges;
+  o["fixjoints"] = s.fixjoints;
+  o["motors"] = s.motors;
+  o["bodies"] = s.bodies;
+  o["excluded"] = s.excluded;
+  o["scale_mm_per_m"] = s.scale_mm_per_m;
+  o["size_mm"] = ordered::array({s.size_mm.x, s.size_mm.y});
+  o["warnings"] = warnings;
+  // Extensions beyond the contract's keys.
+  o["background_geoms"] = s.background_geoms;
+  o["boxes"] = s.boxes;
+  o["circles"] = s.circles;
+  o["polygons"] = s.polygons;
+  o["planes"] = s.planes;
+  return o;
+}
+
+}  // namespace
+
+std::string inspect_to_json(const std::filesystem::path& input, SceneFormat format, const SceneSummary& summary,
+                            const std::vector<std::string>& warnings) {
+  ordered doc;
+  doc["input"] = input_json(input, format);
+  doc["scene"] = scene_json(summary, warnings);
+  return doc.dump(2) + "\n";
+}
+
+std::string summary_to_json(const BuildReport& report) {
+  ordered doc;
+  doc["schema"] = "mechfab.summary/1";
+  doc["input"] = input_json(report.input, report.format);
+  ordered scene = scene_json(report.summary, report.warnings);
+  ordered unsupported = ordered::object();
+  for (const auto& [kind, count] : report.scene.unsupported) unsupported[kind] = count;
+  scene["unsupported"] = std::move(unsupported);
+  doc["scene"] = std::move(scene);
+  ordered stages = ordered::array();
+  bool complete = true;
+  for (const StageReport& s : report.stages) {
+    ordered o{{"name", std::string(to_string(s.stage))}, {"status", std::string(to_string(s.status))}};
+    if (!s.message.empty()) o["message"] = s.message;
+    stages.push_back(std::move(o));
+    complete = complete && s.status == StageStatus::Done;
+  }
+  doc["stages"] = std::move(stages);
+  doc["status"] = report.not_fabricable ? "not_fabricable" : complete ? "done" : "incomplete";
+  if (report.not_fabricable) doc["not_fabricable"] = report.not_fabricable->message;
+  doc["outputs"] = report.outputs;
+  ordered timings;
+  for (const StageReport& s : report.stages)
+    if (s.status == StageStatus::Done) timings[std::string(to_string(s.stage))] = s.time_ms;
+  timings["export"] = report.export_ms;
+  timings["total"] = report.total_ms;
+  doc["timings_ms"] = std::move(timings);
+  return doc.dump(2) + "\n";
+}
+
+}  // namespace mechfab

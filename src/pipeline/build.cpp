@@ -1,0 +1,179 @@
+// Wires the stages together for `build`, and the scene loading shared by every verb.
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "mechfab/pipeline.hpp"
+
+namespace mechfab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Result<std::string> read_small_file(const std::filesystem::path& path, std::size_t max_bytes) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return make_error(ErrorCode::BadInput, "cannot read the settings file", SourceLocation{path.string(), 0, 0});
+  if (size > max_bytes) return make_error(ErrorCode::BadInput, "the settings file is too large", SourceLocation{path.string(), 0, 0});
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in) return make_error(ErrorCode::BadInput, "cannot read the settings file", SourceLocation{path.string(), 0, 0});
+  return s.str();
+}
+
+}  // namespace
+
+std::string_view to_string(Stage stage) {
+  switch (stage) {
+    case Stage::Read: return "read";
+    case Stage::Simulate: return "simulate";
+    case Stage::Analyze: return "analyze";
+    case Stage::Layout: return "layout";
+    case Stage::Geometry: return "geometry";
+    case Stage::Chassis: return "chassis";
+    case Stage::Verify: return "verify";
+  }
+  return "?";
+}
+
+std::optional<Stage> stage_from_string(std::string_view name) {
+  for (const Stage s : kAllStages)
+    if (to_string(s) == name) return s;
+  return std::nullopt;
+}
+
+std::string_view to_string(StageStatus status) {
+  switch (status) {
+    case StageStatus::Done: return "done";
+    case StageStatus::NotImplemented: return "not_implemented";
+    case StageStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+std::vector<std::string> warning_lines(const Diagnostics& diagnostics) {
+  std::vector<std::string> out;
+  for (const Warning& w : diagnostics.warnings) {
+    const std::string where = to_string(w.location);
+    out.push_back(where.empty() ? w.message : fmt::format("{}: {}", where, w.message));
+  }
+  return out;
+}
+
+Result<LoadedScene> load_scene(const LoadOptions& options, Diagnostics& diagnostics) {
+  auto scene = read_scene(options.input, options.read, diagnostics);
+  if (!scene) return std::unexpected(scene.error());
+  LoadedScene loaded;
+  loaded.format = *format_from_path(options.input);
+  SceneSettings settings;
+  std::optional<std::filesystem::path> file = options.settings_file;
+  if (!file && options.use_sidecar) {
+    const auto side = sidecar_path(options.input);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(side, ec)) file = side;
+  }
+  if (file) {
+    auto text = read_small_file(*file, 1u << 20);
+    if (!text) return std::unexpected(text.error());
+    auto parsed = settings_from_json(*text, file->string());
+    if (!parsed) return std::unexpected(parsed.error());
+    settings = std::move(*parsed);
+    loaded.settings_used = file;
+  }
+  settings.exclude_geoms.insert(settings.exclude_geoms.end(), options.settings.exclude_geoms.begin(),
+                                options.settings.exclude_geoms.end());
+  settings.exclude_colors.insert(settings.exclude_colors.end(), options.settings.exclude_colors.begin(),
+                                 options.settings.exclude_colors.end());
+  auto applied = apply_settings(std::move(*scene), settings);
+  if (!applied) {
+    Error e = applied.error();
+    e.location = SourceLocation{file ? file->string() : options.input.string(), 0, 0};
+    return std::unexpected(std::move(e));
+  }
+  loaded.scene = std::move(*applied);
+  return loaded;
+}
+
+SceneSummary summarize_scene(const Scene& scene, double size_mm) {
+  SceneSummary s;
+  std::set<std::int64_t> bodies;
+  Box2 box;
+  for (const Geom& g : scene.geoms) {
+    s.boxes += g.kind == ShapeKind::Box;
+    s.circles += g.kind == ShapeKind::Circle;
+    s.polygons += g.kind == ShapeKind::Polygon;
+    if (is_excluded(scene, g.id)) {
+      ++s.excluded;
+      continue;
+    }
+    if (is_background(g)) {
+      ++s.background_geoms;
+    } else {
+      ++s.parts;
+      bodies.insert(g.body);
+    }
+    const Box2 b = world_bounds(g);
+    box.min = {std::min(box.min.x, b.min.x), std::min(box.min.y, b.min.y)};
+    box.max = {std::max(box.max.x, b.max.x), std::max(box.max.y, b.max.y)};
+  }
+  s.bodies = static_cast<int>(bodies.size());
+  s.hinges = static_cast<int>(scene.hinges.size());
+  s.fixjoints = static_cast<int>(scene.fixjoints.size());
+  s.motors = static_cast<int>(std::count_if(scene.hinges.begin(), scene.hinges.end(), [](const Hinge& h) { return h.motor; }));
+  s.planes = static_cast<int>(scene.planes.size());
+  const double extent = std::max(box.width(), box.height());
+  if (extent > 0) {
+    s.scale_mm_per_m = size_mm / extent;
+    s.size_mm = {box.width() * s.scale_mm_per_m, box.height() * s.scale_mm_per_m};
+  }
+  return s;
+}
+
+Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
+  const auto t_total = Clock::now();
+  BuildReport report;
+  report.input = options.load.input;
+
+  const auto t_read = Clock::now();
+  auto loaded = load_scene(options.load, diagnostics);
+  if (!loaded) return std::unexpected(loaded.error());
+  report.format = loaded->format;
+  report.scene = std::move(loaded->scene);
+  report.summary = summarize_scene(report.scene, options.load.size_mm);
+  report.stages.push_back({Stage::Read, StageStatus::Done, "", ms_since(t_read)});
+  if (report.summary.parts == 0)
+    report.not_fabricable = Error{ErrorCode::NotFabricable,
+                                  "nothing to fabricate: the scene has no moving part (every geom is background, "
+                                  "excluded, or absent)",
+                                  SourceLocation{options.load.input.string(), 0, 0}};
+
+  // The later stages are not written yet: each is reported as such, never faked.
+  const Stage last = options.stop_after.value_or(Stage::Verify);
+  if (!report.not_fabricable)
+    for (const Stage s : kAllStages) {
+      if (s == Stage::Read) continue;
+      if (static_cast<int>(s) > static_cast<int>(last)) break;
+      report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
+    }
+  report.warnings = warning_lines(diagnostics);
+
+  const auto t_export = Clock::now();
+  OutputSet out(options.out_dir);
+  if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
+  report.outputs = {"scene.json", "summary.json"};
+  report.export_ms = ms_since(t_export);
+  report.total_ms = ms_since(t_total);
+  if (auto r = out.add("summary.json", summary_to_json(report)); !r) return std::unexpected(r.error());
+  if (auto r = out.commit(); !r) return std::unexpected(r.error());
+  return report;
+}
+
+}  // namespace mechfab
