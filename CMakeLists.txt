@@ -16,6 +16,12 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # libstdc++ 12 offers <expected> only when __cpp_concepts >= 202002L; Debian's clang 14-16
+  # claims 201907L although it compiles what <expected> uses (checked by the fuzz build).
+  add_compile_options(-U__cpp_concepts -D__cpp_concepts=202002L -Wno-builtin-macro-redefined)
+endif()
+
 include(cmake/warnings.cmake)
 include(cmake/dependencies.cmake)
 
@@ -44,6 +50,7 @@ target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohma
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)
+  enable_testing()
   add_subdirectory(fuzz)
   return()
 endif()

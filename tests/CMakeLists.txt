@@ -1,1 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(mechfab_tests
+  unit/scene/thyme_parser_test.cpp
+  unit/scene/algodoo_scene_test.cpp
+  unit/scene/validate_scene_test.cpp
+  unit/scene/real_scenes_test.cpp
+  unit/io/scene_json_test.cpp
+  unit/pipeline/cli_test.cpp
+)
+target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+mechfab_warnings(mechfab_tests)
+# Test data is found through compile definitions, never the working directory.
+target_compile_definitions(mechfab_tests PRIVATE
+  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  MECHFAB_CLI="$<TARGET_FILE:mechfab>")
+add_dependencies(mechfab_tests mechfab)
+gtest_discover_tests(mechfab_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)

@@ -338,6 +338,7 @@ class Builder {
     const auto why = find_crossing(g.loops_m);
     if (!why) return {};
     auto pieces = resolve_nonzero(g.loops_m);
+    if (pieces.empty()) return {};  // fills nothing: validation reports the degenerate outline
     if (pieces.size() != 1)
       return std::unexpected(Error{ErrorCode::BadInput,
                                    fmt::format("polygon {} is self-intersecting ({}); filled, it falls into {} "

@@ -1,0 +1,20 @@
+# Sourced by the scripts: installs the Debian 12 packages mechfab needs when missing.
+MECHFAB_APT_PACKAGES=(
+  cmake ninja-build g++ pkg-config ccache python3
+  libfmt-dev nlohmann-json3-dev libcli11-dev libzip-dev libpolyclipping-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+MECHFAB_FUZZ_PACKAGES=(clang-16 libclang-rt-16-dev)
+
+mechfab_install() {
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "installing: ${missing[*]}" >&2
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && command -v sudo >/dev/null && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}

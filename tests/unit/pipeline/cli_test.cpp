@@ -1,0 +1,197 @@
+// The CLI contract, end to end through the real binary: verbs, exit codes, outputs.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../test_support.hpp"
+
+namespace mechfab {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / (std::string("mechfab-cli-") + info->name() + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& name, std::string_view bytes) {
+    std::ofstream(dir_ / name, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return dir_ / name;
+  }
+
+  CliRun run(const std::string& args) {
+    const std::string out = (dir_ / "stdout.txt").string(), err = (dir_ / "stderr.txt").string();
+    const std::string cmd = fmt::format("'{}' {} >'{}' 2>'{}'", MECHFAB_CLI, args, out, err);
+    const int status = std::system(cmd.c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = test::read_text(out);
+    r.err = test::read_text(err);
+    return r;
+  }
+
+  static std::string q(const fs::path& p) { return fmt::format("'{}'", p.string()); }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, BuildWritesTheSummaryContract) {
+  const fs::path out = dir_ / "out";
+  const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(out / "summary.json"));
+  EXPECT_EQ(summary.at("schema"), "mechfab.summary/1");
+  EXPECT_EQ(summary.at("input").at("format"), "phn");
+  for (const char* key : {"parts", "hinges", "fixjoints", "motors", "bodies", "excluded", "scale_mm_per_m", "size_mm",
+                          "warnings"})
+    EXPECT_TRUE(summary.at("scene").contains(key)) << key;
+  EXPECT_EQ(summary.at("scene").at("parts"), 2);
+  EXPECT_EQ(summary.at("scene").at("motors"), 1);
+  EXPECT_TRUE(summary.contains("outputs"));
+  EXPECT_TRUE(summary.at("timings_ms").contains("read"));
+  EXPECT_TRUE(summary.at("timings_ms").contains("total"));
+  // Stages not written yet are reported as such, and leave their keys out.
+  EXPECT_FALSE(summary.contains("simulation"));
+  EXPECT_EQ(summary.at("stages").at(1).at("name"), "simulate");
+  EXPECT_EQ(summary.at("stages").at(1).at("status"), "not_implemented");
+  EXPECT_EQ(summary.at("status"), "incomplete");
+  for (const auto& f : summary.at("outputs")) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
+TEST_F(Cli, StopAfterReadRunsOnlyRead) {
+  const fs::path out = dir_ / "out";
+  const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(out) +
+                    " --stop-after read");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(out / "summary.json"));
+  EXPECT_EQ(summary.at("stages").size(), 1u);
+  EXPECT_EQ(summary.at("status"), "done");
+}
+
+TEST_F(Cli, InspectJsonHasInputAndScene) {
+  const CliRun r = run("inspect --json " + q(test::shared_dir() / "scenes/algodoo/phun-js-box2d/gears.phz"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc.at("input").at("format"), "phz");
+  EXPECT_EQ(doc.at("scene").at("hinges"), 5);
+  EXPECT_GT(doc.at("scene").at("scale_mm_per_m").get<double>(), 0.0);
+}
+
+TEST_F(Cli, SidecarExclusionsAndCommandLineExclusions) {
+  CliRun r = run("inspect --json " + q(test::source_dir() / "examples" / "scissor.phn"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const int excluded = nlohmann::json::parse(r.out).at("scene").at("excluded");
+  EXPECT_GE(excluded, 1);
+  r = run("inspect --json --no-settings " + q(test::source_dir() / "examples" / "scissor.phn"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("scene").at("excluded"), 0);
+  const fs::path scene = write("s.phn",
+                               "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [1, 1]; color := [1, 0, 1, 1] };\n"
+                               "Scene.addBox { geomID := 2; body := 2; pos := [2, 0]; size := [1, 1] };");
+  r = run("inspect --json --exclude '#ff00ff' " + q(scene));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("scene").at("excluded"), 1);
+  r = run("inspect --exclude 77 " + q(scene));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("77"), std::string::npos);
+  r = run("inspect --exclude abc " + q(scene));
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(Cli, ConvertRoundTripsThroughJsonPhnAndPhz) {
+  const fs::path src = test::shared_dir() / "scenes/algodoo/algodoo-stuff/Scissor_Mechanism.phz";
+  ASSERT_EQ(run("convert " + q(src) + " " + q(dir_ / "a.json")).code, 0);
+  ASSERT_EQ(run("convert " + q(dir_ / "a.json") + " " + q(dir_ / "b.phn")).code, 0);
+  ASSERT_EQ(run("convert " + q(dir_ / "b.phn") + " " + q(dir_ / "c.phz")).code, 0);
+  ASSERT_EQ(run("convert " + q(dir_ / "c.phz") + " " + q(dir_ / "d.json")).code, 0);
+  auto a = nlohmann::json::parse(test::read_text(dir_ / "a.json"));
+  auto d = nlohmann::json::parse(test::read_text(dir_ / "d.json"));
+  a.erase("unsupported");  // counts of springs and scripts do not travel through .phn
+  d.erase("unsupported");
+  EXPECT_EQ(a, d);
+}
+
+TEST_F(Cli, NothingToFabricateExitsThreeWithASummary) {
+  const fs::path scene = write("bg.phn", "Scene.addBox { geomID := 1; body := 0; glued := true; pos := [0, 0]; size := [1, 1] };");
+  const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("nothing to fabricate"), std::string::npos);
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(summary.at("status"), "not_fabricable");
+}
+
+TEST_F(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate x").code, 2);
+  EXPECT_EQ(run("build " + q(test::source_dir() / "examples" / "gear-pair.phn")).code, 2);  // no -o
+  const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(dir_ / "o") +
+                    " --stop-after melt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+// Every kind of bad input: exit 1, a message naming the file, and no output at all.
+TEST_F(Cli, BadInputsExitOneAndWriteNothing) {
+  std::mt19937 rng(1234);
+  std::string noise(4096, '\0');
+  for (char& c : noise) c = static_cast<char>(rng() & 0xFF);
+  const std::string real_phz = test::read_text(test::shared_dir() / "scenes/algodoo/phun-js-box2d/gears.phz");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"noise.phn", noise},
+      {"noise.phz", noise},
+      {"truncated.phz", real_phz.substr(0, real_phz.size() / 2)},
+      {"empty.phz", ""},
+      {"text.phz", "Scene.addBox { geomID := 1 };"},
+      {"syntax.phn", "Scene.addBox {\n  geomID := 1;\n  pos := [0, 0\n};"},
+      {"bowtie.phn", "Scene.addPolygon { geomID := 1; pos := [0, 0]; surfaces := [[[0, 0], [1, 1], [1, 0], [0, 1]]] };"},
+      {"zero.phn", "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [0, 0] };"},
+      {"nan.phn", "Scene.addCircle { geomID := 1; body := 1; pos := [NaN, 0]; radius := 1 };"},
+      {"dup.phn", "Scene.addCircle { geomID := 1; pos := [0, 0]; radius := 1 };\nScene.addCircle { geomID := 1; pos := [3, 0]; radius := 1 };"},
+      {"joint.phn", "Scene.addCircle { geomID := 1; pos := [0, 0]; radius := 1 };\nScene.addHinge { geom0 := 1; geom1 := 5 };"},
+      {"type.phn", "Scene.addCircle { geomID := 1; pos := [0, 0]; radius := \"big\" };"},
+      {"deep.phn", "S -> { a = " + std::string(5000, '[') + " };"},
+      {"bad.json", "{\"schema\": \"mechfab.scene/1\", \"geoms\": [1, 2"},
+      {"scene.txt", "hello"},
+  };
+  for (const auto& [name, bytes] : cases) {
+    const fs::path in = write(name, bytes);
+    const fs::path out = dir_ / ("out-" + name);
+    const CliRun r = run("build " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << name << ": message should name the file: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << name << ": no output may be written";
+    EXPECT_EQ(run("inspect " + q(in)).code, 1) << name;
+  }
+  EXPECT_EQ(run("build " + q(dir_ / "missing.phn") + " -o " + q(dir_ / "o")).code, 1);
+}
+
+TEST_F(Cli, MessagesCarryFileLineColumn) {
+  const fs::path in = write("where.phn", "Scene.addBox {\n  geomID := 1;\n  pos := \"x\";\n  size := [1, 1]\n};");
+  const CliRun r = run("inspect " + q(in));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("where.phn:3:3:"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mechfab

@@ -1,0 +1,1121 @@
+#!/usr/bin/env python3
+"""Generate the mechfab example scenes (Algodoo 2.1 ".phn" text files).
+
+Usage:  python3 tools/gen_examples.py [--out DIR] [--only NAME[,NAME...]] [--quiet]
+
+Every scene is designed in WORLD coordinates (metres, y up, angles CCW in
+radians) and converted to Algodoo's local frames by the Scene class.  Before a
+file is written the generator runs self-checks:
+
+  * ids unique, joints reference existing geoms, anchors inside both outlines;
+  * polygons simple, outer loop CCW, holes CW, area centroid at local (0,0);
+  * no two geoms that can collide overlap at rest (polygon intersection test);
+  * four-bar linkages: Grashof crank-rocker with the crank shortest, loop
+    closure at rest (hinge anchors coincide in world coordinates);
+  * a kinematic sweep over one period of the drivers (Gauss-Newton solve of
+    the hinge / motor / gear-ratio / slider constraints): no singular pose,
+    no overlap between colliding geoms, gear clearances > 0, everything stays
+    above y = 0.5, the base box stays clear of the moving parts;
+  * the written text is parsed back and compared with the model.
+
+Only the Python 3 standard library is used.  Nothing here is copied from
+elsewhere; the involute formulas are the textbook ones.
+"""
+
+import argparse
+import json
+import math
+import os
+import re
+import sys
+
+# ---------------------------------------------------------------------------
+# Small 2D vector helpers (points are tuples (x, y))
+# ---------------------------------------------------------------------------
+
+
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1])
+
+
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1])
+
+
+def mul(a, s):
+    return (a[0] * s, a[1] * s)
+
+
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1]
+
+
+def cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def length(a):
+    return math.hypot(a[0], a[1])
+
+
+def dist(a, b):
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def rot(p, ang):
+    c, s = math.cos(ang), math.sin(ang)
+    return (c * p[0] - s * p[1], s * p[0] + c * p[1])
+
+
+def polar(r, ang, center=(0.0, 0.0)):
+    return (center[0] + r * math.cos(ang), center[1] + r * math.sin(ang))
+
+
+def lerp(a, b, t):
+    return (a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t)
+
+
+def angle_of(v):
+    return math.atan2(v[1], v[0])
+
+
+def mirror_x(p, x0=0.0):
+    """Mirror a point about the vertical line x = x0."""
+    return (2 * x0 - p[0], p[1])
+
+
+def circle_intersection(c0, r0, c1, r1, left=True):
+    """Intersection of two circles.  'left' picks the solution on the left of
+    the directed line c0 -> c1.  Raises ValueError when they do not meet."""
+    d = dist(c0, c1)
+    if d > r0 + r1 or d < abs(r0 - r1) or d == 0:
+        raise ValueError("circles do not intersect")
+    a = (r0 * r0 - r1 * r1 + d * d) / (2 * d)
+    h = math.sqrt(max(r0 * r0 - a * a, 0.0))
+    u = mul(sub(c1, c0), 1.0 / d)
+    base = add(c0, mul(u, a))
+    n = (-u[1], u[0])
+    return add(base, mul(n, h if left else -h))
+
+
+# ---------------------------------------------------------------------------
+# Polygon geometry.  A "shape" is a list of loops; loop 0 is the outer
+# boundary (CCW), further loops are holes (CW).  Even-odd rule everywhere.
+# ---------------------------------------------------------------------------
+
+
+def loop_area(loop):
+    s = 0.0
+    n = len(loop)
+    for i in range(n):
+        x0, y0 = loop[i]
+        x1, y1 = loop[(i + 1) % n]
+        s += x0 * y1 - x1 * y0
+    return 0.5 * s
+
+
+def shape_area_centroid(loops):
+    """Signed-area centroid of all loops together (holes have negative area)."""
+    a_tot = cx = cy = 0.0
+    for loop in loops:
+        n = len(loop)
+        for i in range(n):
+            x0, y0 = loop[i]
+            x1, y1 = loop[(i + 1) % n]
+            c = x0 * y1 - x1 * y0
+            a_tot += c
+            cx += (x0 + x1) * c
+            cy += (y0 + y1) * c
+    a_tot *= 0.5
+    return a_tot, (cx / (6 * a_tot), cy / (6 * a_tot))
+
+
+def point_in_shape(p, loops):
+    """Even-odd point in polygon test over all loops."""
+    x, y = p
+    inside = False
+    for loop in loops:
+        n = len(loop)
+        j = n - 1
+        for i in range(n):
+            xi, yi = loop[i]
+            xj, yj = loop[j]
+            if (yi > y) != (yj > y):
+                xc = xi + (y - yi) * (xj - xi) / (yj - yi)
+                if xc > x:
+                    inside = not inside
+            j = i
+    return inside
+
+
+def point_seg_dist(p, a, b):
+    ab = sub(b, a)
+    l2 = dot(ab, ab)
+    t = 0.0 if l2 == 0 else max(0.0, min(1.0, dot(sub(p, a), ab) / l2))
+    return dist(p, add(a, mul(ab, t)))
+
+
+def dist_to_boundary(p, loops):
+    best = float("inf")
+    for loop in loops:
+        n = len(loop)
+        for i in range(n):
+            best = min(best, point_seg_dist(p, loop[i], loop[(i + 1) % n]))
+    return best
+
+
+def orient(a, b, c):
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+
+def segments_cross(a, b, c, d):
+    """Proper crossing of segments ab and cd (touching/collinear -> False)."""
+    o1 = orient(a, b, c)
+    o2 = orient(a, b, d)
+    o3 = orient(c, d, a)
+    o4 = orient(c, d, b)
+    return ((o1 > 0) != (o2 > 0)) and ((o3 > 0) != (o4 > 0)) and \
+        o1 != 0 and o2 != 0 and o3 != 0 and o4 != 0
+
+
+def segments_touch(a, b, c, d, eps=1e-12):
+    """Any contact between closed segments ab and cd (used for simplicity)."""
+    o1 = orient(a, b, c)
+    o2 = orient(a, b, d)
+    o3 = orient(c, d, a)
+    o4 = orient(c, d, b)
+    if ((o1 > eps and o2 < -eps) or (o1 < -eps and o2 > eps)) and \
+       ((o3 > eps and o4 < -eps) or (o3 < -eps and o4 > eps)):
+        return True
+
+    def on_seg(p, q, r):  # r collinear with pq, within its box?
+        return min(p[0], q[0]) - eps <= r[0] <= max(p[0], q[0]) + eps and \
+            min(p[1], q[1]) - eps <= r[1] <= max(p[1], q[1]) + eps
+    if abs(o1) <= eps and on_seg(a, b, c):
+        return True
+    if abs(o2) <= eps and on_seg(a, b, d):
+        return True
+    if abs(o3) <= eps and on_seg(c, d, a):
+        return True
+    if abs(o4) <= eps and on_seg(c, d, b):
+        return True
+    return False
+
+
+def shape_bbox(loops):
+    xs = [p[0] for lp in loops for p in lp]
+    ys = [p[1] for lp in loops for p in lp]
+    return (min(xs), min(ys), max(xs), max(ys))
+
+
+def bbox_gap(b0, b1):
+    """Distance between two axis-aligned boxes (0 when they intersect)."""
+    dx = max(b0[0] - b1[2], b1[0] - b0[2], 0.0)
+    dy = max(b0[1] - b1[3], b1[1] - b0[3], 0.0)
+    return math.hypot(dx, dy)
+
+
+def edges_near(loops, box, margin):
+    """Edges (a, b) of the shape whose bounding box comes within 'margin' of
+    the axis-aligned box."""
+    x0, y0, x1, y1 = box[0] - margin, box[1] - margin, box[2] + margin, box[3] + margin
+    out = []
+    for lp in loops:
+        n = len(lp)
+        for i in range(n):
+            a = lp[i]
+            b = lp[(i + 1) % n]
+            if max(a[0], b[0]) < x0 or min(a[0], b[0]) > x1 or \
+               max(a[1], b[1]) < y0 or min(a[1], b[1]) > y1:
+                continue
+            out.append((a, b))
+    return out
+
+
+def shapes_overlap(s0, s1, bb0=None, bb1=None):
+    """True when the two shapes overlap with positive area: an edge of one
+    properly crosses an edge of the other, or one lies inside the other."""
+    bb0 = bb0 or shape_bbox(s0)
+    bb1 = bb1 or shape_bbox(s1)
+    if bbox_gap(bb0, bb1) > 0:
+        return False
+    inter = (max(bb0[0], bb1[0]), max(bb0[1], bb1[1]),
+             min(bb0[2], bb1[2]), min(bb0[3], bb1[3]))
+    e0 = edges_near(s0, inter, 1e-9)
+    e1 = edges_near(s1, inter, 1e-9)
+    for a, b in e0:
+        ax0, ax1 = min(a[0], b[0]), max(a[0], b[0])
+        ay0, ay1 = min(a[1], b[1]), max(a[1], b[1])
+        for c, d in e1:
+            if max(c[0], d[0]) < ax0 or min(c[0], d[0]) > ax1 or \
+               max(c[1], d[1]) < ay0 or min(c[1], d[1]) > ay1:
+                continue
+            if segments_cross(a, b, c, d):
+                return True
+    # no crossing: containment?  test a few vertices of each loop
+    for sa, sb in ((s0, s1), (s1, s0)):
+        for lp in sa:
+            for p in lp[:3]:
+                if dist_to_boundary(p, sb) > 1e-9:
+                    if point_in_shape(p, sb):
+                        return True
+                    break
+    return False
+
+
+def shapes_min_distance(s0, s1, limit=0.5):
+    """Minimum distance between the boundaries of two shapes (vertex-segment
+    both ways), only looking at parts within 'limit' of each other.  Returns
+    'limit' when they are farther apart than that."""
+    bb0, bb1 = shape_bbox(s0), shape_bbox(s1)
+    if bbox_gap(bb0, bb1) >= limit:
+        return limit
+    best = limit
+    for sa, sb, bba, bbb in ((s0, s1, bb0, bb1), (s1, s0, bb1, bb0)):
+        ea = edges_near(sa, bbb, limit)
+        eb = edges_near(sb, bba, limit)
+        pts = [a for a, _ in ea]
+        for p in pts:
+            for c, d in eb:
+                if min(c[0], d[0]) - best > p[0] or max(c[0], d[0]) + best < p[0] or \
+                   min(c[1], d[1]) - best > p[1] or max(c[1], d[1]) + best < p[1]:
+                    continue
+                dd = point_seg_dist(p, c, d)
+                if dd < best:
+                    best = dd
+    return best
+
+
+def loop_is_simple(loops):
+    """No two non-adjacent edges of the shape touch (within and across loops).
+    Sweep over edges sorted by min x so large gear outlines stay fast."""
+    edges = []
+    for li, lp in enumerate(loops):
+        n = len(lp)
+        for i in range(n):
+            a, b = lp[i], lp[(i + 1) % n]
+            if a == b:
+                return False
+            edges.append((min(a[0], b[0]), max(a[0], b[0]), li, i, n, a, b))
+    edges.sort()
+    for k in range(len(edges)):
+        x0, x1, li, i, n, a, b = edges[k]
+        for m in range(k + 1, len(edges)):
+            y0, y1, lj, j, nj, c, d = edges[m]
+            if y0 > x1:
+                break
+            if li == lj and (j == (i + 1) % n or i == (j + 1) % n):
+                # adjacent edges: only reject folding back onto each other
+                shared = b if j == (i + 1) % n else a
+                p = a if shared is b else b
+                q = d if shared is c else c
+                if abs(orient(shared, p, q)) < 1e-14 and \
+                   dot(sub(p, shared), sub(q, shared)) > 0:
+                    return False
+                continue
+            if segments_touch(a, b, c, d):
+                return False
+    return True
+
+
+def rect_loop(cx, cy, w, h):
+    """Axis-aligned rectangle, CCW."""
+    return [(cx - w / 2, cy - h / 2), (cx + w / 2, cy - h / 2),
+            (cx + w / 2, cy + h / 2), (cx - w / 2, cy + h / 2)]
+
+
+def circle_loop(center, r, n=64, circumscribed=True):
+    """Regular n-gon approximating a circle (circumscribed by default so that
+    overlap tests are conservative)."""
+    rr = r / math.cos(math.pi / n) if circumscribed else r
+    return [polar(rr, 2 * math.pi * i / n, center) for i in range(n)]
+
+
+def rounded_rect_loop(cx, cy, w, h, r, n_arc=4):
+    """Axis-aligned rectangle with rounded corners, CCW."""
+    pts = []
+    corners = [(cx + w / 2 - r, cy - h / 2 + r, -math.pi / 2),
+               (cx + w / 2 - r, cy + h / 2 - r, 0.0),
+               (cx - w / 2 + r, cy + h / 2 - r, math.pi / 2),
+               (cx - w / 2 + r, cy - h / 2 + r, math.pi)]
+    for x, y, a0 in corners:
+        for k in range(n_arc + 1):
+            pts.append(polar(r, a0 + (math.pi / 2) * k / n_arc, (x, y)))
+    return pts
+
+
+# ---------------------------------------------------------------------------
+# Involute spur gear outline
+# ---------------------------------------------------------------------------
+
+PRESSURE_ANGLE = math.radians(20.0)
+
+
+def involute_fn(a):
+    return math.tan(a) - a
+
+
+class GearSpec(object):
+    """Standard full-depth involute spur gear: module m, z teeth, pressure
+    angle 20 deg, addendum m, dedendum 1.25 m.  'thin' is how far each flank
+    is moved back along its normal (backlash): two meshing gears with thin = c/2
+    each have a normal gap of c on both flanks when centred."""
+
+    def __init__(self, m, z, thin):
+        self.m = m
+        self.z = z
+        self.thin = thin
+        self.r = m * z / 2.0                      # pitch radius
+        self.rb = self.r * math.cos(PRESSURE_ANGLE)  # base radius
+        self.ra = self.r + m                      # tip radius
+        self.rf = self.r - 1.25 * m               # root radius
+        self.pitch_angle = 2 * math.pi / z
+
+    def half_angle(self, rho):
+        """Half angular thickness of a tooth at radius rho (>= base radius)."""
+        a_rho = math.acos(min(1.0, self.rb / rho))
+        return (math.pi / (2 * self.z) + involute_fn(PRESSURE_ANGLE) -
+                involute_fn(a_rho) - self.thin / self.rb)
+
+    def outline(self, phase, center=(0.0, 0.0), n_flank=10):
+        """CCW outline; 'phase' is the world angle of the axis of tooth 0.
+        Per tooth: fillet (root -> flank), involute flank up, tip arc,
+        involute flank down, fillet, root arc."""
+        m, z = self.m, self.z
+        rho0 = max(self.rb, self.rf)                # involute starts here
+        fil = 0.15 * m                              # root fillet size
+        rho_lo = max(rho0, self.rf + fil)           # lowest flank point used
+        th_lo = self.half_angle(max(rho0, self.rb))  # radial flank below rb
+        if self.half_angle(self.ra) <= 0.02 / self.ra:
+            raise ValueError("pointed teeth (z=%d)" % z)
+        # radii of the flank points, denser near the tip where curvature is low
+        radii = []
+        for k in range(n_flank):
+            t = k / (n_flank - 1.0)
+            radii.append(rho_lo + (self.ra - rho_lo) * t)
+
+        def flank_angle(rho):
+            return self.half_angle(rho) if rho >= self.rb else th_lo
+
+        # one tooth in its own frame (tooth axis along +x), CCW order
+        tooth = []
+        # fillet from the root circle into the right flank (angle < 0 side):
+        corner = (self.rf, -th_lo if self.rf < self.rb else -self.half_angle(self.rf))
+        root_pt = polar(self.rf, corner[1] - fil / self.rf)
+        flank_pt = polar(rho_lo, -flank_angle(rho_lo))
+        cpt = polar(corner[0], corner[1])
+        for t in (0.0, 0.35, 0.7):
+            # quadratic Bezier root_pt -> cpt -> flank_pt approximates the arc
+            p = add(add(mul(root_pt, (1 - t) ** 2), mul(cpt, 2 * t * (1 - t))),
+                    mul(flank_pt, t * t))
+            tooth.append(p)
+        for rho in radii:                           # right flank, going up
+            tooth.append(polar(rho, -flank_angle(rho)))
+        th_a = self.half_angle(self.ra)
+        for k in (1, 2):                            # tip arc
+            tooth.append(polar(self.ra, -th_a + 2 * th_a * k / 3.0))
+        for rho in reversed(radii):                 # left flank, going down
+            tooth.append(polar(rho, flank_angle(rho)))
+        for t in (0.7, 0.35, 0.0):                  # mirrored fillet
+            p = add(add(mul(root_pt, (1 - t) ** 2), mul(cpt, 2 * t * (1 - t))),
+                    mul(flank_pt, t * t))
+            tooth.append((p[0], -p[1]))
+        # root arc to the next tooth: intermediate points
+        a_end = -(corner[1] - fil / self.rf)        # angle of last fillet point
+        a_next = self.pitch_angle + (corner[1] - fil / self.rf)
+        for k in (1, 2):
+            tooth.append(polar(self.rf, a_end + (a_next - a_end) * k / 3.0))
+        pts = []
+        for i in range(z):
+            ang = phase + i * self.pitch_angle
+            for p in tooth:
+                q = rot(p, ang)
+                pts.append((center[0] + q[0], center[1] + q[1]))
+        return pts
+
+
+def tooth_phase_fraction(z, phi, beta):
+    """Fraction of a pitch by which the tooth axis phi sits past the line of
+    centres beta (pointing to the mating gear)."""
+    return (z * (phi - beta) / (2 * math.pi)) % 1.0
+
+
+def mating_phase(spec1, phi1, c1, spec2, c2):
+    """Tooth-axis angle of gear 2 so that it meshes centred (equal backlash on
+    both flanks) with gear 1 whose tooth axis is at phi1.  Condition: the
+    tooth phase fractions seen along the line of centres add up to 1/2."""
+    beta = angle_of(sub(c2, c1))
+    t1 = tooth_phase_fraction(spec1.z, phi1, beta)
+    t2 = (0.5 - t1) % 1.0
+    return beta + math.pi + 2 * math.pi * t2 / spec2.z
+
+
+def mesh_phase_error(spec1, phi1, c1, spec2, phi2, c2):
+    """Deviation (fraction of a pitch) from the centred meshing condition."""
+    beta = angle_of(sub(c2, c1))
+    t = tooth_phase_fraction(spec1.z, phi1, beta) + \
+        tooth_phase_fraction(spec2.z, phi2, beta + math.pi)
+    e = (t - 0.5) % 1.0
+    return min(e, 1.0 - e)
+
+
+# ---------------------------------------------------------------------------
+# Number formatting for the .phn text
+# ---------------------------------------------------------------------------
+
+ROUND = 10  # decimals written; every check runs on the rounded values
+
+
+def rnd(x):
+    v = round(x, ROUND)
+    return 0.0 if v == 0 else v
+
+
+def fmt(x):
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x)
+    if x == float("inf"):
+        return "+inf"
+    s = ("%." + str(ROUND) + "f") % rnd(x)
+    s = s.rstrip("0").rstrip(".")
+    if s in ("-0", ""):
+        s = "0"
+    return s
+
+
+def fmt_vec(v):
+    return "[" + ", ".join(fmt(c) for c in v) + "]"
+
+
+# ---------------------------------------------------------------------------
+# Scene model
+# ---------------------------------------------------------------------------
+
+NEW = "new-body"      # body=NEW: the geom gets its own rigid body
+BROWN = (0.55, 0.36, 0.20)
+
+
+class Geom(object):
+    def __init__(self, kind, name, color):
+        self.kind = kind          # 'box' | 'circle' | 'polygon'
+        self.name = name
+        self.color = color
+        self.gid = None
+        self.eid = None
+        self.body = None          # 0 = background, else rigid-body id
+        self.pos = (0.0, 0.0)
+        self.angle = 0.0
+        self.size = None          # box (w, h)
+        self.radius = None        # circle
+        self.loops = None         # polygon, LOCAL coordinates
+        self.collide = 1
+        self.glued = False
+        self.density = 2.0
+        self.friction = 0.5
+        self.restitution = 0.2
+        self.zdepth = 0
+        self.role = "part"        # 'part' | 'base' | 'guide' | 'still'
+        self.gear = None          # GearSpec for gears
+        self.gear_phase = None
+
+    def to_world(self, p):
+        return add(self.pos, rot(p, self.angle))
+
+    def to_local(self, w):
+        return rot(sub(w, self.pos), -self.angle)
+
+    def world_shape(self, n_circle=64):
+        """Outline in world coordinates at rest (list of loops)."""
+        if self.kind == "box":
+            w, h = self.size
+            return [[self.to_world(p) for p in rect_loop(0, 0, w, h)]]
+        if self.kind == "circle":
+            return [circle_loop(self.pos, self.radius, n_circle)]
+        return [[self.to_world(p) for p in lp] for lp in self.loops]
+
+    def contains(self, w, margin):
+        """Is world point w inside the outline with at least 'margin' to the
+        edge?  Returns (inside, distance to edge)."""
+        if self.kind == "circle":
+            d = self.radius - dist(w, self.pos)
+            return d >= margin, d
+        shape = self.world_shape()
+        inside = point_in_shape(w, shape)
+        d = dist_to_boundary(w, shape)
+        return inside and d >= margin, d if inside else -d
+
+
+class Joint(object):
+    def __init__(self, kind, g0, g1, wpos):
+        self.kind = kind          # 'hinge' | 'fix'
+        self.g0 = g0
+        self.g1 = g1              # None = background
+        self.wpos = wpos          # world anchor at rest
+        self.p0 = None            # local anchors (filled by Scene.finish)
+        self.p1 = None
+        self.motor = False
+        self.speed = 1.0
+        self.torque = 100.0
+        self.ccw = True
+        self.eid = None
+        self.color = (0.25, 0.25, 0.25)
+
+
+class Scene(object):
+    def __init__(self, name, title, comment):
+        self.name = name
+        self.title = title
+        self.comment = comment
+        self.geoms = []
+        self.joints = []
+        self.meshes = []          # (gear geom 1, gear geom 2)
+        self.fourbars = []        # dicts, see add_fourbar
+        self.sliders = []         # (geom, direction)
+        self.pin_slots = []       # (pin geom, slider geom, point on slot axis, slot dir)
+        self.period = 2 * math.pi  # radians of the main motor for the sweep
+        self.samples = 72
+        self.exclude = []         # geoms listed in the sidecar (drivers)
+        self.notes = []
+        self._next_gid = 1
+        self._next_eid = 100
+        self._z = 0
+        self.planes = []
+        for pos, ang in (((-1000.0, 0.0), 0.0), ((0.0, -1000.0), math.pi / 2),
+                         ((1000.0, 0.0), math.pi), ((0.0, 1000.0), -math.pi / 2)):
+            self.planes.append((self._gid(), self._eid(), pos, ang))
+
+    # -- id counters --------------------------------------------------------
+    def _gid(self):
+        g = self._next_gid
+        self._next_gid += 1
+        return g
+
+    def _eid(self):
+        e = self._next_eid
+        self._next_eid += 1
+        return e
+
+    # -- geoms --------------------------------------------------------------
+    def _add(self, g, body, collide):
+        g.gid = self._gid()
+        g.eid = self._eid()
+        self._z += 1
+        g.zdepth = self._z
+        if body == NEW:
+            g.body = g.eid         # Algodoo uses an entity id as body id
+        elif isinstance(body, Geom):
+            g.body = body.body     # welded to that geom's rigid body
+        else:
+            g.body = int(body)
+        g.collide = collide
+        self.geoms.append(g)
+        return g
+
+    def box(self, name, center, w, h, angle=0.0, color=(0.6, 0.6, 0.6),
+            body=NEW, collide=None):
+        g = Geom("box", name, color)
+        g.pos = center
+        g.angle = angle
+        g.size = (w, h)
+        return self._add(g, body, collide)
+
+    def bar(self, name, p, q, width=0.25, ext=0.15, color=(0.6, 0.6, 0.6),
+            body=NEW, collide=None):
+        """Straight bar (box) whose hinge points p, q lie on its axis, 'ext'
+        from the ends; width 0.25 keeps anchors 0.125 m from the long edges."""
+        c = lerp(p, q, 0.5)
+        return self.box(name, c, dist(p, q) + 2 * ext, width, angle_of(sub(q, p)),
+                        color, body, collide)
+
+    def circle(self, name, center, r, color=(0.6, 0.6, 0.6), body=NEW, collide=None):
+        g = Geom("circle", name, color)
+        g.pos = center
+        g.radius = r
+        return self._add(g, body, collide)
+
+    def polygon(self, name, world_loops, color=(0.6, 0.6, 0.6), body=NEW,
+                collide=None):
+        """Polygon given in world coordinates; pos becomes the area centroid
+        and the stored loops are relative to it (angle 0)."""
+        _, c = shape_area_centroid(world_loops)
+        c = (rnd(c[0]), rnd(c[1]))
+        loops = [[(rnd(p[0] - c[0]), rnd(p[1] - c[1])) for p in lp] for lp in world_loops]
+        # recentre once more on the rounded coordinates (error ~1e-11)
+        _, c2 = shape_area_centroid(loops)
+        g = Geom("polygon", name, color)
+        g.pos = (c[0] + c2[0], c[1] + c2[1])
+        g.loops = [[(rnd(p[0] - c2[0]), rnd(p[1] - c2[1])) for p in lp] for lp in loops]
+        return self._add(g, body, collide)
+
+    def gear(self, name, spec, center, phase, color, body=NEW, collide=1):
+        g = self.polygon(name, [spec.outline(phase, center)], color, body, collide)
+        g.gear = spec
+        g.gear_phase = phase
+        g.gear_center = center
+        return g
+
+    def base_box(self, center, w=1.4, h=0.4):
+        """The chassis base of the paper: a small brown box glued to the
+        background that nothing hinges to; collides with nothing."""
+        g = self.box("base", center, w, h, 0.0, BROWN, body=0, collide=0)
+        g.glued = True
+        g.role = "base"
+        return g
+
+    # -- joints -------------------------------------------------------------
+    def hinge(self, g0, g1, wpos, motor=None, color=(0.2, 0.2, 0.2)):
+        """Hinge at world point wpos; g1=None means the background.
+        motor = (speed rad/s, ccw bool, torque N*m) or None."""
+        j = Joint("hinge", g0, g1, wpos)
+        j.eid = self._eid()
+        j.color = color
+        if motor:
+            j.motor = True
+            j.speed, j.ccw, j.torque = motor
+        self.joints.append(j)
+        return j
+
+    def fix(self, g0, g1, wpos):
+        j = Joint("fix", g0, g1, wpos)
+        j.eid = self._eid()
+        self.joints.append(j)
+        return j
+
+    # -- kinematic annotations (not written to the file) ---------------------
+    def mesh(self, g1, g2):
+        self.meshes.append((g1, g2))
+
+    def still(self, g):
+        """This part is expected to stay at rest (balanced, untouched)."""
+        g.role = "still"
+
+    def slider(self, g, direction):
+        self.sliders.append((g, direction))
+
+    def pin_slot(self, pin, slider, point, direction):
+        self.pin_slots.append((pin, slider, point, direction))
+
+    def add_fourbar(self, name, O, P, Q, G, crank_geom):
+        """Crank-rocker: ground pivots O (crank) and G (rocker), crank pin P,
+        coupler-rocker joint Q (all world points at rest)."""
+        self.fourbars.append(dict(name=name, O=O, P=P, Q=Q, G=G, crank=crank_geom))
+
+    # -- finishing ------------------------------------------------------------
+    def finish(self):
+        """Convert joint anchors to local coordinates (rounded)."""
+        for j in self.joints:
+            l0 = j.g0.to_local(j.wpos)
+            j.p0 = (rnd(l0[0]), rnd(l0[1]))
+            if j.g1 is None:
+                j.p1 = (rnd(j.wpos[0]), rnd(j.wpos[1]))
+            else:
+                l1 = j.g1.to_local(j.wpos)
+                j.p1 = (rnd(l1[0]), rnd(l1[1]))
+        for g in self.geoms:
+            g.pos = (rnd(g.pos[0]), rnd(g.pos[1]))
+            g.angle = rnd(g.angle)
+
+    def moving_bodies(self):
+        out = []
+        for g in self.geoms:
+            if g.body != 0 and g.body not in out:
+                out.append(g.body)
+        return out
+
+    def motors(self):
+        return [j for j in self.joints if j.kind == "hinge" and j.motor]
+
+    def hinged_pairs(self):
+        s = set()
+        for j in self.joints:
+            if j.kind == "hinge" and j.g1 is not None:
+                s.add((j.g0.gid, j.g1.gid))
+                s.add((j.g1.gid, j.g0.gid))
+        return s
+
+
+# ---------------------------------------------------------------------------
+# .phn writer
+# ---------------------------------------------------------------------------
+
+
+def block(head, props):
+    """One Thyme statement: props is a list of (key, value-text)."""
+    lines = [head + " {"]
+    for i, (k, v) in enumerate(props):
+        lines.append("    %s := %s%s" % (k, v, ";" if i < len(props) - 1 else ""))
+    lines.append("};")
+    return "\n".join(lines)
+
+
+def color_text(c):
+    return fmt_vec((c[0], c[1], c[2], 1.0))
+
+
+def geom_props(g):
+    p = [("geomID", fmt(g.gid)), ("entityID", fmt(g.eid)), ("body", fmt(g.body))]
+    if g.kind == "polygon":
+        p.insert(0, ("surfaces", "[" + ", ".join(
+            "[" + ", ".join(fmt_vec(q) for q in lp) + "]" for lp in g.loops) + "]"))
+    p += [("pos", fmt_vec(g.pos)), ("angle", fmt(g.angle))]
+    if g.kind == "box":
+        p.append(("size", fmt_vec(g.size)))
+    if g.kind == "circle":
+        p.append(("radius", fmt(g.radius)))
+    p += [("density", fmt(g.density)), ("friction", fmt(g.friction)),
+          ("restitution", fmt(g.restitution)), ("collideSet", fmt(g.collide)),
+          ("heteroCollide", "false"), ("glued", fmt(g.glued)),
+          ("color", color_text(g.color)), ("zDepth", fmt(g.zdepth)),
+          ("layer", "0"), ("vel", "[0, 0]"), ("angvel", "0"),
+          ("killer", "false"), ("timeToLive", "+inf"),
+          ("onCollide", "(e)=>{}")]
+    return p
+
+
+def write_phn(sc, path):
+    out = []
+    out.append("\ufeff// FileVersion 21")
+    out.append("// Algodoo scene created by mechfab tools/gen_examples.py")
+    out.append("// mechfab example: " + sc.comment)
+    out.append("")
+    out.append("FileInfo -> {\n    title = \"%s\";\n    author = \"mechfab\";\n"
+               "    version = 21\n};" % sc.title)
+    out.append("Sim -> {\n    gravitySwitch = true;\n    gravityStrength = 9.8000002;\n"
+               "    gravityAngleOffset = 0;\n    frequency = 60\n};")
+    out.append(block("Scene.addLayer", [("visible", "true"), ("color", "[1, 1, 1, 1]"),
+                                        ("id", "0"), ("dynamic", "true")]))
+    for gid, eid, pos, ang in sc.planes:
+        out.append(block("Scene.addPlane", [
+            ("geomID", fmt(gid)), ("entityID", fmt(eid)), ("body", "0"),
+            ("pos", fmt_vec(pos)), ("angle", fmt(ang)), ("killer", "true"),
+            ("collideSet", "1023"), ("heteroCollide", "false"), ("glued", "false"),
+            ("friction", "0.5"), ("restitution", "0.5"),
+            ("color", "[0.1, 0.1, 0.1, 1]"), ("zDepth", "0"), ("layer", "0"),
+            ("timeToLive", "+inf"), ("onCollide", "(e)=>{}")]))
+    head = {"box": "Scene.addBox", "circle": "Scene.addCircle", "polygon": "Scene.addPolygon"}
+    for g in sc.geoms:
+        out.append(block(head[g.kind], geom_props(g)))
+    z = len(sc.geoms)
+    for j in sc.joints:
+        z += 1
+        props = [("geom0", fmt(j.g0.gid)), ("geom0pos", fmt_vec(j.p0)),
+                 ("geom1", fmt(0 if j.g1 is None else j.g1.gid)),
+                 ("geom1pos", fmt_vec(j.p1))]
+        if j.kind == "hinge":
+            props += [("motor", fmt(j.motor)), ("motorSpeed", fmt(j.speed)),
+                      ("motorTorque", fmt(j.torque)), ("ccw", fmt(j.ccw)),
+                      ("impulseLimit", "+inf"), ("autoBrake", "false"),
+                      ("entityID", fmt(j.eid)), ("size", "0.2"),
+                      ("color", color_text(j.color)), ("zDepth", fmt(z)),
+                      ("layer", "0")]
+            out.append(block("Scene.addHinge", props))
+        else:
+            props += [("entityID", fmt(j.eid)), ("size", "0.2"),
+                      ("color", color_text((0.3, 0.3, 0.3))), ("zDepth", fmt(z)),
+                      ("layer", "0")]
+            out.append(block("Scene.addFixjoint", props))
+    text = "\n".join(out) + "\n"
+    with open(path, "w", encoding="utf-8", newline="\n") as f:
+        f.write(text)
+    return text
+
+
+# ---------------------------------------------------------------------------
+# Read-back check: a tiny parser for the subset written above
+# ---------------------------------------------------------------------------
+
+
+def parse_value(s):
+    s = s.strip()
+    if s.startswith("["):
+        depth = 0
+        items, cur = [], ""
+        for ch in s[1:-1]:
+            if ch == "[":
+                depth += 1
+            elif ch == "]":
+                depth -= 1
+            if ch == "," and depth == 0:
+                items.append(cur)
+                cur = ""
+            else:
+                cur += ch
+        if cur.strip():
+            items.append(cur)
+        return [parse_value(i) for i in items]
+    if s in ("true", "false"):
+        return s == "true"
+    if s == "+inf":
+        return float("inf")
+    if re.match(r"^-?\d+$", s):
+        return int(s)
+    if re.match(r"^-?\d+\.\d+$", s):
+        return float(s)
+    return s
+
+
+def read_back(text):
+    """Split into statements and parse 'key := value' pairs.  Checks the
+    dialect rules (BOM, header, '};' terminators, plain decimal numbers)."""
+    errors = []
+    if not text.startswith("\ufeff// FileVersion 21\n"):
+        errors.append("bad header")
+    if re.search(r"\d[eE][-+]?\d", text):
+        errors.append("exponent notation found")
+    stmts = []
+    body = text.lstrip("\ufeff")
+    for m in re.finditer(r"^(Scene\.add\w+|FileInfo|Sim) (?:-> )?\{\n(.*?)\n\};$",
+                         body, re.S | re.M):
+        props = {}
+        lines = m.group(2).split("\n")
+        for i, ln in enumerate(lines):
+            ln = ln.strip()
+            if i < len(lines) - 1:
+                if not ln.endswith(";"):
+                    errors.append("missing ';' in " + m.group(1))
+                ln = ln[:-1]
+            elif ln.endswith(";"):
+                errors.append("trailing ';' on last property in " + m.group(1))
+            sep = " := " if " := " in ln else " = "
+            k, v = ln.split(sep, 1)
+            props[k.strip()] = v if k.strip() == "onCollide" else parse_value(v)
+        stmts.append((m.group(1), props))
+    n_blocks = len(re.findall(r"^\};$", body, re.M))
+    if n_blocks != len(stmts):
+        errors.append("unparsed statements: %d blocks vs %d parsed" % (n_blocks, len(stmts)))
+    return stmts, errors
+
+
+# ---------------------------------------------------------------------------
+# Kinematics: poses of all rigid bodies as functions of time
+# ---------------------------------------------------------------------------
+#
+# Each moving body b has a pose q_b = (tx, ty, th): a world point p of the
+# body at rest moves to R(th) p + (tx, ty).  Constraints:
+#   hinge:       X_b0(a) - X_b1(a) = 0                  (2 equations)
+#   motor:       th_b0 - th_b1 = +-speed * t            (1)
+#   gear mesh:   z1 th_1 + z2 th_2 = 0  (both on fixed axles)  (1)
+#   still part:  th = 0                                 (1)
+#   slider:      th = 0, n . t = 0                      (2)
+#   pin in slot: n(th_s) . (X_pin(p) - X_s(s0)) = 0     (1)
+# Solved by Gauss-Newton with an analytic Jacobian, warm-started along t.
+
+
+def solve_linear(A, b):
+    """Gaussian elimination with partial pivoting (A is modified)."""
+    n = len(A)
+    M = [A[i][:] + [b[i]] for i in range(n)]
+    for c in range(n):
+        p = max(range(c, n), key=lambda r: abs(M[r][c]))
+        if abs(M[p][c]) < 1e-300:
+            raise ZeroDivisionError
+        M[c], M[p] = M[p], M[c]
+        inv = 1.0 / M[c][c]
+        for r in range(c + 1, n):
+            f = M[r][c] * inv
+            if f != 0.0:
+                row_r, row_c = M[r], M[c]
+                for k in range(c, n + 1):
+                    row_r[k] -= f * row_c[k]
+    x = [0.0] * n
+    for r in range(n - 1, -1, -1):
+        s = M[r][n] - sum(M[r][k] * x[k] for k in range(r + 1, n))
+        x[r] = s / M[r][r]
+    return x
+
+
+class Kinematics(object):
+    def __init__(self, sc):
+        self.sc = sc
+        self.bodies = sc.moving_bodies()
+        self.index = dict((b, i) for i, b in enumerate(self.bodies))
+        self.n = 3 * len(self.bodies)
+        mot = sc.motors()
+        self.main = mot[0] if mot else None
+
+    def col(self, body):
+        return None if body == 0 else 3 * self.index[body]
+
+    @staticmethod
+    def xform(q, c, p):
+        """World position of rest-world point p of the body with pose at q[c]."""
+        if c is None:
+            return p
+        tx, ty, th = q[c], q[c + 1], q[c + 2]
+        cs, sn = math.cos(th), math.sin(th)
+        return (cs * p[0] - sn * p[1] + tx, sn * p[0] + cs * p[1] + ty)
+
+    @staticmethod
+    def dxform(q, c, p):
+        """d X / d th for the same point."""
+        th = q[c + 2]
+        cs, sn = math.cos(th), math.sin(th)
+        return (-sn * p[0] - cs * p[1], cs * p[0] - sn * p[1])
+
+    def equations(self, q, t):
+        """Residual vector and Jacobian rows (as sparse dicts)."""
+        sc = self.sc
+        res, rows = [], []
+
+        def angle_eq(coeffs, target):
+            r = -target
+            row = {}
+            for body, k in coeffs:
+                c = self.col(body)
+                if c is not None:
+                    r += k * q[c + 2]
+                    row[c + 2] = row.get(c + 2, 0.0) + k
+            res.append(r)
+            rows.append(row)
+
+        for j in sc.joints:
+            if j.kind != "hinge":
+                continue
+            b0 = j.g0.body
+            b1 = 0 if j.g1 is None else j.g1.body
+            if b0 == b1:
+                continue
+            c0, c1 = self.col(b0), self.col(b1)
+            x0 = self.xform(q, c0, j.wpos)
+            x1 = self.xform(q, c1, j.wpos)
+            for k in (0, 1):
+                row = {}
+                if c0 is not None:
+                    row[c0 + k] = 1.0
+                    row[c0 + 2] = self.dxform(q, c0, j.wpos)[k]
+                if c1 is not None:
+                    row[c1 + k] = row.get(c1 + k, 0.0) - 1.0
+                    row[c1 + 2] = row.get(c1 + 2, 0.0) - self.dxform(q, c1, j.wpos)[k]
+                res.append(x0[k] - x1[k])
+                rows.append(row)
+            if j.motor:
+                sgn = 1.0 if j.ccw else -1.0
+                angle_eq([(b0, 1.0), (b1, -1.0)], sgn * j.speed * t)
+        for g1, g2 in sc.meshes:
+            angle_eq([(g1.body, float(g1.gear.z)), (g2.body, float(g2.gear.z))], 0.0)
+        done = set()
+        for g in sc.geoms:
+            if g.role == "still" and g.body not in done:
+                done.add(g.body)
+                angle_eq([(g.body, 1.0)], 0.0)
+        for g, d in sc.sliders:
+            angle_eq([(g.body, 1.0)], 0.0)
+            c = self.col(g.body)
+            n = (-d[1], d[0])
+            res.append(n[0] * q[c] + n[1] * q[c + 1])
+            rows.append({c: n[0], c + 1: n[1]})
+        for pin, sl, s0, d in sc.pin_slots:
+            cp, cs = self.col(pin.body), self.col(sl.body)
+            n0 = (-d[1], d[0])
+            th = q[cs + 2]
+            n = rot(n0, th)
+            dn = rot(n0, th + math.pi / 2)
+            xp = self.xform(q, cp, pin.pos)
+            xs = self.xform(q, cs, s0)
+            diff = sub(xp, xs)
+            res.append(dot(n, diff))
+            row = {}
+            dxp = self.dxform(q, cp, pin.pos)
+            row[cp] = n[0]
+            row[cp + 1] = n[1]
+            row[cp + 2] = dot(n, dxp)
+            dxs = self.dxform(q, cs, s0)
+            row[cs] = row.get(cs, 0.0) - n[0]
+            row[cs + 1] = row.get(cs + 1, 0.0) - n[1]
+            row[cs + 2] = row.get(cs + 2, 0.0) - dot(n, dxs) + dot(dn, diff)
+            res.append(0.0) if False else None
+            rows.append(row)
+        return res, rows
+
+    def normal_matrix(self, rows):
+        n = self.n
+        A = [[0.0] * n for _ in range(n)]
+        for row in rows:
+            items = list(row.items())
+            for i, a in items:
+                Ai = A[i]
+                for k, b in items:
+                    Ai[k] += a * b
+        return A
+
+    def solve(self, q, t, iters=30):
+        q = q[:]
+        for _ in range(iters):
+            res, rows = self.equations(q, t)
+            err = max(abs(r) for r in res) if res else 0.0
+            if err < 1e-12:
+                break
+            A = self.normal_matrix(rows)
+            g = [0.0] * self.n
+            for r, row in zip(res, rows):
+                for i, a in row.items():
+                    g[i] -= a * r
+            for i in range(self.n):
+                A[i][i] += 1e-12
+            dq = solve_linear(A, g)
+            q = [a + b for a, b in zip(q, dq)]
+        res, rows = self.equations(q, t)
+        err = max(abs(r) for r in res) if res else 0.0
+        return q, err, rows
+
+    def min_singular(self, rows):
+        """Smallest singular value of the Jacobian (inverse iteration on
+        J^T J).  Near zero = singular pose or an unconstrained body."""
+        A = self.normal_matrix(rows)
+        n = self.n
+        if n == 0:
+            return 1.0
+        x = [1.0 / math.sqrt(n)] * n
+        lam = 0.0
+        for _ in range(12):
+            try:
+                y = solve_linear([r[:] for r in A], x)
+            except ZeroDivisionError:
+                return 0.0
+            ny = math.sqrt(sum(v * v for v in y))
+            if ny == 0:
+                return 0.0
+            lam = 1.0 / ny
+            x = [v / ny for v in y]
+        return math.sqrt(max(lam, 0.0))
+
+    def sweep(self):
+        """Poses at sc.samples+1 times over one period.  Returns a list of
+        (t, q) plus the worst residual and smallest singular value."""
+        sc = self.sc
+        speed = self.main.speed if self.main else 1.0
+        T = sc.period / speed
+        q = [0.0] * self.n
+        out = []
+        worst_err, worst_sv = 0.0, float("inf")
+        prev = None
+        for k in range(sc.samples + 1):
+            t = T * k / sc.samples
+            guess = q
+            if prev is not None:  # linear predictor
+                guess = [2 * a - b for a, b in zip(q, prev)]
+            qn, err, rows = self.solve(guess, t)
+            if err > 1e-8:       # retry from the previous pose
+                qn, err, rows = self.solve(q, t, iters=60)
+            prev, q = q, qn
+            worst_err = max(worst_err, err)
+            if k % 3 == 0:
+                worst_sv = min(worst_sv, self.min_singular(rows))
+            out.append((t, q))
+        return out, worst_err, worst_sv
+
+    def body_xform(self, q, body):
+        c = self.col(body)
+        if c is None:
+            return (0.0, 0.0, 0.0)
+        return (q[c], q[c + 1], q[c + 2])
+
+
+def place_shape(shape, pose):
+    tx, ty, th = pose
+    if tx == 0 and ty == 0 and th == 0:
+        return shape
+    cs, sn = math.cos(th), math.sin(th)
+    return [[(cs * x - sn * y + tx, sn * x + cs * y + ty) for x, y in lp] for lp in shape]
