@@ -1025,7 +1025,6 @@ class Kinematics(object):
             row[cs] = row.get(cs, 0.0) - n[0]
             row[cs + 1] = row.get(cs + 1, 0.0) - n[1]
             row[cs + 2] = row.get(cs + 2, 0.0) - dot(n, dxs) + dot(dn, diff)
-            res.append(0.0) if False else None
             rows.append(row)
         return res, rows
 
@@ -1119,3 +1118,341 @@ def place_shape(shape, pose):
         return shape
     cs, sn = math.cos(th), math.sin(th)
     return [[(cs * x - sn * y + tx, sn * x + cs * y + ty) for x, y in lp] for lp in shape]
+
+
+# ---------------------------------------------------------------------------
+# Checks
+# ---------------------------------------------------------------------------
+
+ANCHOR_MARGIN = 0.1     # hinge anchors at least this far inside outlines
+Y_MIN = 0.5             # everything stays above this height
+CONFLICT_MARGIN = 0.08  # parts closer than this must not share a collide bit
+
+
+class Checker(object):
+    def __init__(self, sc, verbose=True):
+        self.sc = sc
+        self.verbose = verbose
+        self.errors = []
+        self.info = {}
+
+    def fail(self, msg):
+        self.errors.append(msg)
+
+    def log(self, msg):
+        if self.verbose:
+            print("    " + msg)
+
+    # -- static checks --------------------------------------------------------
+    def check_ids(self):
+        sc = self.sc
+        gids = [p[0] for p in sc.planes] + [g.gid for g in sc.geoms]
+        eids = [p[1] for p in sc.planes] + [g.eid for g in sc.geoms] + \
+            [j.eid for j in sc.joints]
+        if len(set(gids)) != len(gids) or min(gids) <= 0:
+            self.fail("geomIDs not unique/positive")
+        if len(set(eids)) != len(eids):
+            self.fail("entityIDs not unique")
+        known = set(g.gid for g in sc.geoms)
+        for j in sc.joints:
+            if j.g0.gid not in known or (j.g1 is not None and j.g1.gid not in known):
+                self.fail("joint %d references a missing geom" % j.eid)
+            if j.kind == "fix" and j.g1 is not None and j.g0.body != j.g1.body:
+                self.fail("fixjoint %d joins different bodies" % j.eid)
+            if j.kind == "hinge" and j.g1 is not None and j.g0.body == j.g1.body:
+                self.fail("hinge %d inside one rigid body" % j.eid)
+        for g in sc.geoms:
+            if g.body == 0 and g.role not in ("base", "guide"):
+                self.fail("%s: unexpected background geom" % g.name)
+
+    def check_polygons(self):
+        for g in self.sc.geoms:
+            if g.kind != "polygon":
+                continue
+            area, c = shape_area_centroid(g.loops)
+            if loop_area(g.loops[0]) <= 0:
+                self.fail("%s: outer loop not CCW" % g.name)
+            for h in g.loops[1:]:
+                if loop_area(h) >= 0:
+                    self.fail("%s: hole not CW" % g.name)
+                if not point_in_shape(h[0], [g.loops[0]]):
+                    self.fail("%s: hole outside outer loop" % g.name)
+            if abs(c[0]) > 1e-9 or abs(c[1]) > 1e-9:
+                self.fail("%s: centroid (%g, %g) not at local origin" % (g.name, c[0], c[1]))
+            if not loop_is_simple(g.loops):
+                self.fail("%s: polygon not simple" % g.name)
+
+    def world_anchor(self, g, p):
+        return p if g is None else g.to_world(p)
+
+    def check_joints(self):
+        """Anchors inside both outlines; written anchors coincide in world
+        coordinates (loop closure at rest)."""
+        worst = 0.0
+        for j in self.sc.joints:
+            w0 = self.world_anchor(j.g0, j.p0)
+            w1 = self.world_anchor(j.g1, j.p1)
+            worst = max(worst, dist(w0, w1))
+            for g in (j.g0, j.g1):
+                if g is None:
+                    continue
+                ok, d = g.contains(w0, ANCHOR_MARGIN)
+                if not ok:
+                    self.fail("%s anchor at (%.3f, %.3f) not inside %s (edge distance %.3f)"
+                              % (j.kind, w0[0], w0[1], g.name, d))
+        if worst > 1e-6:
+            self.fail("joint anchors do not coincide (%.2e m)" % worst)
+        self.info["closure"] = worst
+
+    def check_fourbars(self):
+        rows = []
+        for fb in self.sc.fourbars:
+            a = dist(fb["O"], fb["P"])   # crank
+            b = dist(fb["P"], fb["Q"])   # coupler
+            c = dist(fb["G"], fb["Q"])   # rocker
+            d = dist(fb["O"], fb["G"])   # ground
+            ls = sorted([a, b, c, d])
+            grashof = ls[0] + ls[3] <= ls[1] + ls[2] - 1e-9
+            crank_shortest = a < min(b, c, d) - 1e-9
+            if not (grashof and crank_shortest):
+                self.fail("four-bar %s is not a Grashof crank-rocker "
+                          "(crank %.3f coupler %.3f rocker %.3f ground %.3f)"
+                          % (fb["name"], a, b, c, d))
+            # transmission angle extremes (crank along the ground line)
+            mus = []
+            for x in (d - a, d + a):
+                cm = (b * b + c * c - x * x) / (2 * b * c)
+                mus.append(math.degrees(math.acos(max(-1.0, min(1.0, cm)))))
+            dev = max(abs(90 - m) for m in mus)
+            if dev > 60:
+                self.fail("four-bar %s: poor transmission angle (%.0f..%.0f deg)"
+                          % (fb["name"], mus[0], mus[1]))
+            # the four points must be hinge locations at rest
+            locs = [j.wpos for j in self.sc.joints if j.kind == "hinge"]
+            for key in "OPQG":
+                if min(dist(fb[key], w) for w in locs) > 1e-9:
+                    self.fail("four-bar %s: point %s is not a hinge" % (fb["name"], key))
+            rows.append((fb["name"], a, b, c, d, ls[0] + ls[3], ls[1] + ls[2], mus))
+            self.log("four-bar %-10s crank %.3f coupler %.3f rocker %.3f ground %.3f | "
+                     "s+l=%.3f <= p+q=%.3f | transmission %.0f..%.0f deg"
+                     % (fb["name"], a, b, c, d, ls[0] + ls[3], ls[1] + ls[2], mus[0], mus[1]))
+        self.info["fourbars"] = rows
+
+    # -- kinematic sweep -------------------------------------------------------
+    def run_sweep(self):
+        sc = self.sc
+        kin = Kinematics(sc)
+        self.kin = kin
+        poses, err, sv = kin.sweep()
+        self.poses = poses
+        self.info["sweep_residual"] = err
+        self.info["sweep_min_sv"] = sv
+        self.log("kinematic sweep: %d bodies, %d samples, max residual %.1e, "
+                 "min singular value %.3f" % (len(kin.bodies), len(poses), err, sv))
+        if err > 1e-7:
+            self.fail("kinematic sweep does not converge (residual %.1e): locked or "
+                      "singular mechanism" % err)
+        if sv < 2e-3:
+            self.fail("singular/underconstrained pose in sweep (sigma_min %.1e)" % sv)
+        rest = dict((g.gid, g.world_shape()) for g in sc.geoms)
+        self.rest = rest
+        frames = []
+        for t, q in poses:
+            shapes = {}
+            for g in sc.geoms:
+                pose = kin.body_xform(q, g.body)
+                s = place_shape(rest[g.gid], pose)
+                shapes[g.gid] = (s, shape_bbox(s))
+            frames.append(shapes)
+        self.frames = frames
+
+    def pair_candidates(self):
+        sc = self.sc
+        hinged = sc.hinged_pairs()
+        out = []
+        gs = sc.geoms
+        for i in range(len(gs)):
+            for k in range(i + 1, len(gs)):
+                a, b = gs[i], gs[k]
+                if a.body == b.body:
+                    continue
+                if (a.gid, b.gid) in hinged:
+                    continue
+                out.append((a, b))
+        return out
+
+    def assign_collide_sets(self):
+        """Geoms created with collide=None get one collision layer bit
+        (B..J) that no part they ever overlap or approach shares, so that
+        overlapping parts never collide."""
+        sc = self.sc
+        auto = [g for g in sc.geoms if g.collide is None]
+        if not auto:
+            return
+        nbr = dict((g.gid, set()) for g in sc.geoms)
+        byid = dict((g.gid, g) for g in sc.geoms)
+        for a, b in self.pair_candidates():
+            if a.collide is not None and b.collide is not None:
+                continue
+            for fr in self.frames:
+                sa, ba = fr[a.gid]
+                sb, bb = fr[b.gid]
+                if bbox_gap(ba, bb) > CONFLICT_MARGIN:
+                    continue
+                if shapes_overlap(sa, sb, ba, bb) or \
+                   shapes_min_distance(sa, sb, CONFLICT_MARGIN) < CONFLICT_MARGIN:
+                    nbr[a.gid].add(b.gid)
+                    nbr[b.gid].add(a.gid)
+                    break
+        order = sorted(auto, key=lambda g: (-len(nbr[g.gid]), g.gid))
+        for g in order:
+            used = 0
+            for h in nbr[g.gid]:
+                if byid[h].collide:
+                    used |= byid[h].collide
+            for bit in range(1, 10):
+                if not used & (1 << bit):
+                    g.collide = 1 << bit
+                    break
+            else:
+                g.collide = 0
+                sc.notes.append("%s: no free collision layer, collideSet 0" % g.name)
+
+    def check_sweep_collisions(self):
+        """Colliding pairs must never overlap; report their closest approach.
+        Everything stays above Y_MIN; the base box stays clear."""
+        sc = self.sc
+        contacts = {}
+        for a, b in self.pair_candidates():
+            if not (a.collide & b.collide):
+                continue
+            closest = 1.0
+            for k, fr in enumerate(self.frames):
+                sa, ba = fr[a.gid]
+                sb, bb = fr[b.gid]
+                if bbox_gap(ba, bb) > 0.3:
+                    continue
+                if shapes_overlap(sa, sb, ba, bb):
+                    self.fail("%s and %s (collide %d/%d) overlap at sample %d"
+                              % (a.name, b.name, a.collide, b.collide, k))
+                    closest = 0.0
+                    break
+                closest = min(closest, shapes_min_distance(sa, sb, 0.3))
+            if closest < 0.3:
+                contacts[(a.name, b.name)] = closest
+        self.info["contacts"] = contacts
+        for (na, nb), d in sorted(contacts.items()):
+            self.log("closest approach over the sweep %-14s - %-14s %.4f m" % (na, nb, d))
+        low = min(fr[g.gid][1][1] for fr in self.frames for g in sc.geoms)
+        self.info["ymin"] = low
+        if low < Y_MIN:
+            self.fail("a part goes down to y = %.3f (< %.1f)" % (low, Y_MIN))
+        ext = [min(fr[g.gid][1][0] for fr in self.frames for g in sc.geoms),
+               max(fr[g.gid][1][2] for fr in self.frames for g in sc.geoms),
+               max(fr[g.gid][1][3] for fr in self.frames for g in sc.geoms)]
+        self.info["extent"] = (ext[0], low, ext[1], ext[2])
+        for base in [g for g in sc.geoms if g.role == "base"]:
+            sb, bb = self.frames[0][base.gid]
+            for g in sc.geoms:
+                if g.body == 0:
+                    continue
+                for fr in self.frames:
+                    s, b = fr[g.gid]
+                    if bbox_gap(bb, b) < 0.05 and (shapes_overlap(sb, s, bb, b) or
+                                                   shapes_min_distance(sb, s, 0.05) < 0.05):
+                        self.fail("base box is within 5 cm of %s during the motion" % g.name)
+                        break
+
+    def check_rest_overlaps(self):
+        for a, b in self.pair_candidates():
+            if a.collide & b.collide:
+                if shapes_overlap(self.rest[a.gid], self.rest[b.gid]):
+                    self.fail("%s and %s overlap at rest and can collide" % (a.name, b.name))
+
+    def check_gears(self):
+        """Clearance of each meshing pair at rest, then while rolling the two
+        gears through two tooth pitches at the exact ratio (independently of
+        the rest of the scene)."""
+        rows = []
+        for g1, g2 in self.sc.meshes:
+            s1, s2 = g1.gear, g2.gear
+            c1, c2 = g1.gear_center, g2.gear_center
+            a = dist(c1, c2)
+            if abs(a - (s1.r + s2.r)) > 1e-9 or abs(s1.m - s2.m) > 1e-12:
+                self.fail("%s/%s: centre distance %.4f != m(z1+z2)/2" % (g1.name, g2.name, a))
+            err = mesh_phase_error(s1, g1.gear_phase, c1, s2, g2.gear_phase, c2)
+            if err > 1e-6:
+                self.fail("%s/%s: teeth not centred (phase error %.3f pitch)"
+                          % (g1.name, g2.name, err))
+            r1, r2 = self.rest[g1.gid], self.rest[g2.gid]
+            d_rest = shapes_min_distance(r1, r2, 0.3)
+            if shapes_overlap(r1, r2):
+                d_rest = 0.0
+            d_min = d_rest
+            n = 40
+            for k in range(1, n + 1):
+                th1 = 2 * s1.pitch_angle * k / n
+                th2 = -th1 * s1.z / s2.z
+                a1 = place_shape(r1, rot_about(c1, th1))
+                a2 = place_shape(r2, rot_about(c2, th2))
+                if shapes_overlap(a1, a2):
+                    d_min = 0.0
+                    break
+                d_min = min(d_min, shapes_min_distance(a1, a2, 0.3))
+            if not (0.0 < d_rest < 0.05) or d_min <= 0.0:
+                self.fail("%s/%s: bad clearance (rest %.4f, rolling min %.4f)"
+                          % (g1.name, g2.name, d_rest, d_min))
+            rows.append((g1.name, g2.name, s1.z, s2.z, s1.m, d_rest, d_min))
+            self.log("gear mesh %-8s z=%-3d - %-8s z=%-3d m=%.3f: clearance at rest %.4f m, "
+                     "min while rolling %.4f m" % (g1.name, s1.z, g2.name, s2.z, s1.m,
+                                                 d_rest, d_min))
+        self.info["gears"] = rows
+
+    def check_readback(self, text):
+        stmts, errs = read_back(text)
+        for e in errs:
+            self.fail("read-back: " + e)
+        sc = self.sc
+        geo = [p for k, p in stmts if k in ("Scene.addBox", "Scene.addCircle", "Scene.addPolygon")]
+        if len(geo) != len(sc.geoms):
+            self.fail("read-back: %d geoms parsed, %d expected" % (len(geo), len(sc.geoms)))
+        byid = dict((g.gid, g) for g in sc.geoms)
+        for p in geo:
+            g = byid.get(p.get("geomID"))
+            if g is None or dist(tuple(p["pos"]), g.pos) > 1e-9 or p["body"] != g.body:
+                self.fail("read-back: geom %s differs" % p.get("geomID"))
+        nj = sum(1 for k, _ in stmts if k in ("Scene.addHinge", "Scene.addFixjoint"))
+        if nj != len(sc.joints):
+            self.fail("read-back: %d joints parsed, %d expected" % (nj, len(sc.joints)))
+        planes = sum(1 for k, _ in stmts if k == "Scene.addPlane")
+        if planes != 4:
+            self.fail("read-back: %d planes" % planes)
+
+    def run(self):
+        self.sc.finish()
+        self.check_ids()
+        self.check_polygons()
+        self.check_joints()
+        self.check_fourbars()
+        self.run_sweep()
+        self.assign_collide_sets()
+        self.check_rest_overlaps()
+        self.check_gears()
+        self.check_sweep_collisions()
+        return not self.errors
+
+
+def rot_about(c, th):
+    """Pose (tx, ty, th) of a rotation by th about point c."""
+    r = rot(c, th)
+    return (c[0] - r[0], c[1] - r[1], th)
+
+
+def counts(sc):
+    parts = [g for g in sc.geoms if g.role != "base"]
+    hinges = [j for j in sc.joints if j.kind == "hinge"]
+    return dict(geoms=len(parts), bodies=len(set(g.body for g in parts if g.body != 0)),
+                hinges=len(hinges), fixjoints=len(sc.joints) - len(hinges),
+                motors=len(sc.motors()),
+                bg_hinges=sum(1 for j in hinges if j.g1 is None),
+                base=sum(1 for g in sc.geoms if g.role == "base"))
