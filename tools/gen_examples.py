@@ -1456,3 +1456,452 @@ def counts(sc):
                 motors=len(sc.motors()),
                 bg_hinges=sum(1 for j in hinges if j.g1 is None),
                 base=sum(1 for g in sc.geoms if g.role == "base"))
+
+
+# ---------------------------------------------------------------------------
+# Colours
+# ---------------------------------------------------------------------------
+
+ORANGE = (0.93, 0.55, 0.20)
+BLUE = (0.26, 0.52, 0.82)
+GREEN = (0.38, 0.70, 0.34)
+RED = (0.84, 0.30, 0.33)
+PURPLE = (0.58, 0.42, 0.78)
+YELLOW = (0.96, 0.80, 0.24)
+TEAL = (0.22, 0.68, 0.66)
+PINK = (0.93, 0.52, 0.70)
+SKY = (0.50, 0.76, 0.93)
+LIME = (0.67, 0.82, 0.30)
+CORAL = (0.96, 0.60, 0.45)
+SLATE = (0.45, 0.52, 0.62)
+DARKBROWN = (0.42, 0.27, 0.15)
+DRIVER = (0.36, 0.36, 0.40)       # scissor drivers (excluded from fabrication)
+CREAM = (0.96, 0.91, 0.76)
+
+GEAR_GAP = 0.02          # normal gap per flank between meshing teeth at rest
+THIN = GEAR_GAP / 2.0    # each gear's flanks are moved back by half of it
+
+
+def mesh_centre(spec1, c1, spec2, direction):
+    """Centre of gear 2 meshing with gear 1 at the standard distance."""
+    return polar(spec1.r + spec2.r, direction, c1)
+
+
+# ---------------------------------------------------------------------------
+# Scenes
+# ---------------------------------------------------------------------------
+
+
+def scene_gear_pair():
+    sc = Scene("gear-pair", "Gear pair",
+               "two involute spur gears (z=15 and z=25, module 0.12 m) on background "
+               "hinges, motor on the small gear")
+    s1, s2 = GearSpec(0.12, 15, THIN), GearSpec(0.12, 25, THIN)
+    c1 = (-1.2, 3.0)
+    c2 = mesh_centre(s1, c1, s2, 0.0)
+    ph1 = 0.0                                  # pinion tooth on the centre line
+    ph2 = mating_phase(s1, ph1, c1, s2, c2)    # -> wheel gap on the centre line
+    pinion = sc.gear("pinion", s1, c1, ph1, ORANGE)
+    wheel = sc.gear("wheel", s2, c2, ph2, BLUE)
+    sc.hinge(pinion, None, c1, motor=(1.0, True, 150.0))
+    sc.hinge(wheel, None, c2)
+    sc.mesh(pinion, wheel)
+    sc.base_box((1.2, 0.9))
+    sc.period = 2 * math.pi * 5 / 3           # one full turn of the wheel
+    sc.samples = 100
+    return sc
+
+
+def scene_gear_train():
+    """Paper Fig. 10 'Gear Train'.  A and B (z=30) overlap so much that each
+    axle is inside the other gear; C (top) and D (bottom, z=16) both mesh
+    with A and B: the cycle A-C-B-D-A.  With A=(-d,0), B=(d,0), C=(0,h),
+    D=(0,-h) and R = m(zA+zC)/2 the teeth close around the cycle iff
+    (zA+zC) * asin(d/R) is a multiple of pi/2 (sum of z_i times the loop
+    angles = 0 mod 2 pi), hence d = R sin(k pi / (2 (zA+zC)))."""
+    sc = Scene("gear-train", "Gear train",
+               "cyclic gear train A-C-B-D-A; A and B overlap (each axle inside the other "
+               "gear) on different collision layers, so they must be layered")
+    m, zab, zcd = 0.1, 30, 16
+    sa, sc_ = GearSpec(m, zab, THIN), GearSpec(m, zcd, THIN)
+    R = sa.r + sc_.r
+    k = 7
+    d = R * math.sin(k * math.pi / (2 * (zab + zcd)))
+    h = math.sqrt(R * R - d * d)
+    y0 = 4.3
+    cA, cB, cC, cD = (-d, y0), (d, y0), (0.0, y0 + h), (0.0, y0 - h)
+    phA = 0.0
+    phC = mating_phase(sa, phA, cA, sc_, cC)
+    phB = mating_phase(sc_, phC, cC, sa, cB)
+    phD = mating_phase(sa, phB, cB, sc_, cD)
+    err = mesh_phase_error(sc_, phD, cD, sa, phA, cA)
+    sc.notes.append("gear cycle closes with phase error %.1e pitch (d=%.4f, axle distance "
+                    "%.4f < root radius %.4f)" % (err, d, 2 * d, sa.rf))
+    A = sc.gear("A", sa, cA, phA, BLUE, collide=1)
+    B = sc.gear("B", sa, cB, phB, GREEN, collide=2)
+    C = sc.gear("C", sc_, cC, phC, ORANGE, collide=3)
+    D = sc.gear("D", sc_, cD, phD, RED, collide=3)
+    sc.hinge(C, None, cC, motor=(1.0, True, 200.0))
+    for g, c in ((A, cA), (B, cB), (D, cD)):
+        sc.hinge(g, None, c)
+    sc.mesh(C, A)
+    sc.mesh(C, B)
+    sc.mesh(A, D)
+    sc.mesh(B, D)
+    sc.base_box((1.9, 0.8))
+    sc.period = 2 * math.pi              # one turn of C = 16 teeth of every mesh
+    sc.samples = 96
+    return sc
+
+
+def scene_wheel():
+    """Paper Figs. 1-2: a motor wheel is the common crank of two crank-rocker
+    four-bars placed point-symmetrically about the wheel axle.  In the folded
+    position of each four-bar the arm (coupler) lies over the crank, i.e. it
+    passes across the wheel axle: the arms detach the wheel from the chassis."""
+    sc = Scene("wheel", "Wheel",
+               "motor wheel driving two arms (crank-rocker four-bars) whose motion carries "
+               "them across the wheel axle")
+    W = (0.0, 4.8)
+    rc, L, r, g = 1.0, 3.2, 2.0, 3.2
+    wheel = sc.circle("wheel", W, 1.35, ORANGE)
+    sc.hinge(wheel, None, W, motor=(0.8, True, 500.0))
+    th0 = math.radians(60)
+    P1 = polar(rc, th0, W)
+    G1 = (W[0] + g, W[1])
+    Q1 = circle_intersection(P1, L, G1, r, left=True)
+    # second four-bar = first one rotated by 180 degrees about the axle
+    P2, G2, Q2 = [sub(mul(W, 2), p) for p in (P1, G1, Q1)]
+    for tag, P, Q, G, ca, cr in (("1", P1, Q1, G1, BLUE, GREEN),
+                                 ("2", P2, Q2, G2, RED, PURPLE)):
+        arm = sc.bar("arm" + tag, P, Q, color=ca)
+        rocker = sc.bar("rocker" + tag, G, Q, color=cr)
+        sc.hinge(arm, wheel, P)
+        sc.hinge(arm, rocker, Q)
+        sc.hinge(rocker, None, G)
+        sc.add_fourbar("wheel-" + tag, W, P, Q, G, wheel)
+    sc.base_box((0.0, 0.9), 1.6, 0.4)
+    return sc
+
+
+def scene_three_leg():
+    """Paper Fig. 3: one motor crank, three legs hinged to it at pins 120 deg
+    apart; each leg is the coupler of a crank-rocker whose rocker hangs from
+    a background pivot above, and continues past the crank pin down to a
+    foot.  The legs cross each other around the crank (-> crankshaft)."""
+    sc = Scene("three-leg", "Three leg",
+               "one motor crank, three legs on pins 120 deg apart, each guided by its own "
+               "rocker (three crank-rocker four-bars); the legs overlap around the crank")
+    O = (0.0, 4.6)
+    rc, L, r, g, foot = 0.6, 2.6, 1.4, 2.4, 1.5
+    crank = sc.circle("crank", O, 0.85, ORANGE)
+    sc.hinge(crank, None, O, motor=(0.8, True, 500.0))
+    cols = [(BLUE, SKY), (GREEN, LIME), (RED, PINK)]
+    for k, (psi, left) in enumerate(((150, True), (90, True), (30, False))):
+        P = polar(rc, math.radians(90 + 120 * k), O)
+        G = polar(g, math.radians(psi), O)
+        Q = circle_intersection(P, L, G, r, left=left)
+        F = add(P, mul(sub(P, Q), foot / dist(P, Q)))
+        leg = sc.bar("leg%d" % (k + 1), Q, F, color=cols[k][0])
+        rocker = sc.bar("rocker%d" % (k + 1), G, Q, color=cols[k][1])
+        sc.hinge(leg, crank, P)
+        sc.hinge(leg, rocker, Q)
+        sc.hinge(rocker, None, G)
+        sc.add_fourbar("leg%d" % (k + 1), O, P, Q, G, crank)
+    sc.base_box((2.6, 0.8))
+    return sc
+
+
+def scene_rack_slider():
+    """Paper Fig. 7 / 'EG flag': a free sliding part guided by two C-shaped
+    channels glued to the background, driven as a scotch yoke: the motor
+    pinion turns a gear carrying a pin that runs in a vertical slot of the
+    slider, so the slider moves back and forth horizontally."""
+    sc = Scene("rack-slider", "Sliding part",
+               "free slider (no joint) in C-shaped guides glued to the background, driven "
+               "by a gear pin in its slot (scotch yoke)")
+    m = 0.12
+    s1, s2 = GearSpec(m, 15, THIN), GearSpec(m, 25, THIN)
+    c1 = (0.0, 2.0)
+    c2 = mesh_centre(s1, c1, s2, math.pi / 2)     # (0, 4.4)
+    ph1 = math.pi / 2
+    ph2 = mating_phase(s1, ph1, c1, s2, c2)
+    pinion = sc.gear("pinion", s1, c1, ph1, ORANGE, collide=1)
+    crank = sc.gear("crankgear", s2, c2, ph2, BLUE, collide=1)
+    sc.hinge(pinion, None, c1, motor=(1.0, True, 300.0))
+    sc.hinge(crank, None, c2)
+    sc.mesh(pinion, crank)
+    e, rp = 0.75, 0.12
+    pc = (c2[0], c2[1] + e)
+    pin = sc.circle("pin", pc, rp, YELLOW, body=crank, collide=2)
+    sc.fix(pin, crank, pc)
+    # slider: yoke plate with a vertical slot + horizontal runner on top
+    cx, cy = c2
+    yb, yt, rb, rt = cy - 1.2, cy + 1.5, cy + 1.2, cy + 1.5
+    half_run, half_yoke, half_slot = 3.2, 0.4, 0.16
+    outer = [(cx - half_yoke, yb), (cx + half_yoke, yb), (cx + half_yoke, rb),
+             (cx + half_run, rb), (cx + half_run, rt), (cx - half_run, rt),
+             (cx - half_run, rb), (cx - half_yoke, rb)]
+    slot = [(cx - half_slot, cy - 1.0), (cx - half_slot, cy + 1.0),
+            (cx + half_slot, cy + 1.0), (cx + half_slot, cy - 1.0)]
+    slider = sc.polygon("slider", [outer, slot], PINK, collide=2)
+    sc.slider(slider, (1.0, 0.0))
+    sc.pin_slot(pin, slider, c2, (0.0, 1.0))
+    # C-shaped guides: rails 0.03 m above/below the runner, open to the gear
+    gap, t_rail, x_in, x_back, t_back = 0.03, 0.25, 2.0, 4.3, 0.2
+    lo0, lo1 = rb - gap - t_rail, rb - gap
+    hi0, hi1 = rt + gap, rt + gap + t_rail
+    right = [(x_in, lo0), (x_back, lo0), (x_back, hi1), (x_in, hi1), (x_in, hi0),
+             (x_back - t_back, hi0), (x_back - t_back, lo1), (x_in, lo1)]
+    for name, loop in (("guideR", right),
+                       ("guideL", [mirror_x(p) for p in reversed(right)])):
+        gd = sc.polygon(name, [[(cx + p[0], p[1]) for p in loop]], DARKBROWN, body=0,
+                        collide=2)
+        gd.glued = True
+        gd.role = "guide"
+    sc.base_box((2.6, 0.8), 1.2, 0.4)
+    sc.period = 2 * math.pi * s2.z / s1.z        # one turn of the crank gear
+    sc.samples = 120
+    return sc
+
+
+def scene_scissor():
+    """Paper Fig. 10 'Scissor': a lazy-tongs linkage (3 X-cells, 6 bars) with
+    no joint to the background.  Its first cell's centre pin is held by a
+    bracket (a driver bar held by two background hinges) and its two left
+    end pins are pushed by rods from two counter-rotating gears placed
+    mirror-symmetrically about the scissor axis: two mirrored crank-rocker
+    four-bars whose rockers are the first two scissor bars, so the tongs
+    stay symmetric and extend/contract periodically.  All drivers are listed
+    in scissor.mechfab.json for exclusion."""
+    sc = Scene("scissor", "Scissor",
+               "lazy tongs (3 X-cells, no joint to the background) extended and contracted "
+               "by excluded driver parts: two counter-rotating crank gears, two rods, a bracket")
+    C1 = (2.6, 4.0)
+    ell, rc, Lrod = 2.0, 0.3, 1.818
+    spec = GearSpec(0.1, 15, THIN)
+    gU = (C1[0] - 1.935, C1[1] - spec.r)          # drives the upper-left pin
+    gD = (C1[0] - 1.935, C1[1] + spec.r)
+    phU = math.pi / 2
+    phD = mating_phase(spec, phU, gU, spec, gD)
+    th0 = math.radians(-60)                        # crank pin angle of gear U
+    PU = polar(rc, th0, gU)
+    PD = (PU[0], 2 * C1[1] - PU[1])                # mirror image
+    Ltop = circle_intersection(PU, Lrod, C1, ell / 2, left=True)
+    Lbot = (Ltop[0], 2 * C1[1] - Ltop[1])
+    phi = math.pi - angle_of(sub(Ltop, C1))        # half opening angle of the cells
+    w, h = ell * math.cos(phi), ell * math.sin(phi)
+    sc.notes.append("scissor half-angle at rest %.1f deg" % math.degrees(phi))
+    cols_a = [BLUE, SKY, TEAL]
+    cols_b = [ORANGE, YELLOW, CORAL]
+    a, b = [], []
+    for i in range(3):
+        Ci = (C1[0] + i * w, C1[1])
+        a.append(sc.bar("a%d" % (i + 1), (Ci[0] - w / 2, Ci[1] - h / 2),
+                        (Ci[0] + w / 2, Ci[1] + h / 2), width=0.24, color=cols_a[i]))
+        b.append(sc.bar("b%d" % (i + 1), (Ci[0] - w / 2, Ci[1] + h / 2),
+                        (Ci[0] + w / 2, Ci[1] - h / 2), width=0.24, color=cols_b[i]))
+        sc.hinge(b[i], a[i], Ci)
+    for i in range(2):
+        Ci = (C1[0] + i * w, C1[1])
+        sc.hinge(b[i + 1], a[i], (Ci[0] + w / 2, Ci[1] + h / 2))
+        sc.hinge(a[i + 1], b[i], (Ci[0] + w / 2, Ci[1] - h / 2))
+    # drivers
+    gearU = sc.gear("driveU", spec, gU, phU, DRIVER, collide=1)
+    gearD = sc.gear("driveD", spec, gD, phD, (0.46, 0.46, 0.50), collide=1)
+    sc.hinge(gearU, None, gU, motor=(0.6, True, 500.0))
+    sc.hinge(gearD, None, gD)
+    sc.mesh(gearU, gearD)
+    rodU = sc.bar("rodU", PU, Ltop, width=0.24, color=(0.30, 0.30, 0.34))
+    rodD = sc.bar("rodD", PD, Lbot, width=0.24, color=(0.30, 0.30, 0.34))
+    sc.hinge(rodU, gearU, PU)
+    sc.hinge(rodD, gearD, PD)
+    sc.hinge(rodU, b[0], Ltop)
+    sc.hinge(rodD, a[0], Lbot)
+    br0, br1 = (C1[0] - 1.25, C1[1]), (C1[0] - 0.45, C1[1])
+    bracket = sc.bar("bracket", br0, C1, width=0.24, color=(0.25, 0.25, 0.28))
+    sc.hinge(bracket, None, br0)
+    sc.hinge(bracket, None, br1)
+    sc.hinge(a[0], bracket, C1)
+    sc.add_fourbar("upper", gU, PU, Ltop, C1, gearU)
+    sc.add_fourbar("lower", gD, PD, Lbot, C1, gearD)
+    sc.exclude = [gearU, gearD, rodU, rodD, bracket]
+    sc.notes.append("no base box: after excluding the drivers nothing is attached to "
+                    "the background (the paper's Scissor needs no chassis)")
+    sc.samples = 72
+    return sc
+
+
+def scene_erase():
+    """Paper Fig. 4 left: A sweeps a full disc and covers the still bar B."""
+    sc = Scene("erase", "Erase",
+               "bar A turning on a motor sweeps over the still bar B (own balanced hinge) "
+               "and covers it entirely: A erases B")
+    O = (0.0, 3.6)
+    A = sc.box("A", O, 3.2, 0.3, 0.0, ORANGE)
+    sc.hinge(A, None, O, motor=(1.0, True, 100.0))
+    cB = polar(0.75, math.radians(35), O)
+    B = sc.box("B", cB, 1.1, 0.25, math.radians(125), BLUE)
+    sc.hinge(B, None, cB)
+    sc.still(B)
+    sc.base_box((0.0, 1.0))
+    return sc
+
+
+def scene_detach():
+    """Paper Fig. 4 right: A sweeps across the hinge between B and C."""
+    sc = Scene("detach", "Detach",
+               "bar A turning on a motor sweeps across the hinge between the hanging bars "
+               "B and C: A detaches B and C")
+    O = (0.0, 3.6)
+    A = sc.box("A", O, 3.2, 0.3, 0.0, ORANGE)
+    sc.hinge(A, None, O, motor=(1.0, True, 100.0))
+    PB, H, Cend = (0.55, 6.0), (0.55, 4.25), (0.55, 1.75)
+    B = sc.bar("B", PB, H, color=BLUE)
+    C = sc.bar("C", H, Cend, color=GREEN)
+    sc.hinge(B, None, PB)
+    sc.hinge(C, B, H)
+    sc.still(B)
+    sc.still(C)
+    sc.base_box((-1.2, 0.9), 1.2, 0.4)
+    return sc
+
+
+def scene_four_bars():
+    """Paper Fig. 6: A and B welded in an X; C and D hinged to their ends and
+    turning on motors sweep across the fixed joint between A and B.  No
+    assignment of layers can avoid C and D cutting the weld: expected to be
+    infeasible."""
+    sc = Scene("four-bars", "Four bars (unsolvable)",
+               "bars A+B welded in an X, C and D hinged to them sweep across the weld; "
+               "this layout is expected to be infeasible (paper Fig. 6)")
+    O = (0.0, 5.1)
+    X = add(O, (1.5, 0.0))
+    EA = add(O, (2.8, 0.0))
+    EB = add(X, (0.0, 1.3))
+    A = sc.bar("A", add(O, (-0.45, 0.0)), EA, width=0.3, color=ORANGE)
+    B = sc.bar("B", add(X, (0.0, -1.3)), EB, width=0.3, color=YELLOW, body=A)
+    sc.fix(B, A, X)
+    C = sc.bar("C", EA, add(EA, (0.0, -1.45)), color=BLUE)
+    D = sc.bar("D", EB, add(EB, (1.45, 0.0)), color=GREEN)
+    sc.hinge(A, None, O, motor=(0.5, True, 400.0))
+    sc.hinge(C, A, EA, motor=(1.0, True, 150.0))
+    sc.hinge(D, B, EB, motor=(1.0, False, 150.0))
+    sc.base_box((4.2, 0.9), 1.2, 0.4)
+    sc.samples = 144
+    return sc
+
+
+# ---------------------------------------------------------------------------
+# Driver
+# ---------------------------------------------------------------------------
+
+SCENES = [
+    ("gear-pair", scene_gear_pair),
+    ("gear-train", scene_gear_train),
+    ("wheel", scene_wheel),
+    ("three-leg", scene_three_leg),
+    ("rack-slider", scene_rack_slider),
+    ("scissor", scene_scissor),
+    ("erase", scene_erase),
+    ("detach", scene_detach),
+    ("four-bars", scene_four_bars),
+]
+
+MIN_GEOMS = {"eagle": 15, "frogger": 25}
+
+
+def write_sidecar(sc, out_dir):
+    if not sc.exclude:
+        return None
+    path = os.path.join(out_dir, sc.name + ".mechfab.json")
+    data = {"schema": "mechfab.settings/1",
+            "exclude": {"geoms": [g.gid for g in sc.exclude]}}
+    with open(path, "w", encoding="utf-8", newline="\n") as f:
+        f.write(json.dumps(data, indent=2) + "\n")
+    return path
+
+
+def write_readme(scenes, out_dir):
+    lines = ["# mechfab examples", "",
+             "Algodoo 2.1 scenes (`.phn`, Thyme text) reproducing the examples of Hergel & "
+             "Lefebvre, *3D Fabrication of 2D Mechanisms* (2015).",
+             "They are generated by `python3 tools/gen_examples.py` (which also checks them: "
+             "ids, outlines, anchors, gear clearances, four-bar conditions and a kinematic "
+             "sweep of one period); do not edit them by hand.", "",
+             "| file | what it shows |", "| --- | --- |"]
+    for sc in scenes:
+        lines.append("| `%s.phn` | %s |" % (sc.name, sc.comment))
+    lines += ["",
+              "`scissor.mechfab.json` is the settings sidecar of `scissor.phn`: it lists "
+              "the geomIDs of the driver parts (crank gears, rods, bracket) to exclude "
+              "from fabrication after the simulation.", "",
+              "Conventions: metres at Algodoo scale (mechfab rescales), gravity on, "
+              "mechanisms hang on the background wall (no ground plane), the small brown "
+              "box glued to the background (collideSet 0) marks the base of the chassis.",
+              ""]
+    with open(os.path.join(out_dir, "README.md"), "w", encoding="utf-8", newline="\n") as f:
+        f.write("\n".join(lines))
+
+
+def main(argv=None):
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default=os.path.join(here, "..", "examples"))
+    ap.add_argument("--only", default="", help="comma separated scene names")
+    ap.add_argument("--quiet", action="store_true")
+    args = ap.parse_args(argv)
+    out_dir = os.path.normpath(args.out)
+    only = set(filter(None, args.only.split(",")))
+    os.makedirs(out_dir, exist_ok=True)
+    built, failed, table = [], [], []
+    for name, fn in SCENES:
+        if only and name not in only:
+            continue
+        sc = fn()
+        print("== %s" % name)
+        chk = Checker(sc, verbose=not args.quiet)
+        ok = chk.run()
+        cnt = counts(sc)
+        if name in MIN_GEOMS and cnt["geoms"] < MIN_GEOMS[name]:
+            chk.fail("only %d geoms (need %d)" % (cnt["geoms"], MIN_GEOMS[name]))
+        if not chk.errors:
+            path = os.path.join(out_dir, name + ".phn")
+            text = write_phn(sc, path)
+            chk.check_readback(text)
+            side = write_sidecar(sc, out_dir)
+            if side:
+                print("    wrote %s" % side)
+        for n in sc.notes:
+            print("    note: " + n)
+        for e in chk.errors:
+            print("    ERROR: " + e)
+        if chk.errors:
+            failed.append(name)
+            path = os.path.join(out_dir, name + ".phn")
+            if os.path.exists(path):
+                os.remove(path)     # never leave a file that failed its checks
+        else:
+            built.append(sc)
+        gears = chk.info.get("gears") or []
+        table.append((name, cnt, gears, chk.info.get("extent"), not chk.errors))
+    if not only:
+        write_readme(built, out_dir)
+    print("")
+    print("%-12s %5s %6s %6s %4s %6s %4s  %-25s %s" % (
+        "scene", "geoms", "bodies", "hinges", "fix", "motors", "ok", "extent (m)",
+        "gear clearance rest/rolling (m)"))
+    for name, cnt, gears, ext, ok in table:
+        e = "-" if not ext else "%.1f..%.1f x %.1f..%.1f" % (ext[0], ext[2], ext[1], ext[3])
+        gc = " ".join("%.3f/%.3f" % (g[5], g[6]) for g in gears)
+        print("%-12s %5d %6d %6d %4d %6d %4s  %-25s %s" % (
+            name, cnt["geoms"], cnt["bodies"], cnt["hinges"], cnt["fixjoints"],
+            cnt["motors"], "yes" if ok else "NO", e, gc))
+    if failed:
+        print("FAILED: " + ", ".join(failed))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

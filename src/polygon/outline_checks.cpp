@@ -50,8 +50,10 @@ std::optional<std::string> find_crossing(const std::vector<Loop>& loops) {
   const double w = std::max(box.width(), 1e-300), h = std::max(box.height(), 1e-300);
   const int cells = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(edges.size()))), 1, 1024);
   const double cw = w / cells, ch = h / cells;
+  // Clamped in floating point first: a huge or non-finite coordinate must not overflow the cast.
   auto cell_of = [&](double v, double lo, double size) {
-    return std::clamp(static_cast<int>((v - lo) / size), 0, cells - 1);
+    const double t = (v - lo) / size;
+    return t >= 0 ? static_cast<int>(std::min(t, static_cast<double>(cells - 1))) : 0;
   };
   std::unordered_map<long long, std::vector<std::size_t>> grid;
   for (std::size_t e = 0; e < edges.size(); ++e) {

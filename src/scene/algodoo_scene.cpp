@@ -335,6 +335,10 @@ class Builder {
   // the non-zero rule, as long as the result is one piece. A bow tie (two pieces) cannot
   // be one part and is refused.
   Result<void> resolve_crossings(Geom& g) {
+    for (const Loop& loop : g.loops_m)
+      for (const Vec2& p : loop)
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || std::fabs(p.x) > 1e5 || std::fabs(p.y) > 1e5)
+          return {};  // not a usable outline at all: validation says so
     const auto why = find_crossing(g.loops_m);
     if (!why) return {};
     auto pieces = resolve_nonzero(g.loops_m);

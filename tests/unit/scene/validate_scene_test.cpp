@@ -82,3 +82,18 @@ TEST(ValidateScene, TenThousandVertexPolygonValidates) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// tests/scenes/: minimal scenes that reproduced bugs.
+TEST(RegressionScenes, NonFiniteCrossingPolygonIsRefusedCleanly) {
+  Diagnostics d;
+  auto s = read_scene(test::source_dir() / "tests/scenes/nonfinite-crossing-polygon.phn", ReadOptions{}, d);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_EQ(s.error().code, ErrorCode::BadInput);
+  EXPECT_NE(s.error().message.find("not a finite coordinate"), std::string::npos) << s.error().message;
+}
+
+}  // namespace
+}  // namespace mechfab
