@@ -1126,7 +1126,7 @@ def place_shape(shape, pose):
 
 ANCHOR_MARGIN = 0.1     # hinge anchors at least this far inside outlines
 Y_MIN = 0.5             # everything stays above this height
-CONFLICT_MARGIN = 0.08  # parts closer than this must not share a collide bit
+CONFLICT_MARGIN = 0.25  # parts closer than this must not share a collide bit
 
 
 class Checker(object):

@@ -24,6 +24,8 @@ std::vector<std::string> real_scenes() {
 
 std::vector<std::string> examples() {
   std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(test::source_dir() / "examples", ec)) return out;  // TheNamedExamplesExist fails
   for (const auto& e : fs::directory_iterator(test::source_dir() / "examples"))
     if (e.path().extension() == ".phn") out.push_back(e.path().filename().string());
   std::sort(out.begin(), out.end());
@@ -69,8 +71,8 @@ TEST_P(RealScene, ReadsWithGoldenCountsAndRoundTrips) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, RealScene, ::testing::ValuesIn(real_scenes()),
-                         [](const auto& info) {
-                           std::string n = info.param;
+                         [](const auto& p) {
+                           std::string n = p.param;
                            for (char& c : n)
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return n;
@@ -101,8 +103,8 @@ TEST_P(Example, ReadsCleanlyWithMovingPartsAndRoundTrips) {
   expect_round_trips(loaded->scene);
 }
 
-INSTANTIATE_TEST_SUITE_P(Bundled, Example, ::testing::ValuesIn(examples()), [](const auto& info) {
-  std::string n = info.param;
+INSTANTIATE_TEST_SUITE_P(Bundled, Example, ::testing::ValuesIn(examples()), [](const auto& p) {
+  std::string n = p.param;
   for (char& c : n)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return n;
