@@ -1478,7 +1478,7 @@ DARKBROWN = (0.42, 0.27, 0.15)
 DRIVER = (0.36, 0.36, 0.40)       # scissor drivers (excluded from fabrication)
 CREAM = (0.96, 0.91, 0.76)
 
-GEAR_GAP = 0.02          # normal gap per flank between meshing teeth at rest
+GEAR_GAP = 0.025         # normal gap per flank between meshing teeth at rest
 THIN = GEAR_GAP / 2.0    # each gear's flanks are moved back by half of it
 
 
@@ -1522,13 +1522,13 @@ def scene_gear_train():
     sc = Scene("gear-train", "Gear train",
                "cyclic gear train A-C-B-D-A; A and B overlap (each axle inside the other "
                "gear) on different collision layers, so they must be layered")
-    m, zab, zcd = 0.1, 30, 16
+    m, zab, zcd = 0.12, 30, 16
     sa, sc_ = GearSpec(m, zab, THIN), GearSpec(m, zcd, THIN)
     R = sa.r + sc_.r
     k = 7
     d = R * math.sin(k * math.pi / (2 * (zab + zcd)))
     h = math.sqrt(R * R - d * d)
-    y0 = 4.3
+    y0 = 4.9
     cA, cB, cC, cD = (-d, y0), (d, y0), (0.0, y0 + h), (0.0, y0 - h)
     phA = 0.0
     phC = mating_phase(sa, phA, cA, sc_, cC)
@@ -1678,10 +1678,10 @@ def scene_scissor():
                "lazy tongs (3 X-cells, no joint to the background) extended and contracted "
                "by excluded driver parts: two counter-rotating crank gears, two rods, a bracket")
     C1 = (2.6, 4.0)
-    ell, rc, Lrod = 2.0, 0.3, 1.818
-    spec = GearSpec(0.1, 15, THIN)
-    gU = (C1[0] - 1.935, C1[1] - spec.r)          # drives the upper-left pin
-    gD = (C1[0] - 1.935, C1[1] + spec.r)
+    ell, rc, Lrod, xg = 2.0, 0.3, 2.014, 2.061
+    spec = GearSpec(0.12, 15, THIN)
+    gU = (C1[0] - xg, C1[1] - spec.r)             # drives the upper-left pin
+    gD = (C1[0] - xg, C1[1] + spec.r)
     phU = math.pi / 2
     phD = mating_phase(spec, phU, gU, spec, gD)
     th0 = math.radians(-60)                        # crank pin angle of gear U
