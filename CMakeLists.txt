@@ -33,6 +33,10 @@ endif()
 add_library(mechfab_core STATIC
   src/polygon/clipper_adapter.cpp
   src/polygon/outline_checks.cpp
+  src/polygon/convex_decomposition.cpp
+  src/polygon/region.cpp
+  src/sim/box2d_adapter.cpp
+  src/analysis/observe.cpp
   src/scene/thyme_parser.cpp
   src/scene/algodoo_scene.cpp
   src/scene/scene.cpp
@@ -42,11 +46,13 @@ add_library(mechfab_core STATIC
   src/scene/write_thyme.cpp
   src/io/scene_json.cpp
   src/io/summary_json.cpp
+  src/io/trajectory_json.cpp
+  src/io/observations_io.cpp
   src/io/atomic_file.cpp
   src/pipeline/build.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING box2d::box2d)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

@@ -112,10 +112,10 @@ int run_inspect(const SceneArgs& args, bool json) {
   return 0;
 }
 
-int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std::string& stop_after) {
+int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std::string& stop_after,
+                   BuildOptions options) {
   auto load = args.options();
   if (!load) return fail(load.error());
-  BuildOptions options;
   options.load = std::move(*load);
   options.out_dir = out_dir;
   if (!stop_after.empty()) {
@@ -190,6 +190,15 @@ int run(int argc, char** argv) {
   build->add_option("-o,--out", out_dir, "Output folder")->required();
   build->add_option("--stop-after", stop_after,
                     "Stop after this stage: read, simulate, analyze, layout, geometry, chassis, verify");
+  bool no_gravity = false;
+  double max_time_s = 30.0, sample_mm = 0.2, axle_mm = 5.0;
+  build->add_flag("--no-gravity", no_gravity, "Simulate without the scene's gravity");
+  build->add_option("--max-time-s", max_time_s, "Stop the simulation here when no period is found (s)")
+      ->check(CLI::Range(0.1, 3600.0));
+  build->add_option("--sample-mm", sample_mm,
+                    "Record frames so no part moves more than this relative to another between frames (print mm)")
+      ->check(CLI::Range(0.01, 10.0));
+  build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
 
   std::string conv_in, conv_out;
   CLI::App* convert = app.add_subcommand("convert", "Convert between .phz/.phn and mechfab's JSON scene format");
@@ -209,7 +218,14 @@ int run(int argc, char** argv) {
     return 2;
   }
   if (inspect->parsed()) return run_inspect(inspect_args, inspect_json);
-  if (build->parsed()) return run_build_verb(build_args, out_dir, stop_after);
+  if (build->parsed()) {
+    BuildOptions extra;
+    extra.gravity = !no_gravity;
+    extra.max_time_s = max_time_s;
+    extra.sample_mm = sample_mm;
+    extra.axle_mm = axle_mm;
+    return run_build_verb(build_args, out_dir, stop_after, extra);
+  }
   if (convert->parsed()) return run_convert(conv_in, conv_out);
   return 2;
 }

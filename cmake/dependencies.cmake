@@ -1,6 +1,7 @@
 # Debian 12 packages (see ../shared/DEBIAN-NOTES.md for how each is found).
 find_package(PkgConfig REQUIRED)
 find_package(fmt REQUIRED)
+find_package(box2d REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # libzip's CMake config names a zipcmp binary the -dev package lacks: use pkg-config.
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)

@@ -18,3 +18,15 @@ target_compile_definitions(mechfab_tests PRIVATE
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_tests mechfab)
 gtest_discover_tests(mechfab_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# Simulation and observation tests on whole scenes: slower, labelled "scene".
+add_executable(mechfab_scene_tests
+  unit/sim/simulate_test.cpp
+  unit/analysis/observe_test.cpp
+)
+target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main)
+mechfab_warnings(mechfab_scene_tests)
+target_compile_definitions(mechfab_scene_tests PRIVATE
+  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+gtest_discover_tests(mechfab_scene_tests PROPERTIES LABELS "scene" TIMEOUT 600 DISCOVERY_TIMEOUT 60)

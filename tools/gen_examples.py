@@ -12,11 +12,21 @@ file is written the generator runs self-checks:
   * no two geoms that can collide overlap at rest (polygon intersection test);
   * four-bar linkages: Grashof crank-rocker with the crank shortest, loop
     closure at rest (hinge anchors coincide in world coordinates);
+  * gears: centre distance m(z1+z2)/2, teeth centred, clearance at rest and
+    while rolling, and a single-flank rolling test (backlash taken up) that
+    detects tip interference;
   * a kinematic sweep over one period of the drivers (Gauss-Newton solve of
     the hinge / motor / gear-ratio / slider constraints): no singular pose,
-    no overlap between colliding geoms, gear clearances > 0, everything stays
-    above y = 0.5, the base box stays clear of the moving parts;
+    no overlap between colliding geoms, everything stays above y = 0.5, the
+    base box and the balanced 'still' plates stay clear of moving parts and
+    hinges, and each scene's intent holds (e.g. A erases B, the arms cross
+    the wheel axle, the slider stays captured, the wings flap symmetrically);
   * the written text is parsed back and compared with the model.
+
+Parts created with collide=None get their collideSet from the sweep: one
+layer bit (B..J) not used by any part they ever come within 0.25 m of.
+A scene that fails a check is not written (an old copy is removed) and the
+script exits with status 1.
 
 Only the Python 3 standard library is used.  Nothing here is copied from
 elsewhere; the involute formulas are the textbook ones.
@@ -53,9 +63,6 @@ def dot(a, b):
 def cross(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
-
-def length(a):
-    return math.hypot(a[0], a[1])
 
 
 def dist(a, b):
@@ -331,18 +338,6 @@ def circle_loop(center, r, n=64, circumscribed=True):
     return [polar(rr, 2 * math.pi * i / n, center) for i in range(n)]
 
 
-def rounded_rect_loop(cx, cy, w, h, r, n_arc=4):
-    """Axis-aligned rectangle with rounded corners, CCW."""
-    pts = []
-    corners = [(cx + w / 2 - r, cy - h / 2 + r, -math.pi / 2),
-               (cx + w / 2 - r, cy + h / 2 - r, 0.0),
-               (cx - w / 2 + r, cy + h / 2 - r, math.pi / 2),
-               (cx - w / 2 + r, cy - h / 2 + r, math.pi)]
-    for x, y, a0 in corners:
-        for k in range(n_arc + 1):
-            pts.append(polar(r, a0 + (math.pi / 2) * k / n_arc, (x, y)))
-    return pts
-
 
 # ---------------------------------------------------------------------------
 # Involute spur gear outline
@@ -518,7 +513,8 @@ class Geom(object):
         self.zdepth = 0
         self.role = "part"        # 'part' | 'base' | 'guide' | 'still'
         self.gear = None          # GearSpec for gears
-        self.gear_phase = None
+        self.gear_phase = None    # world angle of the axis of tooth 0
+        self.gear_center = None
 
     def to_world(self, p):
         return add(self.pos, rot(p, self.angle))
@@ -577,6 +573,7 @@ class Scene(object):
         self.period = 2 * math.pi  # radians of the main motor for the sweep
         self.samples = 72
         self.exclude = []         # geoms listed in the sidecar (drivers)
+        self.intents = []         # (description, fn(checker) -> (ok, detail))
         self.notes = []
         self._next_gid = 1
         self._next_eid = 100
@@ -639,6 +636,9 @@ class Scene(object):
                 collide=None):
         """Polygon given in world coordinates; pos becomes the area centroid
         and the stored loops are relative to it (angle 0)."""
+        # normalise orientation: outer loop CCW, holes CW
+        world_loops = [lp if (loop_area(lp) > 0) == (i == 0) else lp[::-1]
+                       for i, lp in enumerate(world_loops)]
         _, c = shape_area_centroid(world_loops)
         c = (rnd(c[0]), rnd(c[1]))
         loops = [[(rnd(p[0] - c[0]), rnd(p[1] - c[1])) for p in lp] for lp in world_loops]
@@ -674,6 +674,7 @@ class Scene(object):
         if motor:
             j.motor = True
             j.speed, j.ccw, j.torque = motor
+            j.color = (0.85, 0.15, 0.15)      # motors drawn red
         self.joints.append(j)
         return j
 
@@ -697,6 +698,11 @@ class Scene(object):
     def pin_slot(self, pin, slider, point, direction):
         self.pin_slots.append((pin, slider, point, direction))
 
+    def intent(self, description, fn):
+        """A property the scene is built to show, checked on the kinematic
+        sweep: fn(checker) -> (ok, detail)."""
+        self.intents.append((description, fn))
+
     def add_fourbar(self, name, O, P, Q, G, crank_geom):
         """Crank-rocker: ground pivots O (crank) and G (rocker), crank pin P,
         coupler-rocker joint Q (all world points at rest)."""
@@ -716,6 +722,25 @@ class Scene(object):
         for g in self.geoms:
             g.pos = (rnd(g.pos[0]), rnd(g.pos[1]))
             g.angle = rnd(g.angle)
+
+    def body_com(self, body):
+        """Centre of mass of a rigid body made of several geoms (uniform
+        density; overlapping geoms count twice, as in the simulators)."""
+        m = cx = cy = 0.0
+        for g in self.geoms:
+            if g.body != body:
+                continue
+            if g.kind == "box":
+                a = g.size[0] * g.size[1]
+            elif g.kind == "circle":
+                a = math.pi * g.radius ** 2
+            else:
+                a = shape_area_centroid(g.loops)[0]
+            a *= g.density
+            m += a
+            cx += a * g.pos[0]
+            cy += a * g.pos[1]
+        return (cx / m, cy / m)
 
     def moving_bodies(self):
         out = []
@@ -1125,6 +1150,8 @@ def place_shape(shape, pose):
 # ---------------------------------------------------------------------------
 
 ANCHOR_MARGIN = 0.1     # hinge anchors at least this far inside outlines
+FIX_MARGIN = 0.02       # fixjoint anchors (small decorative parts)
+AXLE_CLEARANCE = 0.15   # still plates keep this far from other parts' hinges
 Y_MIN = 0.5             # everything stays above this height
 CONFLICT_MARGIN = 0.25  # parts closer than this must not share a collide bit
 
@@ -1196,7 +1223,7 @@ class Checker(object):
             for g in (j.g0, j.g1):
                 if g is None:
                     continue
-                ok, d = g.contains(w0, ANCHOR_MARGIN)
+                ok, d = g.contains(w0, ANCHOR_MARGIN if j.kind == "hinge" else FIX_MARGIN)
                 if not ok:
                     self.fail("%s anchor at (%.3f, %.3f) not inside %s (edge distance %.3f)"
                               % (j.kind, w0[0], w0[1], g.name, d))
@@ -1363,6 +1390,34 @@ class Checker(object):
                         self.fail("base box is within 5 cm of %s during the motion" % g.name)
                         break
 
+    def check_still_parts(self):
+        """Balanced still plates must stay at least AXLE_CLEARANCE away from
+        every hinge of other parts during the whole motion (otherwise they
+        would 'detach' those parts in the sense of the paper, Sec. 4.1)."""
+        sc = self.sc
+        still = [g for g in sc.geoms if g.role == "still"]
+        own = {}
+        for g in sc.geoms:
+            own.setdefault(g.body, []).append(g)
+        for g in still:
+            for j in sc.joints:
+                if j.kind != "hinge" or j.g0.body == g.body or \
+                   (j.g1 is not None and j.g1.body == g.body):
+                    continue
+                worst = float("inf")
+                for (t, q), fr in zip(self.poses, self.frames):
+                    w = Kinematics.xform(q, self.kin.col(j.g0.body), j.wpos)
+                    for h in own[g.body]:
+                        s_, _ = fr[h.gid]
+                        d = dist_to_boundary(w, s_)
+                        if point_in_shape(w, s_):
+                            d = -d
+                        worst = min(worst, d)
+                if worst < AXLE_CLEARANCE:
+                    self.fail("still part %s comes within %.2f m of the hinge %s-%s"
+                              % (g.name, worst, j.g0.name,
+                                 "bg" if j.g1 is None else j.g1.name))
+
     def check_rest_overlaps(self):
         for a, b in self.pair_candidates():
             if a.collide & b.collide:
@@ -1388,25 +1443,69 @@ class Checker(object):
             d_rest = shapes_min_distance(r1, r2, 0.3)
             if shapes_overlap(r1, r2):
                 d_rest = 0.0
-            d_min = d_rest
-            n = 40
-            for k in range(1, n + 1):
-                th1 = 2 * s1.pitch_angle * k / n
-                th2 = -th1 * s1.z / s2.z
-                a1 = place_shape(r1, rot_about(c1, th1))
-                a2 = place_shape(r2, rot_about(c2, th2))
-                if shapes_overlap(a1, a2):
-                    d_min = 0.0
-                    break
-                d_min = min(d_min, shapes_min_distance(a1, a2, 0.3))
-            if not (0.0 < d_rest < 0.05) or d_min <= 0.0:
+            d_min = rolling_clearance(r1, c1, s1, r2, c2, s2, 0.0)
+            # single-flank test: turn gear 2 until one flank nearly touches
+            # (3 mm), then roll: conjugate involutes keep the gap, tip
+            # interference (e.g. too few teeth) makes it collapse
+            flank = []
+            for sgn in (1.0, -1.0):
+                lo, hi = 0.0, sgn * 0.5 * s2.pitch_angle
+                for _ in range(14):
+                    mid = 0.5 * (lo + hi)
+                    dd = gap_at(r1, c1, 0.0, r2, c2, mid)
+                    if dd > 0.003:
+                        lo = mid
+                    else:
+                        hi = mid
+                flank.append(rolling_clearance(r1, c1, s1, r2, c2, s2, lo, n=24))
+            if not (0.005 <= d_rest <= 0.05) or d_min < 0.005:
                 self.fail("%s/%s: bad clearance (rest %.4f, rolling min %.4f)"
                           % (g1.name, g2.name, d_rest, d_min))
-            rows.append((g1.name, g2.name, s1.z, s2.z, s1.m, d_rest, d_min))
+            if min(flank) < 0.002:
+                self.fail("%s/%s: flanks interfere when the backlash is taken up (%.4f m)"
+                          % (g1.name, g2.name, min(flank)))
+            rows.append((g1.name, g2.name, s1.z, s2.z, s1.m, d_rest, d_min, min(flank)))
             self.log("gear mesh %-8s z=%-3d - %-8s z=%-3d m=%.3f: clearance at rest %.4f m, "
-                     "min while rolling %.4f m" % (g1.name, s1.z, g2.name, s2.z, s1.m,
-                                                 d_rest, d_min))
+                     "min while rolling %.4f m, single-flank rolling min %.4f m (from 0.003)"
+                     % (g1.name, s1.z, g2.name, s2.z, s1.m, d_rest, d_min, min(flank)))
         self.info["gears"] = rows
+
+    # -- helpers for the scene intents ---------------------------------------
+    def point_at(self, k, g, p):
+        """World position at sample k of the rest-world point p carried by g."""
+        return Kinematics.xform(self.poses[k][1], self.kin.col(g.body), p)
+
+    def shape_at(self, k, g):
+        return self.frames[k][g.gid][0]
+
+    def covers(self, g, h, pts=None):
+        """Fraction of sample points of h (rest outline vertices + interior
+        grid, carried by h) that g covers at some sample."""
+        if pts is None:
+            pts = sample_points(h)
+        hit = 0
+        for p in pts:
+            for k in range(len(self.frames)):
+                if point_in_shape(self.point_at(k, h, p), self.shape_at(k, g)):
+                    hit += 1
+                    break
+        return hit / float(len(pts))
+
+    def ever_inside(self, g, h, p):
+        """Does the point p (rest world, carried by h; h=None: fixed) lie
+        inside g at some sample?"""
+        for k in range(len(self.frames)):
+            w = p if h is None else self.point_at(k, h, p)
+            if point_in_shape(w, self.shape_at(k, g)):
+                return True
+        return False
+
+    def check_intents(self):
+        for desc, fn in self.sc.intents:
+            ok, detail = fn(self)
+            self.log("intent %-4s %s (%s)" % ("ok" if ok else "FAIL", desc, detail))
+            if not ok:
+                self.fail("intent not met: %s (%s)" % (desc, detail))
 
     def check_readback(self, text):
         stmts, errs = read_back(text)
@@ -1437,9 +1536,63 @@ class Checker(object):
         self.run_sweep()
         self.assign_collide_sets()
         self.check_rest_overlaps()
+        self.check_still_parts()
         self.check_gears()
         self.check_sweep_collisions()
+        self.check_intents()
         return not self.errors
+
+
+def overlaps_sometime(chk, g, h):
+    return any(shapes_overlap(fr[g.gid][0], fr[h.gid][0], fr[g.gid][1], fr[h.gid][1])
+               for fr in chk.frames)
+
+
+def travel(chk, g, p):
+    """Bounding-box size (w, h) of the path of rest-world point p of g."""
+    pts = [chk.point_at(k, g, p) for k in range(len(chk.frames))]
+    xs, ys = [q[0] for q in pts], [q[1] for q in pts]
+    return max(xs) - min(xs), max(ys) - min(ys)
+
+
+def body_angle(chk, k, g):
+    return chk.kin.body_xform(chk.poses[k][1], g.body)[2]
+
+
+def sample_points(g, n=6):
+    """Rest-world sample points of a geom: outline vertices (thinned) and an
+    interior grid."""
+    shape = g.world_shape(32)
+    pts = list(shape[0][::max(1, len(shape[0]) // 16)])
+    x0, y0, x1, y1 = shape_bbox(shape)
+    for i in range(1, n):
+        for k in range(1, n):
+            p = (x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * k / n)
+            if point_in_shape(p, shape):
+                pts.append(p)
+    return pts
+
+
+def gap_at(r1, c1, th1, r2, c2, th2):
+    """Distance between two gear outlines turned by th1, th2 about their
+    centres (0 when they overlap)."""
+    a1 = place_shape(r1, rot_about(c1, th1))
+    a2 = place_shape(r2, rot_about(c2, th2))
+    if shapes_overlap(a1, a2):
+        return 0.0
+    return shapes_min_distance(a1, a2, 0.3)
+
+
+def rolling_clearance(r1, c1, s1, r2, c2, s2, offset2, n=40, pitches=2.0):
+    """Smallest gap while gear 1 turns 'pitches' tooth pitches and gear 2
+    follows at the exact ratio, gear 2 being turned by 'offset2' first."""
+    best = gap_at(r1, c1, 0.0, r2, c2, offset2)
+    for k in range(1, n + 1):
+        th1 = pitches * s1.pitch_angle * k / n
+        best = min(best, gap_at(r1, c1, th1, r2, c2, offset2 - th1 * s1.z / s2.z))
+        if best == 0.0:
+            break
+    return best
 
 
 def rot_about(c, th):
@@ -1478,7 +1631,14 @@ DARKBROWN = (0.42, 0.27, 0.15)
 DRIVER = (0.36, 0.36, 0.40)       # scissor drivers (excluded from fabrication)
 CREAM = (0.96, 0.91, 0.76)
 
-GEAR_GAP = 0.025         # normal gap per flank between meshing teeth at rest
+# Normal gap per flank between meshing teeth at rest.  Box2D keeps polygons
+# apart by their skins (b2_polygonRadius = 0.01 m each, i.e. 0.02 m for a
+# pair): with gaps below 0.02 m the teeth are in contact on both flanks and
+# the train jams (0.015 m measured: motor stalls; 0.02 m: runs).  0.025 m
+# leaves real play in Box2D and is ~0.45 mm after mechfab's rescale to 150 mm,
+# close to the paper's 0.4 mm tolerance.  Same reason for the 0.03-0.04 m
+# clearances of the slider and its pin.
+GEAR_GAP = 0.025
 THIN = GEAR_GAP / 2.0    # each gear's flanks are moved back by half of it
 
 
@@ -1503,7 +1663,7 @@ def scene_gear_pair():
     ph2 = mating_phase(s1, ph1, c1, s2, c2)    # -> wheel gap on the centre line
     pinion = sc.gear("pinion", s1, c1, ph1, ORANGE)
     wheel = sc.gear("wheel", s2, c2, ph2, BLUE)
-    sc.hinge(pinion, None, c1, motor=(1.0, True, 150.0))
+    sc.hinge(pinion, None, c1, motor=(2.0, True, 150.0))
     sc.hinge(wheel, None, c2)
     sc.mesh(pinion, wheel)
     sc.base_box((1.2, 0.9))
@@ -1548,6 +1708,13 @@ def scene_gear_train():
     sc.mesh(C, B)
     sc.mesh(A, D)
     sc.mesh(B, D)
+    sc.intent("each central axle lies inside the other central gear during the whole turn",
+              lambda c: (all(point_in_shape(cB, c.shape_at(k, A)) and
+                             point_in_shape(cA, c.shape_at(k, B)) for k in range(len(c.frames))),
+                         "axle distance %.3f, root radius %.3f" % (2 * d, sa.rf)))
+    sc.intent("A and B overlap without sharing a collision layer",
+              lambda c: (shapes_overlap(c.rest[A.gid], c.rest[B.gid]) and not A.collide & B.collide,
+                         "collideSets %d / %d" % (A.collide, B.collide)))
     sc.base_box((1.9, 0.8))
     sc.period = 2 * math.pi              # one turn of C = 16 teeth of every mesh
     sc.samples = 96
@@ -1580,6 +1747,8 @@ def scene_wheel():
         sc.hinge(arm, rocker, Q)
         sc.hinge(rocker, None, G)
         sc.add_fourbar("wheel-" + tag, W, P, Q, G, wheel)
+        sc.intent("arm%s passes across the wheel axle" % tag,
+                  lambda c, a=arm: (c.ever_inside(a, None, W), "folded position of its four-bar"))
     sc.base_box((0.0, 0.9), 1.6, 0.4)
     return sc
 
@@ -1597,6 +1766,7 @@ def scene_three_leg():
     crank = sc.circle("crank", O, 0.85, ORANGE)
     sc.hinge(crank, None, O, motor=(0.8, True, 500.0))
     cols = [(BLUE, SKY), (GREEN, LIME), (RED, PINK)]
+    legs = []
     for k, (psi, left) in enumerate(((150, True), (90, True), (30, False))):
         P = polar(rc, math.radians(90 + 120 * k), O)
         G = polar(g, math.radians(psi), O)
@@ -1608,6 +1778,12 @@ def scene_three_leg():
         sc.hinge(leg, rocker, Q)
         sc.hinge(rocker, None, G)
         sc.add_fourbar("leg%d" % (k + 1), O, P, Q, G, crank)
+        sc.intent("leg%d passes across the crank axle" % (k + 1),
+                  lambda c, g_=leg: (c.ever_inside(g_, None, O), "folded position"))
+        legs.append(leg)
+    sc.intent("the three legs overlap each other during the motion",
+              lambda c: (all(overlaps_sometime(c, legs[i], legs[j])
+                             for i in range(3) for j in range(i + 1, 3)), "all 3 pairs"))
     sc.base_box((2.6, 0.8))
     return sc
 
@@ -1628,7 +1804,7 @@ def scene_rack_slider():
     ph2 = mating_phase(s1, ph1, c1, s2, c2)
     pinion = sc.gear("pinion", s1, c1, ph1, ORANGE, collide=1)
     crank = sc.gear("crankgear", s2, c2, ph2, BLUE, collide=1)
-    sc.hinge(pinion, None, c1, motor=(1.0, True, 300.0))
+    sc.hinge(pinion, None, c1, motor=(2.0, True, 300.0))
     sc.hinge(crank, None, c2)
     sc.mesh(pinion, crank)
     e, rp = 0.75, 0.12
@@ -1659,6 +1835,24 @@ def scene_rack_slider():
                         collide=2)
         gd.glued = True
         gd.role = "guide"
+    guides = [g for g in sc.geoms if g.role == "guide"]
+
+    def captured(c):
+        worst = float("inf")
+        for k in range(len(c.frames)):
+            bb = c.frames[k][slider.gid][1]
+            gl = min(guides, key=lambda g: g.pos[0])
+            gr = max(guides, key=lambda g: g.pos[0])
+            bl, br = c.frames[k][gl.gid][1], c.frames[k][gr.gid][1]
+            if bb[0] < bl[0] or bb[2] > br[2]:
+                return False, "hits the back of a guide"
+            worst = min(worst, bl[2] - bb[0], bb[2] - br[0])
+        return worst > 0.3, "runner inserted >= %.2f m in both guides" % worst
+    sc.intent("the slider stays captured in the guides for the whole turn", captured)
+    sc.intent("the slider is free (no joint) and slides back and forth",
+              lambda c: (not any(slider in (j.g0, j.g1) for j in c.sc.joints) and
+                         abs(travel(c, slider, slider.pos)[0] - 2 * e) < 1e-6,
+                         "stroke %.3f m" % travel(c, slider, slider.pos)[0]))
     sc.base_box((2.6, 0.8), 1.2, 0.4)
     sc.period = 2 * math.pi * s2.z / s1.z        # one turn of the crank gear
     sc.samples = 120
@@ -1726,6 +1920,18 @@ def scene_scissor():
     sc.add_fourbar("upper", gU, PU, Ltop, C1, gearU)
     sc.add_fourbar("lower", gD, PD, Lbot, C1, gearD)
     sc.exclude = [gearU, gearD, rodU, rodD, bracket]
+    bars = a + b
+
+    def span(c, k):
+        return max(c.frames[k][g.gid][1][2] for g in bars) - \
+            min(c.frames[k][g.gid][1][0] for g in bars)
+    sc.intent("no scissor bar is hinged to the background",
+              lambda c: (not any(j.g1 is None and j.g0 in bars for j in c.sc.joints), "drivers only"))
+    sc.intent("the tongs extend and contract",
+              lambda c: (max(span(c, k) for k in range(len(c.frames))) >
+                         1.3 * min(span(c, k) for k in range(len(c.frames))),
+                         "span %.2f .. %.2f m" % (min(span(c, k) for k in range(len(c.frames))),
+                                                   max(span(c, k) for k in range(len(c.frames))))))
     sc.notes.append("no base box: after excluding the drivers nothing is attached to "
                     "the background (the paper's Scissor needs no chassis)")
     sc.samples = 72
@@ -1744,6 +1950,9 @@ def scene_erase():
     B = sc.box("B", cB, 1.1, 0.25, math.radians(125), BLUE)
     sc.hinge(B, None, cB)
     sc.still(B)
+    sc.intent("A's sweep covers B entirely (A erases B)",
+              lambda c: (c.covers(A, B) == 1.0, "%.0f%% of B's sample points" % (100 * c.covers(A, B))))
+    sc.intent("B does not cover A's axle", lambda c: (not c.ever_inside(B, None, O), ""))
     sc.base_box((0.0, 1.0))
     return sc
 
@@ -1763,6 +1972,11 @@ def scene_detach():
     sc.hinge(C, B, H)
     sc.still(B)
     sc.still(C)
+    sc.intent("A sweeps across the B-C hinge (A detaches B and C)",
+              lambda c: (c.ever_inside(A, None, H), "hinge at (%.2f, %.2f)" % H))
+    sc.intent("A erases neither B nor C",
+              lambda c: (c.covers(A, B) < 1.0 and c.covers(A, C) < 1.0,
+                         "covers %.0f%% / %.0f%%" % (100 * c.covers(A, B), 100 * c.covers(A, C))))
     sc.base_box((-1.2, 0.9), 1.2, 0.4)
     return sc
 
@@ -1787,8 +2001,234 @@ def scene_four_bars():
     sc.hinge(A, None, O, motor=(0.5, True, 400.0))
     sc.hinge(C, A, EA, motor=(1.0, True, 150.0))
     sc.hinge(D, B, EB, motor=(1.0, False, 150.0))
+    for g in (C, D):
+        sc.intent("%s sweeps across the fixed joint between A and B" % g.name,
+                  lambda c, g_=g: (c.ever_inside(g_, A, X), "weld at the crossing"))
+        sc.intent("%s stays clear of A's background axle" % g.name,
+                  lambda c, g_=g: (not c.ever_inside(g_, None, O), ""))
     sc.base_box((4.2, 0.9), 1.2, 0.4)
     sc.samples = 144
+    return sc
+
+
+
+
+def ellipse_loop(center, rx, ry, n=20):
+    return [(center[0] + rx * math.cos(2 * math.pi * i / n),
+             center[1] + ry * math.sin(2 * math.pi * i / n)) for i in range(n)]
+
+
+def scene_eagle():
+    """Paper Fig. 11 (front view, mirror symmetric about x = 0).  The motor
+    gear M drives gear L, which meshes with its mirror gear R on the axis, so
+    L and R counter-rotate and every left part has an exact mirror image.
+    A rod from the crank pin of L (resp. R) to the inner wing W1 makes W1 a
+    rocker (crank-rocker four-bar); the outer wing W2 is hinged to W1 and
+    held by the link K from a background pivot above the shoulder
+    (four-bar S-E-B-T), so it flaps further than W1.  Body, head and tail
+    plates sit on background hinges at their centroids (balanced, still)
+    and are kept clear of every hinge and of every swept joint path, so no
+    part has to cut an axle: solvable by inclusion alone."""
+    sc = Scene("eagle", "Eagle",
+               "flapping-wing automaton: motor gear -> two counter-rotating crank gears -> "
+               "rods -> two-piece wings; body, head and tail plates (paper Fig. 11)")
+    m = 0.12
+    sM, sLR = GearSpec(m, 15, THIN), GearSpec(m, 16, THIN)
+    yg = 3.6
+    cL, cR = (-sLR.r, yg), (sLR.r, yg)
+    cM = mesh_centre(sLR, cL, sM, math.radians(225))
+    phL = 0.0
+    phR = mating_phase(sLR, phL, cL, sLR, cR)
+    phM = mating_phase(sLR, phL, cL, sM, cM)
+    M = sc.gear("M", sM, cM, phM, ORANGE)
+    L = sc.gear("L", sLR, cL, phL, BLUE)
+    R = sc.gear("R", sLR, cR, phR, SKY)
+    sc.hinge(M, None, cM, motor=(2.0, True, 600.0))
+    sc.hinge(L, None, cL)
+    sc.hinge(R, None, cR)
+    sc.mesh(M, L)
+    sc.mesh(L, R)
+    # left wing at rest: inner wing W1 horizontal
+    rc, rod_len, arm = 0.5, 2.75, 1.3
+    S = (-0.65, 6.2)                 # shoulder (background pivot of W1)
+    A1 = add(S, (-arm, 0.0))         # rod joint on W1
+    E = add(S, (-2.3, 0.0))          # elbow: W1 - W2 hinge
+    T = add(S, (0.0, 0.75))          # background pivot of the link K
+    B = add(E, (0.1, 0.75))          # K - W2 hinge
+    P = circle_intersection(cL, rc, A1, rod_len, left=False)
+    wing_pts = [(0.18, -0.18), (0.28, 0.9), (-1.2, 1.05), (-2.5, 0.75), (-2.3, 0.35),
+                (-1.0, -0.3)]
+    parts = {}
+    for side, gear, cg in (("L", L, cL), ("R", R, cR)):
+        mir = (lambda p: p) if side == "L" else mirror_x
+        s_, a1, e, t, b, pin = [mir(p) for p in (S, A1, E, T, B, P)]
+        loop = [mir(add(E, p)) for p in wing_pts]
+        if side == "R":
+            loop.reverse()
+        rod = sc.bar("rod" + side, pin, a1, color=YELLOW)
+        w1 = sc.bar("W1" + side, s_, e, width=0.3, color=(0.55, 0.38, 0.24))
+        w2 = sc.polygon("W2" + side, [loop], (0.72, 0.55, 0.36))
+        k = sc.bar("K" + side, t, b, width=0.22, color=(0.85, 0.75, 0.55))
+        sc.hinge(rod, gear, pin)
+        sc.hinge(rod, w1, a1)
+        sc.hinge(w1, None, s_)
+        sc.hinge(w2, w1, e)
+        sc.hinge(k, None, t)
+        sc.hinge(w2, k, b)
+        sc.add_fourbar("wing" + side, cg, pin, a1, s_, gear)
+        parts[side] = (rod, w1, w2, k)
+    # still plates: body, head (+ beak, eyes), tail (+ talons)
+    body = sc.polygon("body", [[(-0.38, 4.95), (0.38, 4.95), (0.38, 6.75), (0.2, 7.05),
+                                (-0.2, 7.05), (-0.38, 6.75)]], CREAM)
+    head = sc.polygon("head", [ellipse_loop((0.0, 7.6), 0.42, 0.4)], (0.97, 0.97, 0.95))
+    beak = sc.polygon("beak", [[(-0.16, 7.42), (0.16, 7.42), (0.0, 6.98)]], YELLOW, body=head)
+    eyes = [sc.circle("eye" + s_, (x, 7.7), 0.1, (0.15, 0.12, 0.1), body=head)
+            for s_, x in (("L", -0.16), ("R", 0.16))]
+    tail = sc.polygon("tail", [[(-0.25, 2.3), (0.25, 2.3), (0.6, 1.25), (-0.6, 1.25)]],
+                      (0.60, 0.45, 0.30))
+    talons = [sc.polygon("talon" + s_, [[(x - 0.15, 1.45), (x + 0.15, 1.45), (x, 1.0)]],
+                         YELLOW, body=tail) for s_, x in (("L", -0.4), ("R", 0.4))]
+    sc.fix(beak, head, (0.0, 7.3))
+    for e_ in eyes:
+        sc.fix(e_, head, e_.pos)
+    for t_ in talons:
+        sc.fix(t_, tail, (t_.pos[0], 1.35))
+    for g in (body, head, tail):     # hinge at the centre of mass: balanced
+        sc.hinge(g, None, sc.body_com(g.body))
+        sc.still(g)
+    w1l, w1r = parts["L"][1], parts["R"][1]
+    w2l = parts["L"][2]
+    tip = min(w2l.world_shape()[0], key=lambda p: p[0])
+    sc.intent("left and right wings move as mirror images",
+              lambda c: (max(abs(body_angle(c, k, w1l) + body_angle(c, k, w1r))
+                             for k in range(len(c.frames))) < 1e-7, ""))
+    sc.intent("the wings flap (wing tip rises and falls > 1 m)",
+              lambda c: (travel(c, w2l, tip)[1] > 1.0,
+                         "tip travel %.2f m, inner wing swing %.0f deg" % (
+                             travel(c, w2l, tip)[1],
+                             math.degrees(max(body_angle(c, k, w1l) for k in range(len(c.frames))) -
+                                          min(body_angle(c, k, w1l) for k in range(len(c.frames)))))))
+    sc.base_box((2.2, 0.8), 1.2, 0.4)
+    sc.period = 2 * math.pi * sLR.z / sM.z    # one turn of the crank gears
+    sc.samples = 96
+    return sc
+
+
+
+def scene_frogger():
+    """Paper Fig. 12 (side view, facing +x).  One motor gear M drives the
+    back crank gear K and the front crank gear F (both 1:1).  Each crank
+    gear carries two pins 180 deg apart, for the near and the far limb, so
+    the limbs overlap and the cranks have to become crankshafts.
+      arm  = crank-rocker four-bar whose coupler (forearm) continues past
+             the crank pin down to a hand plate;
+      hind leg = crank-rocker four-bar (thigh = coupler, continuing past the
+             knee to the ankle) plus a dyad: the shin hangs from the ankle
+             and is steered by a link from a background pivot (Watt six-bar);
+             a foot plate is welded to the shin.
+    Near and far limbs share their background pivots.  Body and head plates
+    are balanced on background hinges and kept clear of all hinges."""
+    sc = Scene("frogger", "Frogger",
+               "frog walker: one motor gear, two crank gears steering two arms (four-bars) "
+               "and two hind legs (six-bars), near and far limbs 180 deg apart (paper Fig. 12)")
+    m = 0.12
+    spec = GearSpec(m, 15, THIN)
+    cM = (0.0, 3.4)
+    cK = mesh_centre(spec, cM, spec, math.pi)       # back crank gear
+    cF = mesh_centre(spec, cM, spec, 0.0)           # front crank gear
+    phM = 0.0
+    phK = mating_phase(spec, phM, cM, spec, cK)
+    phF = mating_phase(spec, phM, cM, spec, cF)
+    M = sc.gear("M", spec, cM, phM, ORANGE)
+    K = sc.gear("K", spec, cK, phK, (0.85, 0.45, 0.25))
+    F = sc.gear("F", spec, cF, phF, (0.95, 0.68, 0.30))
+    sc.hinge(M, None, cM, motor=(1.6, True, 800.0))
+    sc.hinge(K, None, cK)
+    sc.hinge(F, None, cF)
+    sc.mesh(M, K)
+    sc.mesh(M, F)
+    rc = 0.45
+    # arm geometry
+    Ga, ra, La, hand = add(cF, (0.9, 1.4)), 1.1, 1.8, 1.2
+    # hind leg geometry
+    G1, r1, Lt, ext = add(cK, (-1.3, 1.3)), 1.2, 1.9, 0.9
+    G2, Ls, ab, L2 = add(cK, (-2.7, -1.1)), 2.5, 1.0, 1.4
+    leg_cols = {"near": ((0.20, 0.55, 0.25), (0.30, 0.66, 0.33), (0.42, 0.75, 0.38),
+                         (0.55, 0.82, 0.45)),
+                "far": ((0.20, 0.42, 0.48), (0.28, 0.55, 0.58), (0.40, 0.64, 0.66),
+                        (0.52, 0.74, 0.74))}
+    limbs = {}
+    for side, th in (("near", math.radians(100)), ("far", math.radians(280))):
+        c1, c2, c3, c4 = leg_cols[side]
+        # --- arm: pin on F, elbow Q on the rocker, hand below the pin
+        P = polar(rc, th, cF)
+        Q = circle_intersection(P, La, Ga, ra, left=True)
+        H = add(P, mul(sub(P, Q), hand / La))
+        fore = sc.bar("forearm-" + side, Q, H, color=c1)
+        rock = sc.bar("armrocker-" + side, Ga, Q, width=0.22, color=c2)
+        palm = sc.polygon("hand-" + side, [[add(H, (-0.25, -0.2)), add(H, (0.35, -0.2)),
+                                            add(H, (0.15, 0.12)), add(H, (-0.1, 0.12))]],
+                          c3, body=fore)
+        sc.fix(palm, fore, add(H, (0.0, -0.03)))
+        sc.hinge(fore, F, P)
+        sc.hinge(fore, rock, Q)
+        sc.hinge(rock, None, Ga)
+        sc.add_fourbar("arm-" + side, cF, P, Q, Ga, F)
+        # --- hind leg: pin on K, knee on the rocker, ankle beyond the knee
+        P = polar(rc, th, cK)
+        Qk = circle_intersection(P, Lt, G1, r1, left=True)
+        A = add(Qk, mul(sub(Qk, P), ext / Lt))
+        thigh = sc.bar("thigh-" + side, P, A, color=c1)
+        rock = sc.bar("legrocker-" + side, G1, Qk, width=0.22, color=c2)
+        sc.hinge(thigh, K, P)
+        sc.hinge(thigh, rock, Qk)
+        sc.hinge(rock, None, G1)
+        sc.add_fourbar("leg-" + side, cK, P, Qk, G1, K)
+        # shin hangs from the ankle forward under the hip, steered by a link
+        # from G2 below the ankle path: |A - G2| stays in 1.15..2.00, well
+        # inside the dyad's range |ab - L2| .. ab + L2 = 0.4 .. 2.4
+        Bp = circle_intersection(A, ab, G2, L2, left=True)
+        Ft = add(A, mul(sub(Bp, A), Ls / ab))
+        shin = sc.bar("shin-" + side, A, Ft, width=0.22, color=c3)
+        link = sc.bar("link-" + side, G2, Bp, width=0.22, color=c4)
+        foot = sc.polygon("foot-" + side, [[add(Ft, (-0.15, -0.22)), add(Ft, (0.7, -0.22)),
+                                            add(Ft, (0.45, 0.1)), add(Ft, (-0.1, 0.15))]],
+                          c4, body=shin)
+        sc.fix(foot, shin, add(Ft, (0.0, -0.04)))
+        sc.hinge(shin, thigh, A)
+        sc.hinge(link, shin, Bp)
+        sc.hinge(link, None, G2)
+        limbs[side] = (fore, palm, thigh, foot)
+    # body, head (+ eyes, pupils), belly spots: still plates on balanced hinges
+    body = sc.polygon("body", [[(-3.6, 5.7), (-2.8, 5.05), (1.1, 5.05), (1.4, 6.0),
+                                (2.4, 6.3), (2.0, 6.9), (-1.0, 7.1), (-3.2, 6.6)]],
+                      (0.45, 0.72, 0.30))
+    spots = [sc.circle("spot%d" % i, c, 0.16, (0.30, 0.55, 0.22), body=body)
+             for i, c in enumerate(((-2.2, 6.2), (-0.9, 6.5), (0.5, 6.3)))]
+    head = sc.polygon("head", [ellipse_loop((2.9, 6.35), 0.75, 0.5, 24)], (0.50, 0.78, 0.34))
+    eyes = [sc.circle("eye%d" % i, c, 0.2, (0.98, 0.95, 0.70), body=head)
+            for i, c in enumerate(((2.65, 6.75), (3.15, 6.75)))]
+    pupils = [sc.circle("pupil%d" % i, add(e.pos, (0.05, 0.02)), 0.08, (0.1, 0.1, 0.1),
+                        body=head) for i, e in enumerate(eyes)]
+    for sp in spots:
+        sc.fix(sp, body, sp.pos)
+    for e in eyes:
+        sc.fix(e, head, add(e.pos, (0.0, -0.1)))
+    for pp, e in zip(pupils, eyes):
+        sc.fix(pp, e, pp.pos)
+    for g in (body, head):
+        sc.hinge(g, None, sc.body_com(g.body))
+        sc.still(g)
+    sc.intent("hands and feet move (path > 0.5 m)",
+              lambda c: (min(max(travel(c, g, g.pos)) for side in limbs
+                             for g in (limbs[side][1], limbs[side][3])) > 0.5,
+                         "smallest path %.2f m" % min(max(travel(c, g, g.pos)) for side in limbs
+                                                      for g in (limbs[side][1], limbs[side][3]))))
+    sc.intent("near and far limbs overlap (the cranks must become crankshafts)",
+              lambda c: (overlaps_sometime(c, limbs["near"][0], limbs["far"][0]) and
+                         overlaps_sometime(c, limbs["near"][2], limbs["far"][2]), "forearms, thighs"))
+    sc.base_box((0.0, 0.8), 1.2, 0.4)
+    sc.samples = 96
     return sc
 
 
@@ -1806,6 +2246,8 @@ SCENES = [
     ("erase", scene_erase),
     ("detach", scene_detach),
     ("four-bars", scene_four_bars),
+    ("eagle", scene_eagle),
+    ("frogger", scene_frogger),
 ]
 
 MIN_GEOMS = {"eagle": 15, "frogger": 25}
@@ -1836,9 +2278,14 @@ def write_readme(scenes, out_dir):
               "`scissor.mechfab.json` is the settings sidecar of `scissor.phn`: it lists "
               "the geomIDs of the driver parts (crank gears, rods, bracket) to exclude "
               "from fabrication after the simulation.", "",
-              "Conventions: metres at Algodoo scale (mechfab rescales), gravity on, "
-              "mechanisms hang on the background wall (no ground plane), the small brown "
-              "box glued to the background (collideSet 0) marks the base of the chassis.",
+              "Conventions: metres at Algodoo scale (mechfab rescales to 150 mm), gravity "
+              "on, mechanisms hang on the background wall (no ground plane), the small brown "
+              "box glued to the background (collideSet 0, nothing hinged to it) marks the "
+              "base of the chassis; `scissor.phn` has none since nothing of it is attached to "
+              "the background once the drivers are excluded. Involute gears: module 0.12 m, "
+              "20 deg pressure angle, 0.025 m gap per flank at rest (more than the 2 x 0.01 m "
+              "polygon skin of Box2D). Parts that overlap without interacting have disjoint "
+              "collideSets; gears, the slider, its pin and guides share a layer.",
               ""]
     with open(os.path.join(out_dir, "README.md"), "w", encoding="utf-8", newline="\n") as f:
         f.write("\n".join(lines))

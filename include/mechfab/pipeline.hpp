@@ -8,9 +8,11 @@
 #include <vector>
 
 #include "mechfab/error.hpp"
+#include "mechfab/observations.hpp"
 #include "mechfab/read_scene.hpp"
 #include "mechfab/scene.hpp"
 #include "mechfab/scene_json.hpp"
+#include "mechfab/trajectory.hpp"
 
 namespace mechfab {
 
@@ -74,6 +76,10 @@ struct BuildOptions {
   LoadOptions load;
   std::filesystem::path out_dir;
   std::optional<Stage> stop_after;  ///< run up to and including this stage; all when empty
+  bool gravity = true;              ///< `--no-gravity`
+  double max_time_s = 30.0;         ///< `--max-time-s`: simulation limit when no period is found
+  double sample_mm = 0.2;           ///< `--sample-mm`: max relative motion between frames, print mm
+  double axle_mm = 5.0;             ///< `--axle-mm`: axle diameter at print scale
 };
 
 /// What a build did; `summary.json` is this, serialized.
@@ -86,6 +92,9 @@ struct BuildReport {
   std::vector<StageReport> stages;
   std::vector<std::string> outputs;   ///< files written, relative to the output folder
   std::optional<Error> not_fabricable;  ///< set when the scene cannot be fabricated (exit 3)
+  std::optional<Trajectory> trajectory;      ///< simulate
+  std::optional<Observations> observations;  ///< analyze
+  double sample_mm = 0.0;
   double total_ms = 0.0;
   double export_ms = 0.0;
 };

@@ -1,5 +1,6 @@
 #pragma once
 /// The 2D polygon kernel shared by every stage (Clipper behind src/polygon/clipper_adapter.cpp).
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,5 +33,42 @@ namespace mechfab {
 
 /// +1 inside `loop`, 0 within `tolerance` of its boundary, -1 outside.
 [[nodiscard]] int locate_point(Vec2 p, const Loop& loop, double tolerance);
+
+}  // namespace mechfab
+
+namespace mechfab {
+
+/// Splits a polygon (loop 0 outer, further loops holes) into convex pieces of at most
+/// `max_vertices` vertices, CCW. For collision shapes; the union equals the polygon.
+[[nodiscard]] std::vector<Loop> convex_decomposition(const std::vector<Loop>& loops, std::size_t max_vertices = 8);
+
+/// A planar region as loops filled with the non-zero rule (outer CCW, holes CW).
+using Region = std::vector<Loop>;
+
+/// A rigid placement: rotate by `angle_rad` then translate by (x_m, y_m).
+struct Pose2 {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double angle_rad = 0.0;
+  friend bool operator==(const Pose2&, const Pose2&) = default;
+};
+
+[[nodiscard]] Vec2 apply(const Pose2& pose, Vec2 p);
+[[nodiscard]] Pose2 compose(const Pose2& a, const Pose2& b);  ///< a ∘ b: first b, then a
+[[nodiscard]] Pose2 inverse(const Pose2& pose);
+[[nodiscard]] Region transformed(const Region& region, const Pose2& pose);
+
+/// Total filled area of a region (sum of signed loop areas).
+[[nodiscard]] double region_area(const Region& region);
+[[nodiscard]] Region intersection(const Region& a, const Region& b);
+[[nodiscard]] Region difference(const Region& a, const Region& b);
+/// Union of many regions (the time sweep of a part is the union of its poses).
+[[nodiscard]] Region union_of(const std::vector<Region>& regions);
+/// Douglas–Peucker simplification of a closed loop: no removed vertex lies farther than
+/// `tolerance` from the result. Keeps at least 3 vertices.
+[[nodiscard]] Loop simplified(const Loop& loop, double tolerance);
+
+/// Axis-aligned bounds of a region.
+[[nodiscard]] Box2 bounds(const Region& region);
 
 }  // namespace mechfab

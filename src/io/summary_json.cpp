@@ -51,6 +51,31 @@ std::string summary_to_json(const BuildReport& report) {
   for (const auto& [kind, count] : report.scene.unsupported) unsupported[kind] = count;
   scene["unsupported"] = std::move(unsupported);
   doc["scene"] = std::move(scene);
+  if (const auto& t = report.trajectory) {
+    ordered sim;
+    sim["frames"] = t->frames.size();
+    sim["duration_s"] = t->duration_s;
+    sim["period_found"] = t->period_found;
+    sim["period_start_s"] = t->period_start_s;
+    sim["stop_reason"] = t->stop_reason;
+    sim["moved"] = t->moved;
+    sim["sample_mm"] = report.sample_mm;
+    sim["max_relative_step_mm"] = t->max_relative_step_m * report.summary.scale_mm_per_m;
+    doc["simulation"] = std::move(sim);
+  }
+  if (const auto& o = report.observations) {
+    ordered obs;
+    obs["joints"] = o->joints.size();
+    obs["overlaps"] = o->overlaps.size();
+    obs["contacts"] = o->contacts.size();
+    obs["erasures"] = o->erasures.size();
+    obs["detachments"] = o->detachments.size();
+    obs["free_assemblies"] = o->free_assemblies.size();
+    obs["cumulative_erasures"] = o->cumulative_erasures.size();
+    obs["axles"] = o->axles.size();
+    obs["invariant_violations"] = o->invariant_violations;
+    doc["observations"] = std::move(obs);
+  }
   ordered stages = ordered::array();
   bool complete = true;
   for (const StageReport& s : report.stages) {
@@ -65,7 +90,7 @@ std::string summary_to_json(const BuildReport& report) {
   doc["outputs"] = report.outputs;
   ordered timings;
   for (const StageReport& s : report.stages)
-    if (s.status == StageStatus::Done) timings[std::string(to_string(s.stage))] = s.time_ms;
+    if (s.status != StageStatus::NotImplemented) timings[std::string(to_string(s.stage))] = s.time_ms;
   timings["export"] = report.export_ms;
   timings["total"] = report.total_ms;
   doc["timings_ms"] = std::move(timings);

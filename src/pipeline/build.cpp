@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "mechfab/pipeline.hpp"
+#include "mechfab/stage_io.hpp"
 
 namespace mechfab {
 namespace {
@@ -155,20 +156,56 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
                                   "excluded, or absent)",
                                   SourceLocation{options.load.input.string(), 0, 0}};
 
-  // The later stages are not written yet: each is reported as such, never faked.
   const Stage last = options.stop_after.value_or(Stage::Verify);
-  if (!report.not_fabricable)
-    for (const Stage s : kAllStages) {
-      if (s == Stage::Read) continue;
-      if (static_cast<int>(s) > static_cast<int>(last)) break;
-      report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
+  auto wanted = [&](Stage s) { return !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last); };
+  OutputSet out(options.out_dir);
+  const double scale = report.summary.scale_mm_per_m;
+
+  if (wanted(Stage::Simulate)) {
+    const auto t0 = Clock::now();
+    if (auto r = check_rest_pose(report.scene, scale); !r) return std::unexpected(r.error());
+    SimulateOptions so;
+    so.gravity = options.gravity;
+    so.max_time_s = options.max_time_s;
+    so.scale_mm_per_m = scale;
+    so.sample_m = options.sample_mm / scale;
+    report.sample_mm = options.sample_mm;
+    auto traj = simulate(report.scene, so, diagnostics);
+    if (!traj && traj.error().code != ErrorCode::NotFabricable) return std::unexpected(traj.error());
+    if (!traj) {
+      report.not_fabricable = traj.error();
+      report.stages.push_back({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
+    } else {
+      report.trajectory = std::move(*traj);
+      report.stages.push_back({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
+      if (auto r = out.add("trajectory.json", trajectory_to_json(*report.trajectory)); !r) return std::unexpected(r.error());
     }
+  }
+  if (wanted(Stage::Analyze)) {
+    const auto t0 = Clock::now();
+    AnalyzeOptions ao;
+    ao.scale_mm_per_m = scale;
+    ao.axle_m = options.axle_mm / scale;
+    ao.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
+    auto obs = observe(report.scene, *report.trajectory, ao, diagnostics);
+    if (!obs) return std::unexpected(obs.error());
+    report.observations = std::move(*obs);
+    report.stages.push_back({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
+    if (auto r = out.add("observations.json", observations_to_json(*report.observations, report.scene)); !r)
+      return std::unexpected(r.error());
+    if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
+      return std::unexpected(r.error());
+  }
+  // The later stages are not written yet: each is reported as such, never faked.
+  for (const Stage s : kAllStages)
+    if (static_cast<int>(s) > static_cast<int>(Stage::Analyze) && wanted(s))
+      report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
   report.warnings = warning_lines(diagnostics);
 
   const auto t_export = Clock::now();
-  OutputSet out(options.out_dir);
   if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
-  report.outputs = {"scene.json", "summary.json"};
+  report.outputs = out.names();
+  report.outputs.push_back("summary.json");
   report.export_ms = ms_since(t_export);
   report.total_ms = ms_since(t_total);
   if (auto r = out.add("summary.json", summary_to_json(report)); !r) return std::unexpected(r.error());

@@ -1,4 +1,5 @@
 // Clipper 6.4.2 adapter: the only file that includes <polyclipping/clipper.hpp>.
+#include <algorithm>
 #include <cmath>
 
 #include <polyclipping/clipper.hpp>
@@ -45,7 +46,59 @@ void collect(const ClipperLib::PolyNode& node, double inv_scale, std::vector<Pol
   }
 }
 
+// One fixed grid for every region operation: 1e-8 m (10 nm), far below anything printable,
+// and coordinates up to 1e5 m stay inside Clipper's 62-bit range.
+constexpr double kScale = 1e8;
+
+ClipperLib::Paths to_paths(const Region& region) {
+  ClipperLib::Paths out;
+  out.reserve(region.size());
+  for (const Loop& l : region) out.push_back(to_path(l, kScale));
+  return out;
+}
+
+Region to_region(const ClipperLib::Paths& paths) {
+  Region out;
+  out.reserve(paths.size());
+  for (const auto& p : paths) out.push_back(to_loop(p, 1.0 / kScale));
+  return out;
+}
+
+Region boolean(const Region& a, const Region& b, ClipperLib::ClipType type) {
+  ClipperLib::Clipper clipper;
+  clipper.AddPaths(to_paths(a), ClipperLib::ptSubject, true);
+  clipper.AddPaths(to_paths(b), ClipperLib::ptClip, true);
+  ClipperLib::Paths out;
+  clipper.Execute(type, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  return to_region(out);
+}
+
 }  // namespace
+
+Region intersection(const Region& a, const Region& b) { return boolean(a, b, ClipperLib::ctIntersection); }
+Region difference(const Region& a, const Region& b) { return boolean(a, b, ClipperLib::ctDifference); }
+
+Region union_of(const std::vector<Region>& regions) {
+  // Pairwise reduction keeps each Clipper call small: a sweep of thousands of poses as one
+  // call is much slower than a balanced tree of unions.
+  std::vector<ClipperLib::Paths> level;
+  level.reserve(regions.size());
+  for (const Region& r : regions) level.push_back(to_paths(r));
+  while (level.size() > 1) {
+    std::vector<ClipperLib::Paths> next;
+    next.reserve(level.size() / 2 + 1);
+    for (std::size_t i = 0; i < level.size(); i += 2) {
+      ClipperLib::Clipper clipper;
+      clipper.AddPaths(level[i], ClipperLib::ptSubject, true);
+      if (i + 1 < level.size()) clipper.AddPaths(level[i + 1], ClipperLib::ptClip, true);
+      ClipperLib::Paths out;
+      clipper.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+      next.push_back(std::move(out));
+    }
+    level = std::move(next);
+  }
+  return level.empty() ? Region{} : to_region(level.front());
+}
 
 std::vector<PolygonWithHoles> resolve_nonzero(const std::vector<Loop>& loops, double precision) {
   const double scale = 1.0 / precision;

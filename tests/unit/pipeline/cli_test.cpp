@@ -68,11 +68,21 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   EXPECT_TRUE(summary.contains("outputs"));
   EXPECT_TRUE(summary.at("timings_ms").contains("read"));
   EXPECT_TRUE(summary.at("timings_ms").contains("total"));
+  for (const char* key : {"frames", "duration_s", "period_found"}) EXPECT_TRUE(summary.at("simulation").contains(key)) << key;
+  EXPECT_TRUE(summary.at("simulation").at("period_found").get<bool>());
+  for (const char* key : {"joints", "overlaps", "contacts", "erasures", "detachments", "free_assemblies"})
+    EXPECT_TRUE(summary.at("observations").contains(key)) << key;
+  EXPECT_EQ(summary.at("observations").at("joints"), 2);
+  EXPECT_EQ(summary.at("observations").at("contacts"), 1);
   // Stages not written yet are reported as such, and leave their keys out.
-  EXPECT_FALSE(summary.contains("simulation"));
+  EXPECT_FALSE(summary.contains("layout"));
   EXPECT_EQ(summary.at("stages").at(1).at("name"), "simulate");
-  EXPECT_EQ(summary.at("stages").at(1).at("status"), "not_implemented");
+  EXPECT_EQ(summary.at("stages").at(1).at("status"), "done");
+  EXPECT_EQ(summary.at("stages").at(3).at("name"), "layout");
+  EXPECT_EQ(summary.at("stages").at(3).at("status"), "not_implemented");
   EXPECT_EQ(summary.at("status"), "incomplete");
+  for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "scene.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& f : summary.at("outputs")) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();

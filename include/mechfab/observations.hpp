@@ -1,0 +1,87 @@
+#pragma once
+/// The `analyze` stage: what the simulated motion says about the parts (paper §4.1).
+#include <string>
+#include <vector>
+
+#include "mechfab/error.hpp"
+#include "mechfab/scene.hpp"
+#include "mechfab/trajectory.hpp"
+
+namespace mechfab {
+
+/// Node of the mechanism graph: a fabricated moving part, named by its geomID, or the
+/// chassis (`kChassisNode` = 0: the background and every fabricated geom of body 0).
+using NodeId = GeomId;
+inline constexpr NodeId kChassisNode = 0;
+
+/// An unordered pair of nodes (a < b) and the first frame where it was seen.
+struct NodePair {
+  NodeId a = 0;
+  NodeId b = 0;
+  int first_frame = 0;
+  friend bool operator==(const NodePair&, const NodePair&) = default;
+};
+
+/// `eraser`'s time sweep, in `erased`'s frame, covers `erased` (paper §4.1).
+struct Erasure {
+  NodeId eraser = 0;
+  NodeId erased = 0;
+  friend bool operator==(const Erasure&, const Erasure&) = default;
+};
+
+/// The union of the sweeps of several parts covers `erased`, while no single one does
+/// (the paper's stated limitation; the layout falls back to layering).
+struct CumulativeErasure {
+  std::vector<NodeId> erasers;
+  NodeId erased = 0;
+  friend bool operator==(const CumulativeErasure&, const CumulativeErasure&) = default;
+};
+
+/// `detacher`'s sweep crosses the axle disc of the joint between `a` and `b`.
+struct Detachment {
+  NodeId detacher = 0;
+  NodeId a = 0;
+  NodeId b = 0;
+  int axle = 0;         ///< index into `Observations::axles`
+  int first_frame = 0;
+  friend bool operator==(const Detachment&, const Detachment&) = default;
+};
+
+/// One pin: the joints whose anchors coincide at rest and the parts they join. Three parts
+/// on one pin are one axle with three parts; in the graph each joint stays an H edge.
+struct Axle {
+  Vec2 rest_m;                 ///< world position at rest
+  std::vector<int> joints;     ///< indices into `Trajectory::joints`
+  std::vector<NodeId> nodes;   ///< sorted
+  bool fixed = false;          ///< made of fixed joints only
+};
+
+struct Observations {
+  std::vector<NodeId> parts;              ///< fabricated moving parts, scene order
+  std::vector<NodePair> joints;           ///< H: joined by a hinge or fixed joint (chassis included)
+  std::vector<NodePair> overlaps;         ///< O: outlines overlap with positive area at some frame
+  std::vector<NodePair> contacts;         ///< C: in contact at some frame
+  std::vector<Erasure> erasures;
+  std::vector<CumulativeErasure> cumulative_erasures;
+  std::vector<Detachment> detachments;
+  std::vector<Axle> axles;
+  std::vector<std::vector<NodeId>> free_assemblies;  ///< H-components without the chassis
+  std::vector<std::string> invariant_violations;     ///< O ∩ C ≠ ∅, H ⊄ O, in words
+};
+
+struct AnalyzeOptions {
+  double axle_m = 0.005;        ///< axle diameter in scene metres (5 mm at print scale)
+  double scale_mm_per_m = 1000.0;
+  double erase_area_fraction = 0.005;  ///< uncovered area below this fraction still erases
+  double sweep_sample_m = 0.0005;      ///< pose spacing for sweep unions, scene metres
+};
+
+/// BadInput when two outlines that collide with each other interpenetrate at rest by more
+/// than 1 mm² of print (meshing gears drawn into each other): checked before simulating.
+[[nodiscard]] Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m);
+
+/// Computes the observation sets. BadInput when parts that collide interpenetrate at rest.
+[[nodiscard]] Result<Observations> observe(const Scene& scene, const Trajectory& trajectory,
+                                           const AnalyzeOptions& options, Diagnostics& diagnostics);
+
+}  // namespace mechfab

@@ -1,0 +1,77 @@
+#pragma once
+/// The `simulate` stage: the scene moved by Box2D through one period of its motion.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mechfab/error.hpp"
+#include "mechfab/polygon.hpp"
+#include "mechfab/scene.hpp"
+
+namespace mechfab {
+
+struct SimulateOptions {
+  bool gravity = true;           ///< `--no-gravity` turns the scene's gravity off
+  double max_time_s = 30.0;      ///< stop here when no period is found
+  double step_s = 1.0 / 240.0;   ///< fixed physics step (sub-steps of Algodoo's 60 Hz)
+  /// Frames are recorded so that between two consecutive ones no point of any part moves
+  /// more than this relative to any other part (and to the background), in scene metres.
+  /// The pipeline sets it from `sample_mm` (0.2 mm at print scale).
+  double sample_m = 0.002;
+  /// Scene metres -> millimetres at print scale (for messages and the length unit of the
+  /// physics world, see box2d_adapter.cpp).
+  double scale_mm_per_m = 1000.0;
+  /// Safety cap on recorded frames (memory); reaching it stops with stop_reason "max_frames".
+  std::size_t max_frames = 60000;
+};
+
+/// A touching contact between two geoms in one frame.
+struct FrameContact {
+  GeomId a = 0;  ///< a < b
+  GeomId b = 0;
+  friend bool operator==(const FrameContact&, const FrameContact&) = default;
+};
+
+/// Reaction of the background on one of its joints in one frame.
+struct JointLoad {
+  int joint = 0;        ///< index into `Trajectory::joints`
+  Vec2 force_n;         ///< force the joint applies to the moving side, newtons
+  Vec2 point_m;         ///< world position of the joint anchor
+};
+
+struct Frame {
+  double time_s = 0.0;
+  std::vector<Pose2> poses;            ///< per geom, in `Trajectory::geoms` order
+  std::vector<FrameContact> contacts;  ///< sorted, unique
+  std::vector<JointLoad> loads;        ///< background joints only
+};
+
+/// A joint as the trajectory refers to it.
+struct TrajectoryJoint {
+  enum class Kind { Hinge, Fixed };
+  Kind kind = Kind::Hinge;
+  int index = 0;  ///< into scene.hinges or scene.fixjoints
+  GeomId geom0 = 0;
+  GeomId geom1 = 0;
+  bool background = false;  ///< one side is the background (geom 0 or a body-0 geom)
+};
+
+struct Trajectory {
+  std::vector<GeomId> geoms;              ///< every geom of the scene, in scene order
+  std::vector<TrajectoryJoint> joints;    ///< every joint of the scene (joints within one rigid body included)
+  std::vector<Frame> frames;              ///< frame 0 is the rest pose
+  double duration_s = 0.0;
+  bool period_found = false;
+  double period_start_s = 0.0;            ///< the configuration at the end returns to this time
+  double max_relative_step_m = 0.0;       ///< largest relative motion between consecutive frames
+  bool moved = false;                     ///< some part moved more than `sample_m`
+  std::string stop_reason;                ///< "period", "max_time", "at_rest" or "max_frames"
+};
+
+/// Runs the simulation. Errors: NotFabricable when the simulation explodes (non-finite or
+/// runaway poses), with the time and the geom.
+[[nodiscard]] Result<Trajectory> simulate(const Scene& scene, const SimulateOptions& options,
+                                          Diagnostics& diagnostics);
+
+}  // namespace mechfab

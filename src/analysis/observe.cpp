@@ -1,0 +1,439 @@
+// Observations H, O, C, erasing, detachment, axles and free assemblies (paper §4.1).
+//
+// Cost control: every test first rejects by bounding circles (pose origin + outline
+// radius), then by cheap point tests, and only then calls the polygon kernel. Erasure
+// unions use poses spaced by `sweep_sample_m` (a sliver narrower than that between poses
+// is within the area tolerance); overlaps and detachments use every recorded frame.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <optional>
+#include <numeric>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mechfab/observations.hpp"
+#include "mechfab/polygon.hpp"
+
+namespace mechfab {
+namespace {
+
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+
+struct Item {
+  std::size_t geom = 0;    // index into scene.geoms / trajectory poses
+  NodeId node = 0;         // part id, or kChassisNode for background geoms
+  Region local;            // outline in the geom's frame
+  double radius_m = 0.0;   // farthest outline point from the origin
+  double area_m2 = 0.0;
+};
+
+double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+bool inside_region(Vec2 p, const Region& r) {
+  int winding = 0;
+  for (const Loop& l : r)
+    for (std::size_t i = 0, n = l.size(); i < n; ++i) {
+      const Vec2 a = l[i], b = l[(i + 1) % n];
+      if (a.y <= p.y) {
+        if (b.y > p.y && cross(a, b, p) > 0) ++winding;
+      } else if (b.y <= p.y && cross(a, b, p) < 0) {
+        --winding;
+      }
+    }
+  return winding != 0;
+}
+
+double distance_to_boundary(Vec2 p, const Region& r) {
+  double best = 1e300;
+  for (const Loop& l : r)
+    for (std::size_t i = 0, n = l.size(); i < n; ++i) {
+      const Vec2 a = l[i], b = l[(i + 1) % n];
+      const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+      const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+      best = std::min(best, std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y));
+    }
+  return best;
+}
+
+NodePair pair_of(NodeId a, NodeId b, int frame) { return {std::min(a, b), std::max(a, b), frame}; }
+
+class Analysis {
+ public:
+  Analysis(const Scene& s, const Trajectory& t, const AnalyzeOptions& o, Diagnostics& d)
+      : scene_(s), traj_(t), opt_(o), diag_(d) {}
+
+  // Colliding outlines that interpenetrate at rest (gears drawn into each other).
+  Result<void> rest_only() {
+    collect_items();
+    joints_and_axles();
+    return overlaps_and_rest_check(/*rest_only=*/true);
+  }
+
+  Result<Observations> run() {
+    collect_items();
+    joints_and_axles();
+    if (auto r = overlaps_and_rest_check(); !r) return std::unexpected(r.error());
+    contacts();
+    erasures();
+    detachments();
+    free_assemblies();
+    invariants();
+    return std::move(out_);
+  }
+
+ private:
+  Pose2 pose(std::size_t frame, std::size_t geom) const { return traj_.frames[frame].poses[geom]; }
+
+  void collect_items() {
+    for (std::size_t i = 0; i < scene_.geoms.size(); ++i) {
+      const Geom& g = scene_.geoms[i];
+      if (is_excluded(scene_, g.id)) continue;
+      Item it;
+      it.geom = i;
+      it.node = is_background(g) ? kChassisNode : g.id;
+      it.local = local_outline(g, 96);
+      for (const Loop& l : it.local)
+        for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, std::hypot(p.x, p.y));
+      it.area_m2 = region_area(it.local);
+      index_of_geom_[g.id] = items_.size();
+      items_.push_back(std::move(it));
+      if (!is_background(g)) out_.parts.push_back(g.id);
+    }
+  }
+
+  // The node a geom id stands for: a part, the chassis, or kNone for excluded geoms.
+  std::optional<NodeId> node_of(GeomId id) const {
+    if (id == kBackgroundGeom) return kChassisNode;
+    const auto it = index_of_geom_.find(id);
+    if (it == index_of_geom_.end()) return std::nullopt;
+    return items_[it->second].node;
+  }
+
+  Vec2 joint_world(std::size_t frame, const TrajectoryJoint& j) const {
+    auto anchor = [&](GeomId id, Vec2 local) -> Vec2 {
+      if (id == kBackgroundGeom) return local;
+      std::size_t gi = 0;
+      while (scene_.geoms[gi].id != id) ++gi;
+      return apply(pose(frame, gi), local);
+    };
+    if (j.kind == TrajectoryJoint::Kind::Hinge) {
+      const Hinge& h = scene_.hinges[static_cast<std::size_t>(j.index)];
+      return h.geom0 != kBackgroundGeom ? anchor(h.geom0, h.anchor0_m) : anchor(h.geom1, h.anchor1_m);
+    }
+    const FixJoint& f = scene_.fixjoints[static_cast<std::size_t>(j.index)];
+    return f.geom0 != kBackgroundGeom ? anchor(f.geom0, f.anchor0_m) : anchor(f.geom1, f.anchor1_m);
+  }
+
+  void joints_and_axles() {
+    std::set<std::pair<NodeId, NodeId>> seen;
+    const double merge_m = opt_.axle_m * 0.5;
+    for (std::size_t k = 0; k < traj_.joints.size(); ++k) {
+      const TrajectoryJoint& j = traj_.joints[k];
+      const auto a = node_of(j.geom0), b = node_of(j.geom1);
+      if (!a || !b || *a == *b) continue;  // touches an excluded driver, or within one node
+      const NodePair p = pair_of(*a, *b, 0);
+      if (seen.insert({p.a, p.b}).second) out_.joints.push_back(p);
+      const Vec2 at = joint_world(0, j);
+      // Joints at one point that share a node form one axle (a pin through several parts).
+      Axle* axle = nullptr;
+      for (Axle& x : out_.axles)
+        if (std::hypot(x.rest_m.x - at.x, x.rest_m.y - at.y) <= merge_m &&
+            (std::find(x.nodes.begin(), x.nodes.end(), *a) != x.nodes.end() ||
+             std::find(x.nodes.begin(), x.nodes.end(), *b) != x.nodes.end()))
+          axle = &x;
+      if (!axle) {
+        out_.axles.push_back({at, {}, {}, true});
+        axle = &out_.axles.back();
+      }
+      axle->joints.push_back(static_cast<int>(k));
+      axle->fixed = axle->fixed && j.kind == TrajectoryJoint::Kind::Fixed;
+      for (const NodeId n : {*a, *b})
+        if (std::find(axle->nodes.begin(), axle->nodes.end(), n) == axle->nodes.end()) axle->nodes.push_back(n);
+      std::sort(axle->nodes.begin(), axle->nodes.end());
+      hinged_geoms_.insert({std::min(j.geom0, j.geom1), std::max(j.geom0, j.geom1)});
+    }
+    // Geoms of one rigid body move as one; when they overlap they are fused like a weld.
+    for (std::size_t p = 0; p < items_.size(); ++p)
+      for (std::size_t q = p + 1; q < items_.size(); ++q) {
+        const Geom& a = scene_.geoms[items_[p].geom];
+        const Geom& b = scene_.geoms[items_[q].geom];
+        if (a.body != b.body || a.body == 0) continue;
+        const Region ra = transformed(items_[p].local, pose(0, items_[p].geom));
+        const Region rb = transformed(items_[q].local, pose(0, items_[q].geom));
+        if (region_area(intersection(ra, rb)) <= area_tol()) continue;
+        const NodePair np = pair_of(a.id, b.id, 0);
+        if (seen.insert({np.a, np.b}).second) out_.joints.push_back(np);
+      }
+    std::sort(out_.joints.begin(), out_.joints.end(),
+              [](const NodePair& x, const NodePair& y) { return std::pair(x.a, x.b) < std::pair(y.a, y.b); });
+  }
+
+  double area_tol() const {
+    const double mm = 0.1 / opt_.scale_mm_per_m;  // (0.1 mm of print)^2
+    return mm * mm;
+  }
+
+  // Box2D's own rule, at geom level: these two outlines push each other.
+  bool collide(const Geom& a, const Geom& b) const {
+    if (a.body == b.body) return false;
+    if ((a.collide_set & b.collide_set) == 0) return false;
+    if (a.hetero_collide && b.hetero_collide) return false;
+    return !hinged_geoms_.contains({std::min(a.id, b.id), std::max(a.id, b.id)});
+  }
+
+  bool near(std::size_t frame, const Item& p, const Item& q, double margin = 0.0) const {
+    const Pose2 a = pose(frame, p.geom), b = pose(frame, q.geom);
+    return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) < p.radius_m + q.radius_m + margin;
+  }
+
+  Result<void> overlaps_and_rest_check(bool rest_only = false) {
+    std::map<std::pair<NodeId, NodeId>, int> found;
+    const double rest_tol = std::pow(1.0 / opt_.scale_mm_per_m, 2);  // (1 mm of print)^2
+    for (std::size_t p = 0; p < items_.size(); ++p) {
+      for (std::size_t q = p + 1; q < items_.size(); ++q) {
+        const Item& A = items_[p];
+        const Item& B = items_[q];
+        if (A.node == B.node) continue;
+        const Geom& ga = scene_.geoms[A.geom];
+        const Geom& gb = scene_.geoms[B.geom];
+        const auto key = std::pair(std::min(A.node, B.node), std::max(A.node, B.node));
+        if (collide(ga, gb)) {
+          // Colliding outlines cannot overlap in the simulation; overlapping at rest is bad input.
+          if (!near(0, A, B)) continue;
+          const double area = region_area(intersection(transformed(A.local, pose(0, A.geom)),
+                                                       transformed(B.local, pose(0, B.geom))));
+          if (area > rest_tol)
+            return make_error(ErrorCode::BadInput,
+                              fmt::format("geoms {} and {} collide with each other but overlap at rest ({:.3g} mm² at "
+                                          "print scale): parts that push each other, such as meshing gears, must not "
+                                          "interpenetrate in the design",
+                                          ga.id, gb.id, area * opt_.scale_mm_per_m * opt_.scale_mm_per_m),
+                              ga.location);
+          continue;
+        }
+        if (rest_only || found.contains(key)) continue;
+        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+          if (!near(f, A, B)) continue;
+          const Region ra = transformed(A.local, pose(f, A.geom));
+          const Region rb = transformed(B.local, pose(f, B.geom));
+          const Box2 ba = bounds(ra), bb = bounds(rb);
+          if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) continue;
+          if (region_area(intersection(ra, rb)) > area_tol()) {
+            found[key] = static_cast<int>(f);
+            break;
+          }
+        }
+      }
+    }
+    for (const auto& [k, f] : found) out_.overlaps.push_back({k.first, k.second, f});
+    return {};
+  }
+
+  void contacts() {
+    std::map<std::pair<NodeId, NodeId>, int> found;
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f)
+      for (const FrameContact& c : traj_.frames[f].contacts) {
+        const auto a = node_of(c.a), b = node_of(c.b);
+        if (!a || !b || *a == *b) continue;
+        found.try_emplace({std::min(*a, *b), std::max(*a, *b)}, static_cast<int>(f));
+      }
+    for (const auto& [k, f] : found) out_.contacts.push_back({k.first, k.second, f});
+  }
+
+  // Poses of `mover` in `host`'s frame, spaced so consecutive ones differ by at most the
+  // sweep sampling distance.
+  std::vector<Pose2> relative_poses(const Item& host, const Item& mover) const {
+    std::vector<Pose2> out;
+    Pose2 last;
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+      const Pose2 rel = compose(inverse(pose(f, host.geom)), pose(f, mover.geom));
+      if (!out.empty()) {
+        const double d = std::hypot(rel.x_m - last.x_m, rel.y_m - last.y_m) +
+                         std::fabs(rel.angle_rad - last.angle_rad) * mover.radius_m;
+        if (d < opt_.sweep_sample_m && f + 1 < traj_.frames.size()) continue;
+      }
+      out.push_back(rel);
+      last = rel;
+    }
+    return out;
+  }
+
+  // Sample points of a part: its vertices and a coarse interior grid.
+  std::vector<Vec2> samples(const Item& it) const {
+    std::vector<Vec2> pts;
+    for (const Loop& l : it.local)
+      for (std::size_t i = 0; i < l.size(); i += std::max<std::size_t>(1, l.size() / 16)) pts.push_back(l[i]);
+    const Box2 b = bounds(it.local);
+    for (int i = 1; i < 8; ++i)
+      for (int j = 1; j < 8; ++j) {
+        const Vec2 p{b.min.x + b.width() * i / 8.0, b.min.y + b.height() * j / 8.0};
+        if (inside_region(p, it.local)) pts.push_back(p);
+      }
+    return pts;
+  }
+
+  bool point_swept(Vec2 p, const Item& mover, const std::vector<Pose2>& rel) const {
+    for (const Pose2& r : rel) {
+      const Vec2 q = apply(inverse(r), p);  // p in the mover's frame
+      if (std::hypot(q.x, q.y) > mover.radius_m) continue;
+      if (inside_region(q, mover.local)) return true;
+    }
+    return false;
+  }
+
+  void erasures() {
+    std::map<std::pair<NodeId, NodeId>, bool> overlapping;
+    for (const NodePair& o : out_.overlaps) overlapping[{o.a, o.b}] = true;
+    std::set<std::pair<NodeId, NodeId>> joined;
+    for (const NodePair& h : out_.joints) joined.insert({h.a, h.b});
+    for (const Item& host : items_) {
+      if (host.node == kChassisNode) continue;
+      const std::vector<Vec2> pts = samples(host);
+      std::vector<const Item*> partners;
+      std::vector<std::vector<Pose2>> partner_poses;
+      std::vector<bool> point_covered(pts.size(), false);
+      auto sweep_of = [&](const Item& mover, const std::vector<Pose2>& rel) {
+        std::vector<Region> placed;
+        placed.reserve(rel.size());
+        for (const Pose2& r : rel) placed.push_back(transformed(mover.local, r));
+        return union_of(placed);
+      };
+      for (const Item& mover : items_) {
+        if (mover.node == kChassisNode || mover.node == host.node) continue;
+        const auto key = std::pair(std::min(host.node, mover.node), std::max(host.node, mover.node));
+        if (!overlapping.contains(key) || joined.contains(key)) continue;
+        std::vector<Pose2> rel = relative_poses(host, mover);
+        bool all = true;
+        for (std::size_t k = 0; k < pts.size(); ++k) {
+          const bool c = point_swept(pts[k], mover, rel);
+          point_covered[k] = point_covered[k] || c;
+          all = all && c;
+        }
+        // The exact area test only when every sample point is swept (a cheap, exact reject).
+        if (all && region_area(difference(host.local, sweep_of(mover, rel))) <= opt_.erase_area_fraction * host.area_m2) {
+          out_.erasures.push_back({mover.node, host.node});
+          continue;
+        }
+        partners.push_back(&mover);
+        partner_poses.push_back(std::move(rel));
+      }
+      if (partners.size() < 2 || !std::all_of(point_covered.begin(), point_covered.end(), [](bool b) { return b; }))
+        continue;
+      std::vector<Region> sweeps;
+      for (std::size_t k = 0; k < partners.size(); ++k) sweeps.push_back(sweep_of(*partners[k], partner_poses[k]));
+      const double left = region_area(difference(host.local, union_of(sweeps)));
+      if (left <= opt_.erase_area_fraction * host.area_m2) {
+        CumulativeErasure c;
+        c.erased = host.node;
+        for (const Item* p : partners) c.erasers.push_back(p->node);
+        std::sort(c.erasers.begin(), c.erasers.end());
+        c.erasers.erase(std::unique(c.erasers.begin(), c.erasers.end()), c.erasers.end());
+        out_.cumulative_erasures.push_back(std::move(c));
+      }
+    }
+    std::sort(out_.erasures.begin(), out_.erasures.end(), [](const Erasure& x, const Erasure& y) {
+      return std::pair(x.eraser, x.erased) < std::pair(y.eraser, y.erased);
+    });
+    out_.erasures.erase(std::unique(out_.erasures.begin(), out_.erasures.end()), out_.erasures.end());
+  }
+
+  void detachments() {
+    const double r = opt_.axle_m * 0.5;
+    std::set<std::tuple<NodeId, NodeId, NodeId>> seen;
+    for (std::size_t ax = 0; ax < out_.axles.size(); ++ax) {
+      const Axle& axle = out_.axles[ax];
+      const TrajectoryJoint& j0 = traj_.joints[static_cast<std::size_t>(axle.joints.front())];
+      for (const Item& mover : items_) {
+        if (mover.node == kChassisNode) continue;
+        if (std::find(axle.nodes.begin(), axle.nodes.end(), mover.node) != axle.nodes.end()) continue;
+        int hit = -1;
+        for (std::size_t f = 0; f < traj_.frames.size() && hit < 0; ++f) {
+          const Vec2 c = apply(inverse(pose(f, mover.geom)), joint_world(f, j0));
+          if (std::hypot(c.x, c.y) > mover.radius_m + r) continue;
+          if (inside_region(c, mover.local) || distance_to_boundary(c, mover.local) < r) hit = static_cast<int>(f);
+        }
+        if (hit < 0) continue;
+        // Every pair of nodes the axle joins is detached by the mover.
+        for (const int jk : axle.joints) {
+          const TrajectoryJoint& j = traj_.joints[static_cast<std::size_t>(jk)];
+          const auto a = node_of(j.geom0), b = node_of(j.geom1);
+          if (!a || !b || *a == *b) continue;
+          const NodeId lo = std::min(*a, *b), hi = std::max(*a, *b);
+          if (seen.insert({mover.node, lo, hi}).second)
+            out_.detachments.push_back({mover.node, lo, hi, static_cast<int>(ax), hit});
+        }
+      }
+    }
+  }
+
+  void free_assemblies() {
+    std::map<NodeId, NodeId> parent;
+    for (const NodeId p : out_.parts) parent[p] = p;
+    parent[kChassisNode] = kChassisNode;
+    std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    for (const NodePair& h : out_.joints) parent[find(h.a)] = find(h.b);
+    std::map<NodeId, std::vector<NodeId>> groups;
+    for (const NodeId p : out_.parts)
+      if (find(p) != find(kChassisNode)) groups[find(p)].push_back(p);
+    for (auto& [root, members] : groups) {
+      std::sort(members.begin(), members.end());
+      out_.free_assemblies.push_back(members);
+    }
+    std::sort(out_.free_assemblies.begin(), out_.free_assemblies.end());
+  }
+
+  void invariants() {
+    std::set<std::pair<NodeId, NodeId>> o, c;
+    for (const NodePair& p : out_.overlaps) o.insert({p.a, p.b});
+    for (const NodePair& p : out_.contacts) c.insert({p.a, p.b});
+    for (const auto& k : c)
+      if (o.contains(k))
+        out_.invariant_violations.push_back(
+            fmt::format("{} and {} both overlap and touch (O and C must be disjoint)", k.first, k.second));
+    for (const NodePair& h : out_.joints)
+      if (!o.contains({h.a, h.b}) && h.a != kChassisNode)
+        out_.invariant_violations.push_back(
+            fmt::format("{} and {} are joined but their outlines never overlap (H must be within O)", h.a, h.b));
+    for (const std::string& v : out_.invariant_violations) diag_.warn("analyze", v);
+  }
+
+  const Scene& scene_;
+  const Trajectory& traj_;
+  const AnalyzeOptions& opt_;
+  Diagnostics& diag_;
+  std::vector<Item> items_;
+  std::map<GeomId, std::size_t> index_of_geom_;
+  std::set<std::pair<GeomId, GeomId>> hinged_geoms_;
+  Observations out_;
+};
+
+}  // namespace
+
+Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m) {
+  Trajectory rest;
+  Frame f;
+  for (const Geom& g : scene.geoms) {
+    rest.geoms.push_back(g.id);
+    f.poses.push_back({g.pos_m.x, g.pos_m.y, g.angle_rad});
+  }
+  rest.frames.push_back(std::move(f));
+  for (std::size_t k = 0; k < scene.hinges.size(); ++k)
+    rest.joints.push_back({TrajectoryJoint::Kind::Hinge, static_cast<int>(k), scene.hinges[k].geom0, scene.hinges[k].geom1, false});
+  for (std::size_t k = 0; k < scene.fixjoints.size(); ++k)
+    rest.joints.push_back({TrajectoryJoint::Kind::Fixed, static_cast<int>(k), scene.fixjoints[k].geom0, scene.fixjoints[k].geom1, false});
+  AnalyzeOptions o;
+  o.scale_mm_per_m = scale_mm_per_m;
+  Diagnostics ignored;
+  return Analysis(scene, rest, o, ignored).rest_only();
+}
+
+Result<Observations> observe(const Scene& scene, const Trajectory& trajectory, const AnalyzeOptions& options,
+                             Diagnostics& diagnostics) {
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "analyze: the trajectory has no frame");
+  return Analysis(scene, trajectory, options, diagnostics).run();
+}
+
+}  // namespace mechfab

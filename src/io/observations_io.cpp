@@ -1,0 +1,102 @@
+// observations.json (mechfab.observations/1) and graph.svg.
+#include <cmath>
+#include <map>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "mechfab/stage_io.hpp"
+
+namespace mechfab {
+namespace {
+
+using ordered = nlohmann::ordered_json;
+
+std::string node_name(NodeId n) { return n == kChassisNode ? "chassis" : fmt::format("P{}", n); }
+
+ordered pairs(const std::vector<NodePair>& v) {
+  ordered out = ordered::array();
+  for (const NodePair& p : v) out.push_back(ordered{{"a", node_name(p.a)}, {"b", node_name(p.b)}, {"first_frame", p.first_frame}});
+  return out;
+}
+
+ordered names(const std::vector<NodeId>& v) {
+  ordered out = ordered::array();
+  for (const NodeId n : v) out.push_back(node_name(n));
+  return out;
+}
+
+}  // namespace
+
+std::string observations_to_json(const Observations& o, const Scene&) {
+  ordered doc;
+  doc["schema"] = "mechfab.observations/1";
+  doc["note"] = "parts are named P<geomID>; 'chassis' is the background and every fabricated body-0 geom";
+  doc["parts"] = names(o.parts);
+  doc["joints"] = pairs(o.joints);
+  doc["overlaps"] = pairs(o.overlaps);
+  doc["contacts"] = pairs(o.contacts);
+  ordered er = ordered::array();
+  for (const Erasure& e : o.erasures) er.push_back(ordered{{"eraser", node_name(e.eraser)}, {"erased", node_name(e.erased)}});
+  doc["erasures"] = std::move(er);
+  ordered ce = ordered::array();
+  for (const CumulativeErasure& c : o.cumulative_erasures)
+    ce.push_back(ordered{{"erasers", names(c.erasers)}, {"erased", node_name(c.erased)}});
+  doc["cumulative_erasures"] = std::move(ce);
+  ordered de = ordered::array();
+  for (const Detachment& d : o.detachments)
+    de.push_back(ordered{{"detacher", node_name(d.detacher)}, {"a", node_name(d.a)}, {"b", node_name(d.b)},
+                         {"axle", d.axle}, {"first_frame", d.first_frame}});
+  doc["detachments"] = std::move(de);
+  ordered ax = ordered::array();
+  for (const Axle& a : o.axles)
+    ax.push_back(ordered{{"rest_m", ordered::array({a.rest_m.x, a.rest_m.y})}, {"joints", a.joints},
+                         {"parts", names(a.nodes)}, {"fixed", a.fixed}});
+  doc["axles"] = std::move(ax);
+  ordered fa = ordered::array();
+  for (const auto& f : o.free_assemblies) fa.push_back(names(f));
+  doc["free_assemblies"] = std::move(fa);
+  doc["invariant_violations"] = o.invariant_violations;
+  return doc.dump(2) + "\n";
+}
+
+std::string graph_to_svg(const Observations& o, const Scene& scene) {
+  // Nodes on a circle (chassis at the top), edges: H solid black, O dashed grey, C bold blue.
+  std::vector<NodeId> nodes{kChassisNode};
+  nodes.insert(nodes.end(), o.parts.begin(), o.parts.end());
+  const double size = 640, cx = size / 2, cy = size / 2 + 10, radius = size / 2 - 60;
+  std::map<NodeId, Vec2> at;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const double a = std::numbers::pi / 2 - 2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(nodes.size());
+    at[nodes[i]] = {cx + radius * std::cos(a), cy - radius * std::sin(a)};
+  }
+  std::map<NodeId, std::string> colour{{kChassisNode, "#8b5a2b"}};
+  for (const Geom& g : scene.geoms)
+    colour.try_emplace(g.id, fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(std::lround(std::clamp(g.color[0], 0.0, 1.0) * 255)),
+                                         static_cast<int>(std::lround(std::clamp(g.color[1], 0.0, 1.0) * 255)),
+                                         static_cast<int>(std::lround(std::clamp(g.color[2], 0.0, 1.0) * 255))));
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+      "font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      "<text x=\"10\" y=\"18\">mechanism graph: H joint (black), O overlap (dashed grey), C contact (blue)</text>\n",
+      size, size + 20);
+  auto edges = [&](const std::vector<NodePair>& v, const char* style) {
+    for (const NodePair& p : v) {
+      if (!at.contains(p.a) || !at.contains(p.b)) continue;
+      svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" {}/>\n", at[p.a].x, at[p.a].y,
+                         at[p.b].x, at[p.b].y, style);
+    }
+  };
+  edges(o.overlaps, "stroke=\"#999\" stroke-width=\"1.5\" stroke-dasharray=\"5,4\"");
+  edges(o.contacts, "stroke=\"#1f5fd6\" stroke-width=\"3.5\"");
+  edges(o.joints, "stroke=\"black\" stroke-width=\"2\"");
+  for (const NodeId n : nodes)
+    svg += fmt::format(
+        "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"14\" fill=\"{}\" stroke=\"black\"/>\n<text x=\"{:.1f}\" y=\"{:.1f}\" "
+        "text-anchor=\"middle\">{}</text>\n",
+        at[n].x, at[n].y, colour[n], at[n].x, at[n].y + 28, n == kChassisNode ? "chassis" : fmt::format("P{}", n));
+  return svg + "</svg>\n";
+}
+
+}  // namespace mechfab

@@ -1,0 +1,107 @@
+// Poses and region helpers that need no clipper.
+#include <algorithm>
+#include <cmath>
+
+#include "mechfab/polygon.hpp"
+
+namespace mechfab {
+
+Vec2 apply(const Pose2& pose, Vec2 p) {
+  const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);
+  return {pose.x_m + c * p.x - s * p.y, pose.y_m + s * p.x + c * p.y};
+}
+
+Pose2 compose(const Pose2& a, const Pose2& b) {
+  const Vec2 t = apply(a, {b.x_m, b.y_m});
+  return {t.x, t.y, a.angle_rad + b.angle_rad};
+}
+
+Pose2 inverse(const Pose2& pose) {
+  const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);
+  return {-(c * pose.x_m + s * pose.y_m), -(-s * pose.x_m + c * pose.y_m), -pose.angle_rad};
+}
+
+Region transformed(const Region& region, const Pose2& pose) {
+  Region out = region;
+  const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);
+  for (Loop& l : out)
+    for (Vec2& p : l) p = {pose.x_m + c * p.x - s * p.y, pose.y_m + s * p.x + c * p.y};
+  return out;
+}
+
+double region_area(const Region& region) {
+  double a = 0;
+  for (const Loop& l : region) a += signed_area(l);
+  return a;
+}
+
+Box2 bounds(const Region& region) {
+  Box2 b;
+  for (const Loop& l : region)
+    for (const Vec2& p : l) {
+      b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y)};
+      b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y)};
+    }
+  return b;
+}
+
+}  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+double segment_distance(Vec2 p, Vec2 a, Vec2 b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+  const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y);
+}
+
+void douglas_peucker(const Loop& l, std::size_t i, std::size_t j, double tol, std::vector<bool>& keep) {
+  // Iterative on an explicit stack: outlines of 10 000 vertices must not recurse that deep.
+  std::vector<std::pair<std::size_t, std::size_t>> stack{{i, j}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    double worst = -1;
+    std::size_t at = a;
+    for (std::size_t k = a + 1; k < b; ++k) {
+      const double d = segment_distance(l[k], l[a], l[b % l.size()]);
+      if (d > worst) {
+        worst = d;
+        at = k;
+      }
+    }
+    if (worst > tol) {
+      keep[at] = true;
+      stack.push_back({a, at});
+      stack.push_back({at, b});
+    }
+  }
+}
+
+}  // namespace
+
+Loop simplified(const Loop& loop, double tolerance) {
+  const std::size_t n = loop.size();
+  if (n <= 4) return loop;
+  // Split the closed loop at vertex 0 and the vertex farthest from it.
+  std::size_t far = 0;
+  double best = -1;
+  for (std::size_t k = 1; k < n; ++k) {
+    const double d = std::hypot(loop[k].x - loop[0].x, loop[k].y - loop[0].y);
+    if (d > best) {
+      best = d;
+      far = k;
+    }
+  }
+  std::vector<bool> keep(n, false);
+  keep[0] = keep[far] = true;
+  douglas_peucker(loop, 0, far, tolerance, keep);
+  douglas_peucker(loop, far, n, tolerance, keep);
+  Loop out;
+  for (std::size_t k = 0; k < n; ++k)
+    if (keep[k]) out.push_back(loop[k]);
+  return out.size() >= 3 ? out : loop;
+}
+
+}  // namespace mechfab

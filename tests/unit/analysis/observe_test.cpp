@@ -1,0 +1,130 @@
+// The analyze stage on the examples that show each observation, and its invariance.
+#include <cmath>
+#include <set>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "../sim/sim_support.hpp"
+
+namespace mechfab {
+namespace {
+
+using test::example;
+
+bool has_pair(const std::vector<NodePair>& v, NodeId a, NodeId b) {
+  return std::any_of(v.begin(), v.end(), [&](const NodePair& p) { return p.a == std::min(a, b) && p.b == std::max(a, b); });
+}
+
+TEST(Observe, GearPairJointsAndContact) {
+  const Observations& o = example("gear-pair.phn").observations;
+  EXPECT_TRUE(has_pair(o.joints, kChassisNode, 5));
+  EXPECT_TRUE(has_pair(o.joints, kChassisNode, 6));
+  EXPECT_TRUE(has_pair(o.contacts, 5, 6));
+  EXPECT_FALSE(has_pair(o.overlaps, 5, 6));
+  EXPECT_TRUE(o.invariant_violations.empty());
+  EXPECT_TRUE(o.free_assemblies.empty());
+}
+
+TEST(Observe, EraseAErasesB) {
+  const Observations& o = example("erase.phn").observations;
+  ASSERT_EQ(o.erasures.size(), 1u);
+  EXPECT_EQ(o.erasures[0].eraser, 5);
+  EXPECT_EQ(o.erasures[0].erased, 6);
+}
+
+TEST(Observe, DetachADetachesBAndC) {
+  const Observations& o = example("detach.phn").observations;
+  const bool found = std::any_of(o.detachments.begin(), o.detachments.end(), [](const Detachment& d) {
+    return d.detacher == 5 && d.a == 6 && d.b == 7;
+  });
+  EXPECT_TRUE(found);
+  EXPECT_TRUE(o.erasures.empty());
+}
+
+TEST(Observe, RackSliderHasOneFreeAssembly) {
+  const Observations& o = example("rack-slider.phn").observations;
+  ASSERT_EQ(o.free_assemblies.size(), 1u);
+  EXPECT_EQ(o.free_assemblies[0], std::vector<NodeId>{8});
+  EXPECT_TRUE(has_pair(o.contacts, kChassisNode, 8)) << "the slider slides on its guides";
+}
+
+TEST(Observe, FourBarsFixedAxleIsCutByBothRotatingBars) {
+  const Observations& o = example("four-bars.phn").observations;
+  for (const NodeId cutter : {7, 8}) {
+    const bool found = std::any_of(o.detachments.begin(), o.detachments.end(), [&](const Detachment& d) {
+      return d.detacher == cutter && d.a == 5 && d.b == 6;
+    });
+    EXPECT_TRUE(found) << cutter;
+  }
+}
+
+TEST(Observe, ScissorIsAFreeAssemblyOnceDriversAreExcluded) {
+  const auto& s = example("scissor.phn");
+  ASSERT_EQ(s.observations.free_assemblies.size(), 1u);
+  EXPECT_EQ(s.observations.free_assemblies[0].size(), 6u);
+  for (const NodePair& h : s.observations.joints) EXPECT_NE(h.a, kChassisNode) << "no joint to the background";
+}
+
+// Sets of pairs without the frame numbers.
+struct Sets {
+  std::set<std::pair<NodeId, NodeId>> h, o, c;
+  std::set<std::pair<NodeId, NodeId>> e;
+  std::set<std::tuple<NodeId, NodeId, NodeId>> d;
+  std::vector<std::vector<NodeId>> f;
+  bool operator==(const Sets&) const = default;
+};
+
+Sets sets(const Observations& obs) {
+  Sets s;
+  for (const NodePair& p : obs.joints) s.h.insert({p.a, p.b});
+  for (const NodePair& p : obs.overlaps) s.o.insert({p.a, p.b});
+  for (const NodePair& p : obs.contacts) s.c.insert({p.a, p.b});
+  for (const Erasure& e : obs.erasures) s.e.insert({e.eraser, e.erased});
+  for (const Detachment& d : obs.detachments) s.d.insert({d.detacher, d.a, d.b});
+  s.f = obs.free_assemblies;
+  return s;
+}
+
+Scene moved(Scene s, double angle, Vec2 shift) {
+  const Pose2 m{shift.x, shift.y, angle};
+  for (Geom& g : s.geoms) {
+    const Vec2 p = apply(m, g.pos_m);
+    g.pos_m = p;
+    g.angle_rad += angle;
+  }
+  for (Hinge& h : s.hinges) {
+    if (h.geom0 == kBackgroundGeom) h.anchor0_m = apply(m, h.anchor0_m);
+    if (h.geom1 == kBackgroundGeom) h.anchor1_m = apply(m, h.anchor1_m);
+  }
+  for (FixJoint& j : s.fixjoints) {
+    if (j.geom0 == kBackgroundGeom) j.anchor0_m = apply(m, j.anchor0_m);
+    if (j.geom1 == kBackgroundGeom) j.anchor1_m = apply(m, j.anchor1_m);
+  }
+  for (Plane& p : s.planes) {
+    p.pos_m = apply(m, p.pos_m);
+    p.angle_rad += angle;
+  }
+  s.gravity_m_s2 = apply(Pose2{0, 0, angle}, s.gravity_m_s2);  // the world turns with the scene
+  return s;
+}
+
+class Invariance : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Invariance, TranslatingOrRotatingTheSceneChangesNoObservation) {
+  const auto& base = example(GetParam());
+  const Sets expected = sets(base.observations);
+  for (const auto& [angle, shift] : {std::pair{0.0, Vec2{37.5, -12.25}}, std::pair{0.7, Vec2{-3.0, 4.0}}}) {
+    const auto other = test::run_scene(moved(base.scene, angle, shift), base.summary);
+    EXPECT_TRUE(sets(other->observations) == expected) << GetParam() << " rotated by " << angle;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, Invariance, ::testing::Values("gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn"),
+                         [](const auto& p) {
+                           std::string n = p.param;
+                           return n.substr(0, n.find('.')) == "gear-pair" ? std::string("gear_pair") : n.substr(0, n.find('.'));
+                         });
+
+}  // namespace
+}  // namespace mechfab

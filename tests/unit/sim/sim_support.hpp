@@ -1,0 +1,68 @@
+#pragma once
+// Runs read -> simulate -> analyze on a scene the way `build` does, cached per file.
+#include <map>
+#include <memory>
+
+#include "../test_support.hpp"
+#include "mechfab/observations.hpp"
+#include "mechfab/pipeline.hpp"
+#include "mechfab/trajectory.hpp"
+
+namespace mechfab::test {
+
+struct Simulated {
+  Scene scene;
+  SceneSummary summary;
+  SimulateOptions sim;
+  Trajectory trajectory;
+  Observations observations;
+  Diagnostics diagnostics;
+};
+
+inline SimulateOptions sim_options(const SceneSummary& s) {
+  SimulateOptions o;
+  o.scale_mm_per_m = s.scale_mm_per_m;
+  o.sample_m = 0.2 / s.scale_mm_per_m;
+  return o;
+}
+
+inline AnalyzeOptions analyze_options(const SceneSummary& s) {
+  AnalyzeOptions o;
+  o.scale_mm_per_m = s.scale_mm_per_m;
+  o.axle_m = 5.0 / s.scale_mm_per_m;
+  o.sweep_sample_m = 0.5 / s.scale_mm_per_m;
+  return o;
+}
+
+// Simulates and observes an already loaded scene (the scale is taken from `scale_from`).
+inline std::unique_ptr<Simulated> run_scene(Scene scene, std::optional<SceneSummary> scale_from = std::nullopt) {
+  auto out = std::make_unique<Simulated>();
+  out->scene = std::move(scene);
+  out->summary = scale_from ? *scale_from : summarize_scene(out->scene, 150.0);
+  out->sim = sim_options(out->summary);
+  auto t = simulate(out->scene, out->sim, out->diagnostics);
+  if (!t) throw std::runtime_error(to_string(t.error()));
+  out->trajectory = std::move(*t);
+  auto o = observe(out->scene, out->trajectory, analyze_options(out->summary), out->diagnostics);
+  if (!o) throw std::runtime_error(to_string(o.error()));
+  out->observations = std::move(*o);
+  return out;
+}
+
+inline const Simulated& simulated(const std::filesystem::path& path) {
+  static std::map<std::string, std::unique_ptr<Simulated>> cache;
+  auto& slot = cache[path.string()];
+  if (!slot) {
+    LoadOptions o;
+    o.input = path;
+    Diagnostics d;
+    auto loaded = load_scene(o, d);
+    if (!loaded) throw std::runtime_error(to_string(loaded.error()));
+    slot = run_scene(std::move(loaded->scene));
+  }
+  return *slot;
+}
+
+inline const Simulated& example(const std::string& name) { return simulated(source_dir() / "examples" / name); }
+
+}  // namespace mechfab::test

@@ -1,0 +1,161 @@
+// The simulate stage: periods, sampling density, explosions, determinism, real scenes.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mechfab/stage_io.hpp"
+#include "sim_support.hpp"
+
+namespace mechfab {
+namespace {
+
+using test::example;
+
+Scene tiny(std::string_view text) { return test::scene_of(text); }
+
+// Exact relative motion of every tracked part against every other and the background
+// between consecutive frames: |Δ translation| + |Δ angle| · (outline radius).
+double worst_relative_step(const test::Simulated& s) {
+  std::vector<std::size_t> tracked;
+  std::vector<double> radius(s.scene.geoms.size(), 0.0);
+  for (std::size_t i = 0; i < s.scene.geoms.size(); ++i) {
+    const Geom& g = s.scene.geoms[i];
+    for (const Loop& l : local_outline(g))
+      for (const Vec2& p : l) radius[i] = std::max(radius[i], std::hypot(p.x, p.y));
+    if (!is_background(g) && !is_excluded(s.scene, g.id)) tracked.push_back(i);
+  }
+  double worst = 0;
+  const auto& frames = s.trajectory.frames;
+  for (std::size_t f = 0; f + 1 < frames.size(); ++f) {
+    for (const std::size_t i : tracked) {
+      auto step = [&](const Pose2& ja, const Pose2& jb) {
+        const Pose2 a = compose(inverse(ja), frames[f].poses[i]);
+        const Pose2 b = compose(inverse(jb), frames[f + 1].poses[i]);
+        return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) + std::fabs(b.angle_rad - a.angle_rad) * radius[i];
+      };
+      worst = std::max(worst, step(Pose2{}, Pose2{}));
+      for (const std::size_t j : tracked)
+        if (j != i) worst = std::max(worst, step(frames[f].poses[j], frames[f + 1].poses[j]));
+    }
+  }
+  return worst;
+}
+
+std::string param_name(const ::testing::TestParamInfo<const char*>& p) {
+  std::string n = p.param;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+class ExampleSampling : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ExampleSampling, FramesMeetTheRelativeMotionBound) {
+  const auto& s = example(GetParam());
+  ASSERT_GT(s.trajectory.frames.size(), 10u);
+  EXPECT_TRUE(s.trajectory.moved);
+  EXPECT_LE(worst_relative_step(s), s.sim.sample_m * (1 + 1e-9)) << "0.2 mm at print scale";
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ExampleSampling,
+                         ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
+                                           "three-leg.phn", "rack-slider.phn", "scissor.phn", "four-bars.phn",
+                                           "eagle.phn", "frogger.phn"),
+                         param_name);
+
+class ExampleSim : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ExampleSim, PeriodicMotionIsFound) {
+  const auto& s = example(GetParam());
+  EXPECT_TRUE(s.trajectory.period_found) << GetParam() << " ran " << s.trajectory.duration_s << " s";
+  EXPECT_EQ(s.trajectory.stop_reason, s.trajectory.period_found ? "period" : "max_time");
+}
+
+// Every example whose period fits in the default 30 s (eagle's and gear-train's do not yet).
+INSTANTIATE_TEST_SUITE_P(Examples, ExampleSim,
+                         ::testing::Values("gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "three-leg.phn",
+                                           "rack-slider.phn", "scissor.phn", "four-bars.phn", "frogger.phn"),
+                         param_name);
+
+TEST(Simulate, GearRatioThreeToFiveNeedsSeveralDriverTurns) {
+  const auto& s = example("gear-pair.phn");  // z15 driving z25: 5 driver turns per period
+  ASSERT_TRUE(s.trajectory.period_found);
+  const Hinge& motor = s.scene.hinges.front().motor ? s.scene.hinges.front() : s.scene.hinges.back();
+  const double turns = (s.trajectory.duration_s - s.trajectory.period_start_s) * std::fabs(motor.motor_speed_rad_s) /
+                       (2 * 3.14159265358979);
+  EXPECT_NEAR(turns, 5.0, 0.1);
+}
+
+TEST(Simulate, IsDeterministic) {
+  const Scene scene = test::example("erase.phn").scene;
+  Diagnostics d1, d2;
+  const auto opt = test::sim_options(summarize_scene(scene, 150.0));
+  auto a = simulate(scene, opt, d1);
+  auto b = simulate(scene, opt, d2);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(trajectory_to_json(*a), trajectory_to_json(*b));
+}
+
+TEST(Simulate, RunawayIsReportedNotFabricable) {
+  // A free box under 10 000 m/s² falls out of any sensible neighbourhood of the scene.
+  const Scene scene = tiny(
+      "Sim -> { gravityStrength = 9999 };\n"
+      "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [1, 1] };\n"
+      "Scene.addBox { geomID := 2; body := 0; glued := true; pos := [5, 0]; size := [1, 1] };");
+  Diagnostics d;
+  auto t = simulate(scene, test::sim_options(summarize_scene(scene, 150.0)), d);
+  ASSERT_FALSE(t.has_value());
+  EXPECT_EQ(t.error().code, ErrorCode::NotFabricable);
+  EXPECT_NE(t.error().message.find("exploded"), std::string::npos) << t.error().message;
+}
+
+TEST(Simulate, StillMechanismIsReported) {
+  const Scene scene = tiny(
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [2, 0.2] };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0] };");
+  Diagnostics d;
+  auto t = simulate(scene, test::sim_options(summarize_scene(scene, 150.0)), d);
+  ASSERT_TRUE(t.has_value()) << to_string(t.error());
+  EXPECT_FALSE(t->moved);
+  EXPECT_EQ(t->stop_reason, "at_rest");
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings.back().message.find("does not move"), std::string::npos);
+}
+
+TEST(Simulate, InterpenetratingGearsAtRestAreBadInput) {
+  const Scene scene = tiny(
+      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
+      "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
+      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };");
+  auto r = check_rest_pose(scene, summarize_scene(scene, 150.0).scale_mm_per_m);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
+  EXPECT_NE(r.error().message.find("overlap at rest"), std::string::npos);
+}
+
+class RealSceneSim : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealSceneSim, SimulatesWithoutExplosion) {
+  const auto& s = test::simulated(test::shared_dir() / "scenes/algodoo/phun-js-box2d" / GetParam());
+  EXPECT_GT(s.trajectory.duration_s, 0.0);
+  for (const Frame& f : s.trajectory.frames)
+    for (const Pose2& p : f.poses) ASSERT_TRUE(std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.angle_rad));
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, RealSceneSim, ::testing::Values("gears.phz", "hingetest.phz", "car.phz"),
+                         [](const auto& p) {
+                           std::string n = p.param;
+                           return n.substr(0, n.find('.'));
+                         });
+
+TEST(RealSceneSim, GearsOfGearsPhzAreInContact) {
+  const auto& s = test::simulated(test::shared_dir() / "scenes/algodoo/phun-js-box2d/gears.phz");
+  int gear_contacts = 0;
+  for (const NodePair& c : s.observations.contacts) gear_contacts += c.a != kChassisNode;
+  EXPECT_GE(gear_contacts, 3);
+}
+
+}  // namespace
+}  // namespace mechfab
