@@ -12,7 +12,6 @@
 // forces by L³; recorded poses and forces are converted back to scene SI units.
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <memory>
@@ -184,7 +183,6 @@ class Simulation {
       info.body->CreateFixture(&def);
       ++added;
     }
-    if (std::getenv("MECHFAB_DEBUG_FIXTURES")) fmt::print(stderr, "geom {}: {} loops, {} vertices -> {} fixtures\n", geom.id, loops.size(), loops.empty() ? 0 : loops[0].size(), added);
     if (added == 0) {
       diag_.warn("simulate", fmt::format("geom {} is too small or thin to collide in the simulation", geom.id),
                  geom.location);
