@@ -30,6 +30,10 @@ struct Item {
   double area_m2 = 0.0;
 };
 
+// sqrt of squares: std::hypot's overflow care costs several times more and is not needed
+// for lengths of a scene within ±100 km.
+double len(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
 double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
 
 bool inside_region(Vec2 p, const Region& r) {
@@ -46,16 +50,18 @@ bool inside_region(Vec2 p, const Region& r) {
   return winding != 0;
 }
 
-double distance_to_boundary(Vec2 p, const Region& r) {
-  double best = 1e300;
+// Whether p lies within `r_m` of the boundary of the region.
+bool near_boundary(Vec2 p, const Region& r, double r_m) {
+  const double r2 = r_m * r_m;
   for (const Loop& l : r)
     for (std::size_t i = 0, n = l.size(); i < n; ++i) {
       const Vec2 a = l[i], b = l[(i + 1) % n];
       const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
       const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-      best = std::min(best, std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y));
+      const double ex = a.x + t * dx - p.x, ey = a.y + t * dy - p.y;
+      if (ex * ex + ey * ey < r2) return true;
     }
-  return best;
+  return false;
 }
 
 NodePair pair_of(NodeId a, NodeId b, int frame) { return {std::min(a, b), std::max(a, b), frame}; }
@@ -88,6 +94,7 @@ class Analysis {
   Pose2 pose(std::size_t frame, std::size_t geom) const { return traj_.frames[frame].poses[geom]; }
 
   void collect_items() {
+    for (std::size_t i = 0; i < scene_.geoms.size(); ++i) geom_index_[scene_.geoms[i].id] = i;
     for (std::size_t i = 0; i < scene_.geoms.size(); ++i) {
       const Geom& g = scene_.geoms[i];
       if (is_excluded(scene_, g.id)) continue;
@@ -96,7 +103,7 @@ class Analysis {
       it.node = is_background(g) ? kChassisNode : g.id;
       it.local = local_outline(g, 96);
       for (const Loop& l : it.local)
-        for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, std::hypot(p.x, p.y));
+        for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, len(p.x, p.y));
       it.area_m2 = region_area(it.local);
       index_of_geom_[g.id] = items_.size();
       items_.push_back(std::move(it));
@@ -115,9 +122,7 @@ class Analysis {
   Vec2 joint_world(std::size_t frame, const TrajectoryJoint& j) const {
     auto anchor = [&](GeomId id, Vec2 local) -> Vec2 {
       if (id == kBackgroundGeom) return local;
-      std::size_t gi = 0;
-      while (scene_.geoms[gi].id != id) ++gi;
-      return apply(pose(frame, gi), local);
+      return apply(pose(frame, geom_index_.at(id)), local);
     };
     if (j.kind == TrajectoryJoint::Kind::Hinge) {
       const Hinge& h = scene_.hinges[static_cast<std::size_t>(j.index)];
@@ -140,7 +145,7 @@ class Analysis {
       // Joints at one point that share a node form one axle (a pin through several parts).
       Axle* axle = nullptr;
       for (Axle& x : out_.axles)
-        if (std::hypot(x.rest_m.x - at.x, x.rest_m.y - at.y) <= merge_m &&
+        if (len(x.rest_m.x - at.x, x.rest_m.y - at.y) <= merge_m &&
             (std::find(x.nodes.begin(), x.nodes.end(), *a) != x.nodes.end() ||
              std::find(x.nodes.begin(), x.nodes.end(), *b) != x.nodes.end()))
           axle = &x;
@@ -186,7 +191,7 @@ class Analysis {
 
   bool near(std::size_t frame, const Item& p, const Item& q, double margin = 0.0) const {
     const Pose2 a = pose(frame, p.geom), b = pose(frame, q.geom);
-    return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) < p.radius_m + q.radius_m + margin;
+    return len(a.x_m - b.x_m, a.y_m - b.y_m) < p.radius_m + q.radius_m + margin;
   }
 
   Result<void> overlaps_and_rest_check(bool rest_only = false) {
@@ -251,7 +256,7 @@ class Analysis {
     for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
       const Pose2 rel = compose(inverse(pose(f, host.geom)), pose(f, mover.geom));
       if (!out.empty()) {
-        const double d = std::hypot(rel.x_m - last.x_m, rel.y_m - last.y_m) +
+        const double d = len(rel.x_m - last.x_m, rel.y_m - last.y_m) +
                          std::fabs(rel.angle_rad - last.angle_rad) * mover.radius_m;
         if (d < opt_.sweep_sample_m && f + 1 < traj_.frames.size()) continue;
       }
@@ -278,7 +283,7 @@ class Analysis {
   bool point_swept(Vec2 p, const Item& mover, const std::vector<Pose2>& rel) const {
     for (const Pose2& r : rel) {
       const Vec2 q = apply(inverse(r), p);  // p in the mover's frame
-      if (std::hypot(q.x, q.y) > mover.radius_m) continue;
+      if (len(q.x, q.y) > mover.radius_m) continue;
       if (inside_region(q, mover.local)) return true;
     }
     return false;
@@ -352,8 +357,8 @@ class Analysis {
         int hit = -1;
         for (std::size_t f = 0; f < traj_.frames.size() && hit < 0; ++f) {
           const Vec2 c = apply(inverse(pose(f, mover.geom)), joint_world(f, j0));
-          if (std::hypot(c.x, c.y) > mover.radius_m + r) continue;
-          if (inside_region(c, mover.local) || distance_to_boundary(c, mover.local) < r) hit = static_cast<int>(f);
+          if (len(c.x, c.y) > mover.radius_m + r) continue;
+          if (inside_region(c, mover.local) || near_boundary(c, mover.local, r)) hit = static_cast<int>(f);
         }
         if (hit < 0) continue;
         // Every pair of nodes the axle joins is detached by the mover.
@@ -405,7 +410,8 @@ class Analysis {
   const AnalyzeOptions& opt_;
   Diagnostics& diag_;
   std::vector<Item> items_;
-  std::map<GeomId, std::size_t> index_of_geom_;
+  std::map<GeomId, std::size_t> index_of_geom_;  // geom id -> item
+  std::map<GeomId, std::size_t> geom_index_;     // geom id -> scene / pose index
   std::set<std::pair<GeomId, GeomId>> hinged_geoms_;
   Observations out_;
 };

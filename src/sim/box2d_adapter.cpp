@@ -29,6 +29,7 @@ constexpr double kUnitMm = 1.0;  // one Box2D length unit, in millimetres of pri
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
 double dbl(float v) { return static_cast<double>(v); }
+double len(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }  // hot: not std::hypot
 
 struct GeomInfo {
   std::size_t index = 0;  // into scene.geoms
@@ -303,7 +304,7 @@ class Simulation {
     double max_own = 0;
     for (std::size_t k = 0; k < tracked_.size(); ++k) {
       const std::size_t i = tracked_[k];
-      dc[k] = std::hypot(b[i].x_m - a[i].x_m, b[i].y_m - a[i].y_m);
+      dc[k] = len(b[i].x_m - a[i].x_m, b[i].y_m - a[i].y_m);
       dth[k] = std::fabs(b[i].angle_rad - a[i].angle_rad);
       own[k] = dc[k] + dth[k] * infos_[i].radius_m;
       max_own = std::max(max_own, own[k]);
@@ -319,7 +320,7 @@ class Simulation {
       for (std::size_t q = 0; q < tracked_.size(); ++q) {
         if (p == q) continue;
         const std::size_t j = tracked_[q];
-        const double d = std::hypot(a[i].x_m - a[j].x_m, a[i].y_m - a[j].y_m);
+        const double d = len(a[i].x_m - a[j].x_m, a[i].y_m - a[j].y_m);
         m = std::max(m, own[p] + dc[q] + dth[q] * (d + infos_[i].radius_m));
       }
     }
@@ -331,7 +332,7 @@ class Simulation {
     double m = 0;
     for (const std::size_t i : tracked_) {
       double d = std::remainder(b[i].angle_rad - a[i].angle_rad, kTwoPi);
-      m = std::max(m, std::hypot(b[i].x_m - a[i].x_m, b[i].y_m - a[i].y_m) + std::fabs(d) * infos_[i].radius_m);
+      m = std::max(m, len(b[i].x_m - a[i].x_m, b[i].y_m - a[i].y_m) + std::fabs(d) * infos_[i].radius_m);
     }
     return m;
   }
@@ -340,7 +341,7 @@ class Simulation {
     for (const std::size_t i : moving_) {
       const Pose2& p = poses[i];
       const bool bad = !std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.angle_rad) ||
-                       std::hypot(p.x_m - centre_.x, p.y_m - centre_.y) > 10.0 * extent_m_;
+                       len(p.x_m - centre_.x, p.y_m - centre_.y) > 10.0 * extent_m_;
       if (bad)
         return make_error(ErrorCode::NotFabricable,
                           fmt::format("the simulation exploded at t = {:.3f} s: geom {} left the scene (non-finite or "
