@@ -8,6 +8,7 @@ add_executable(mechfab_tests
   unit/scene/real_scenes_test.cpp
   unit/io/scene_json_test.cpp
   unit/pipeline/cli_test.cpp
+  unit/polygon/convex_decomposition_test.cpp
 )
 target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_tests)
