@@ -1682,7 +1682,7 @@ def scene_gear_train():
     sc = Scene("gear-train", "Gear train",
                "cyclic gear train A-C-B-D-A; A and B overlap (each axle inside the other "
                "gear) on different collision layers, so they must be layered")
-    m, zab, zcd = 0.12, 30, 16
+    m, zab, zcd = 0.12, 32, 16  # ratio 2: the whole train repeats after two turns of C
     sa, sc_ = GearSpec(m, zab, THIN), GearSpec(m, zcd, THIN)
     R = sa.r + sc_.r
     k = 7
@@ -1716,7 +1716,7 @@ def scene_gear_train():
               lambda c: (shapes_overlap(c.rest[A.gid], c.rest[B.gid]) and not A.collide & B.collide,
                          "collideSets %d / %d" % (A.collide, B.collide)))
     sc.base_box((1.9, 0.8))
-    sc.period = 2 * math.pi              # one turn of C = 16 teeth of every mesh
+    sc.period = 4 * math.pi              # two turns of C = one turn of A and B
     sc.samples = 96
     return sc
 
@@ -2033,7 +2033,7 @@ def scene_eagle():
                "flapping-wing automaton: motor gear -> two counter-rotating crank gears -> "
                "rods -> two-piece wings; body, head and tail plates (paper Fig. 11)")
     m = 0.12
-    sM, sLR = GearSpec(m, 15, THIN), GearSpec(m, 16, THIN)
+    sM, sLR = GearSpec(m, 16, THIN), GearSpec(m, 16, THIN)  # 1:1, one turn is one period
     yg = 3.6
     cL, cR = (-sLR.r, yg), (sLR.r, yg)
     cM = mesh_centre(sLR, cL, sM, math.radians(225))

@@ -16,6 +16,8 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> real_scenes() {
   std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(test::shared_dir() / "scenes" / "algodoo", ec)) return out;  // CorpusIsPresent fails
   for (const auto& e : fs::recursive_directory_iterator(test::shared_dir() / "scenes" / "algodoo"))
     if (e.path().extension() == ".phz") out.push_back(fs::relative(e.path(), test::shared_dir()).string());
   std::sort(out.begin(), out.end());

@@ -71,10 +71,11 @@ TEST_P(ExampleSim, PeriodicMotionIsFound) {
   EXPECT_EQ(s.trajectory.stop_reason, s.trajectory.period_found ? "period" : "max_time");
 }
 
-// Every example whose period fits in the default 30 s (eagle's and gear-train's do not yet).
+// Every example's period fits in the default 30 s.
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleSim,
-                         ::testing::Values("gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "three-leg.phn",
-                                           "rack-slider.phn", "scissor.phn", "four-bars.phn", "frogger.phn"),
+                         ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
+                                           "three-leg.phn", "rack-slider.phn", "scissor.phn", "four-bars.phn",
+                                           "eagle.phn", "frogger.phn"),
                          param_name);
 
 TEST(Simulate, GearRatioThreeToFiveNeedsSeveralDriverTurns) {
