@@ -20,7 +20,6 @@
 namespace mechfab {
 namespace {
 
-constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 struct Item {
   std::size_t geom = 0;    // index into scene.geoms / trajectory poses
@@ -111,7 +110,7 @@ class Analysis {
     }
   }
 
-  // The node a geom id stands for: a part, the chassis, or kNone for excluded geoms.
+  // The node a geom id stands for: a part, the chassis, or nullopt for excluded geoms.
   std::optional<NodeId> node_of(GeomId id) const {
     if (id == kBackgroundGeom) return kChassisNode;
     const auto it = index_of_geom_.find(id);
@@ -250,11 +249,15 @@ class Analysis {
 
   // Poses of `mover` in `host`'s frame, spaced so consecutive ones differ by at most the
   // sweep sampling distance.
+  // Poses where the mover cannot reach the host (bounding circles apart) are left out.
   std::vector<Pose2> relative_poses(const Item& host, const Item& mover) const {
     std::vector<Pose2> out;
     Pose2 last;
+    const double reach = host.radius_m + mover.radius_m;
     for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
-      const Pose2 rel = compose(inverse(pose(f, host.geom)), pose(f, mover.geom));
+      const Pose2 a = pose(f, host.geom), b = pose(f, mover.geom);
+      if (len(a.x_m - b.x_m, a.y_m - b.y_m) > reach) continue;
+      const Pose2 rel = compose(inverse(a), b);
       if (!out.empty()) {
         const double d = len(rel.x_m - last.x_m, rel.y_m - last.y_m) +
                          std::fabs(rel.angle_rad - last.angle_rad) * mover.radius_m;
@@ -289,6 +292,24 @@ class Analysis {
     return false;
   }
 
+  // Whether the placements of `mover` at `rel` (and of the earlier partners, in `rest`)
+  // cover `host` up to the area tolerance. Subtracting batch by batch lets the remaining
+  // region shrink early, so most of the work is on small polygons.
+  bool covers(const Item& host, Region remaining, const std::vector<std::pair<const Item*, const std::vector<Pose2>*>>& movers) const {
+    const double tol = opt_.erase_area_fraction * host.area_m2;
+    constexpr std::size_t kBatch = 32;
+    for (const auto& [mover, rel] : movers) {
+      for (std::size_t i = 0; i < rel->size(); i += kBatch) {
+        std::vector<Region> batch;
+        for (std::size_t k = i; k < std::min(rel->size(), i + kBatch); ++k)
+          batch.push_back(transformed(mover->local, (*rel)[k]));
+        remaining = difference(remaining, union_of(batch));
+        if (region_area(remaining) <= tol) return true;
+      }
+    }
+    return region_area(remaining) <= tol;
+  }
+
   void erasures() {
     std::map<std::pair<NodeId, NodeId>, bool> overlapping;
     for (const NodePair& o : out_.overlaps) overlapping[{o.a, o.b}] = true;
@@ -300,12 +321,6 @@ class Analysis {
       std::vector<const Item*> partners;
       std::vector<std::vector<Pose2>> partner_poses;
       std::vector<bool> point_covered(pts.size(), false);
-      auto sweep_of = [&](const Item& mover, const std::vector<Pose2>& rel) {
-        std::vector<Region> placed;
-        placed.reserve(rel.size());
-        for (const Pose2& r : rel) placed.push_back(transformed(mover.local, r));
-        return union_of(placed);
-      };
       for (const Item& mover : items_) {
         if (mover.node == kChassisNode || mover.node == host.node) continue;
         const auto key = std::pair(std::min(host.node, mover.node), std::max(host.node, mover.node));
@@ -318,7 +333,7 @@ class Analysis {
           all = all && c;
         }
         // The exact area test only when every sample point is swept (a cheap, exact reject).
-        if (all && region_area(difference(host.local, sweep_of(mover, rel))) <= opt_.erase_area_fraction * host.area_m2) {
+        if (all && covers(host, host.local, {{&mover, &rel}})) {
           out_.erasures.push_back({mover.node, host.node});
           continue;
         }
@@ -327,10 +342,9 @@ class Analysis {
       }
       if (partners.size() < 2 || !std::all_of(point_covered.begin(), point_covered.end(), [](bool b) { return b; }))
         continue;
-      std::vector<Region> sweeps;
-      for (std::size_t k = 0; k < partners.size(); ++k) sweeps.push_back(sweep_of(*partners[k], partner_poses[k]));
-      const double left = region_area(difference(host.local, union_of(sweeps)));
-      if (left <= opt_.erase_area_fraction * host.area_m2) {
+      std::vector<std::pair<const Item*, const std::vector<Pose2>*>> all_movers;
+      for (std::size_t k = 0; k < partners.size(); ++k) all_movers.push_back({partners[k], &partner_poses[k]});
+      if (covers(host, host.local, all_movers)) {
         CumulativeErasure c;
         c.erased = host.node;
         for (const Item* p : partners) c.erasers.push_back(p->node);
@@ -351,13 +365,16 @@ class Analysis {
     for (std::size_t ax = 0; ax < out_.axles.size(); ++ax) {
       const Axle& axle = out_.axles[ax];
       const TrajectoryJoint& j0 = traj_.joints[static_cast<std::size_t>(axle.joints.front())];
+      std::vector<Vec2> at(traj_.frames.size());
+      for (std::size_t f = 0; f < at.size(); ++f) at[f] = joint_world(f, j0);
       for (const Item& mover : items_) {
         if (mover.node == kChassisNode) continue;
         if (std::find(axle.nodes.begin(), axle.nodes.end(), mover.node) != axle.nodes.end()) continue;
         int hit = -1;
         for (std::size_t f = 0; f < traj_.frames.size() && hit < 0; ++f) {
-          const Vec2 c = apply(inverse(pose(f, mover.geom)), joint_world(f, j0));
-          if (len(c.x, c.y) > mover.radius_m + r) continue;
+          const Pose2 m = pose(f, mover.geom);
+          if (len(at[f].x - m.x_m, at[f].y - m.y_m) > mover.radius_m + r) continue;  // no trigonometry when far
+          const Vec2 c = apply(inverse(m), at[f]);
           if (inside_region(c, mover.local) || near_boundary(c, mover.local, r)) hit = static_cast<int>(f);
         }
         if (hit < 0) continue;
