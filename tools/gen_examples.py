@@ -1989,15 +1989,19 @@ def scene_four_bars():
     sc = Scene("four-bars", "Four bars (unsolvable)",
                "bars A+B welded in an X, C and D hinged to them sweep across the weld; "
                "this layout is expected to be infeasible (paper Fig. 6)")
-    O = (0.0, 5.1)
-    X = add(O, (1.5, 0.0))
-    EA = add(O, (2.8, 0.0))
-    EB = add(X, (0.0, 1.3))
+    O = (0.0, 6.3)
+    X = add(O, (1.9, 0.0))
+    EA = add(O, (3.2, 0.0))
+    # C and D are long enough to sweep across each other's hinge (EA and EB are 2.30 m
+    # apart, EB is 2.69 m from A's background axle, EA 3.2 m) but not across A's background
+    # axle: each then has to include the other, which
+    # turns into layering, and the layering leaves no interval assignment (paper Sec. 4.6).
+    EB = add(X, (0.0, 1.9))
     A = sc.bar("A", add(O, (-0.45, 0.0)), EA, width=0.3, color=ORANGE)
     B = sc.bar("B", add(X, (0.0, -1.3)), EB, width=0.3, color=YELLOW, body=A)
     sc.fix(B, A, X)
-    C = sc.bar("C", EA, add(EA, (0.0, -1.45)), color=BLUE)
-    D = sc.bar("D", EB, add(EB, (1.45, 0.0)), color=GREEN)
+    C = sc.bar("C", EA, add(EA, (0.0, -2.3)), color=BLUE)
+    D = sc.bar("D", EB, add(EB, (2.3, 0.0)), color=GREEN)
     sc.hinge(A, None, O, motor=(0.5, True, 400.0))
     sc.hinge(C, A, EA, motor=(1.0, True, 150.0))
     sc.hinge(D, B, EB, motor=(1.0, False, 150.0))
@@ -2006,6 +2010,9 @@ def scene_four_bars():
                   lambda c, g_=g: (c.ever_inside(g_, A, X), "weld at the crossing"))
         sc.intent("%s stays clear of A's background axle" % g.name,
                   lambda c, g_=g: (not c.ever_inside(g_, None, O), ""))
+    for g, carrier, other_hinge in ((C, B, EB), (D, A, EA)):
+        sc.intent("%s sweeps across the other rotating bar's hinge" % g.name,
+                  lambda c, g_=g, k_=carrier, h_=other_hinge: (c.ever_inside(g_, k_, h_), ""))
     sc.base_box((4.2, 0.9), 1.2, 0.4)
     sc.samples = 144
     return sc

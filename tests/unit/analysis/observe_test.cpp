@@ -49,14 +49,22 @@ TEST(Observe, RackSliderHasOneFreeAssembly) {
   EXPECT_TRUE(has_pair(o.contacts, kChassisNode, 8)) << "the slider slides on its guides";
 }
 
-TEST(Observe, FourBarsFixedAxleIsCutByBothRotatingBars) {
+bool detaches(const Observations& o, NodeId by, NodeId a, NodeId b) {
+  return std::any_of(o.detachments.begin(), o.detachments.end(), [&](const Detachment& d) {
+    return d.detacher == by && d.a == std::min(a, b) && d.b == std::max(a, b);
+  });
+}
+
+// Figure 6: A (5) and B (6) welded; C (7) hinged to A and D (8) hinged to B both cut the
+// weld and each other's hinge, so each would have to include the other.
+TEST(Observe, FourBarsRotatingBarsCutTheWeldAndEachOthersHinge) {
   const Observations& o = example("four-bars.phn").observations;
-  for (const NodeId cutter : {7, 8}) {
-    const bool found = std::any_of(o.detachments.begin(), o.detachments.end(), [&](const Detachment& d) {
-      return d.detacher == cutter && d.a == 5 && d.b == 6;
-    });
-    EXPECT_TRUE(found) << cutter;
-  }
+  EXPECT_TRUE(detaches(o, 7, 5, 6));
+  EXPECT_TRUE(detaches(o, 8, 5, 6));
+  EXPECT_TRUE(detaches(o, 7, 6, 8));
+  EXPECT_TRUE(detaches(o, 8, 5, 7));
+  EXPECT_TRUE(has_pair(o.overlaps, 7, 8));
+  EXPECT_FALSE(detaches(o, 8, kChassisNode, 5)) << "D stays clear of A's background axle";
 }
 
 TEST(Observe, ScissorIsAFreeAssemblyOnceDriversAreExcluded) {
