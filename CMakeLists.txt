@@ -37,6 +37,9 @@ add_library(mechfab_core STATIC
   src/polygon/region.cpp
   src/sim/box2d_adapter.cpp
   src/analysis/observe.cpp
+  src/layout/orient_graph.cpp
+  src/layout/depth_model.cpp
+  src/layout/z3_solver.cpp
   src/scene/thyme_parser.cpp
   src/scene/algodoo_scene.cpp
   src/scene/scene.cpp
@@ -48,11 +51,12 @@ add_library(mechfab_core STATIC
   src/io/summary_json.cpp
   src/io/trajectory_json.cpp
   src/io/observations_io.cpp
+  src/io/layout_io.cpp
   src/io/atomic_file.cpp
   src/pipeline/build.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING box2d::box2d)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 box2d::box2d)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

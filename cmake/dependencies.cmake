@@ -6,6 +6,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # libzip's CMake config names a zipcmp binary the -dev package lacks: use pkg-config.
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
+pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
 if(NOT MECHFAB_FUZZ)
   find_package(CLI11 REQUIRED)
 endif()

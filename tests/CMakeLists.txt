@@ -24,6 +24,7 @@ gtest_discover_tests(mechfab_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60
 add_executable(mechfab_scene_tests
   unit/sim/simulate_test.cpp
   unit/analysis/observe_test.cpp
+  unit/layout/layout_test.cpp
 )
 target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main)
 mechfab_warnings(mechfab_scene_tests)

@@ -76,6 +76,9 @@ struct AnalyzeOptions {
   double sweep_sample_m = 0.0005;      ///< pose spacing for sweep unions, scene metres
 };
 
+/// "P5" for part 5, "chassis" for the chassis node.
+[[nodiscard]] std::string node_name(NodeId node);
+
 /// BadInput when two outlines that collide with each other interpenetrate at rest by more
 /// than 1 mm² of print (meshing gears drawn into each other): checked before simulating.
 [[nodiscard]] Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m);

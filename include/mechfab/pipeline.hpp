@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mechfab/error.hpp"
+#include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/read_scene.hpp"
 #include "mechfab/scene.hpp"
@@ -80,6 +81,9 @@ struct BuildOptions {
   double max_time_s = 30.0;         ///< `--max-time-s`: simulation limit when no period is found
   double sample_mm = 0.2;           ///< `--sample-mm`: max relative motion between frames, print mm
   double axle_mm = 5.0;             ///< `--axle-mm`: axle diameter at print scale
+  double solver_time_s = 30.0;      ///< `--solver-time-s`: bound on the depth solver
+  double thickness_mm = 2.0;        ///< `--thickness-mm`: one level's thickness t
+  double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels
 };
 
 /// What a build did; `summary.json` is this, serialized.
@@ -94,6 +98,13 @@ struct BuildReport {
   std::optional<Error> not_fabricable;  ///< set when the scene cannot be fabricated (exit 3)
   std::optional<Trajectory> trajectory;      ///< simulate
   std::optional<Observations> observations;  ///< analyze
+  std::optional<Orientation> orientation;    ///< layout (graph orientation)
+  std::optional<Layout> layout;              ///< layout (depth intervals)
+  HingeSupport hinges;
+  double orient_ms = 0.0;
+  int layout_retries = 0;
+  double thickness_mm = 2.0;
+  double spacing_mm = 0.4;
   double sample_mm = 0.0;
   double total_ms = 0.0;
   double export_ms = 0.0;

@@ -2,6 +2,7 @@
 /// Deterministic dumps of stage outputs (JSON, SVG) written by `build`.
 #include <string>
 
+#include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/scene.hpp"
 #include "mechfab/trajectory.hpp"
@@ -17,5 +18,11 @@ namespace mechfab {
 
 /// `graph.svg`: the mechanism graph (parts in scene colours, edges by kind).
 [[nodiscard]] std::string graph_to_svg(const Observations& observations, const Scene& scene);
+
+/// `layout.json` (mechfab.layout/1): intervals, every rule with its provenance, solver status.
+[[nodiscard]] std::string layout_to_json(const Orientation& orientation, const Layout& layout);
+
+/// `depth.svg`: each part's interval as a bar over the levels.
+[[nodiscard]] std::string depth_to_svg(const Orientation& orientation, const Layout& layout, const Scene& scene);
 
 }  // namespace mechfab

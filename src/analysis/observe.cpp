@@ -435,6 +435,8 @@ class Analysis {
 
 }  // namespace
 
+std::string node_name(NodeId node) { return node == kChassisNode ? "chassis" : fmt::format("P{}", node); }
+
 Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m) {
   Trajectory rest;
   Frame f;

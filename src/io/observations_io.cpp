@@ -13,8 +13,6 @@ namespace {
 
 using ordered = nlohmann::ordered_json;
 
-std::string node_name(NodeId n) { return n == kChassisNode ? "chassis" : fmt::format("P{}", n); }
-
 ordered pairs(const std::vector<NodePair>& v) {
   ordered out = ordered::array();
   for (const NodePair& p : v) out.push_back(ordered{{"a", node_name(p.a)}, {"b", node_name(p.b)}, {"first_frame", p.first_frame}});

@@ -1,4 +1,7 @@
 // summary.json and `inspect --json` (schema mechfab.summary/1): keys are a contract.
+#include <algorithm>
+
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "mechfab/pipeline.hpp"
@@ -76,6 +79,37 @@ std::string summary_to_json(const BuildReport& report) {
     obs["invariant_violations"] = o->invariant_violations;
     doc["observations"] = std::move(obs);
   }
+  if (const auto& l = report.layout) {
+    const Orientation& o = *report.orientation;
+    ordered lay;
+    lay["status"] = std::string(to_string(l->status));
+    int inclusions = 0, layerings = 0;
+    for (const Rule& r : o.rules) {
+      inclusions += r.kind == RuleKind::Include;
+      layerings += r.kind == RuleKind::LayerOverlap || r.kind == RuleKind::LayerHinge;
+    }
+    lay["inclusions"] = inclusions;
+    lay["layerings"] = layerings;
+    int levels = 0;
+    for (const auto& [n, i] : l->intervals) levels = std::max(levels, i.h + 1);
+    lay["levels"] = levels;
+    // Stacked height of the levels in millimetres: t per level, s between levels.
+    lay["total_thickness"] = levels > 0 ? levels * (report.thickness_mm + report.spacing_mm) - report.spacing_mm : 0.0;
+    lay["hinges_total"] = report.hinges.total;
+    lay["hinges_supported_both_sides"] = report.hinges.both_sides;
+    ordered iv = ordered::object();
+    for (const auto& [n, i] : l->intervals) iv[node_name(n)] = ordered::array({i.l, i.h});
+    lay["intervals"] = std::move(iv);
+    ordered conflict = ordered::array();
+    for (const Rule& r : l->conflict) conflict.push_back(fmt::format("{} ({})", describe(r), r.reason));
+    lay["conflict"] = std::move(conflict);
+    lay["objective"] = l->objective;
+    lay["bound"] = l->bound;
+    lay["components"] = l->components;
+    lay["orientation_restarts"] = o.restarts;
+    lay["infeasible_retries"] = report.layout_retries;
+    doc["layout"] = std::move(lay);
+  }
   ordered stages = ordered::array();
   bool complete = true;
   for (const StageReport& s : report.stages) {
@@ -91,6 +125,10 @@ std::string summary_to_json(const BuildReport& report) {
   ordered timings;
   for (const StageReport& s : report.stages)
     if (s.status != StageStatus::NotImplemented) timings[std::string(to_string(s.stage))] = s.time_ms;
+  if (report.layout) {
+    timings["orient"] = report.orient_ms;
+    timings["solve"] = report.layout->solve_ms;
+  }
   timings["export"] = report.export_ms;
   timings["total"] = report.total_ms;
   doc["timings_ms"] = std::move(timings);

@@ -196,9 +196,35 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
       return std::unexpected(r.error());
   }
+  if (wanted(Stage::Layout)) {
+    const auto t0 = Clock::now();
+    SolveOptions so;
+    so.time_limit_s = options.solver_time_s;
+    auto result = layout_mechanism(*report.observations, so);
+    if (!result) return std::unexpected(result.error());
+    report.orientation = std::move(result->orientation);
+    report.layout = std::move(result->layout);
+    report.orient_ms = result->orient_ms;
+    report.layout_retries = result->retries;
+    report.hinges = hinge_support(*report.observations, *report.orientation);
+    report.thickness_mm = options.thickness_mm;
+    report.spacing_mm = options.spacing_mm;
+    if (report.layout->status == LayoutStatus::Infeasible) {
+      std::string why = "no layout exists: these rules cannot hold together:";
+      for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
+      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+      report.stages.push_back({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
+    } else {
+      report.stages.push_back({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
+    }
+    if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r)
+      return std::unexpected(r.error());
+    if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r)
+      return std::unexpected(r.error());
+  }
   // The later stages are not written yet: each is reported as such, never faked.
   for (const Stage s : kAllStages)
-    if (static_cast<int>(s) > static_cast<int>(Stage::Analyze) && wanted(s))
+    if (static_cast<int>(s) > static_cast<int>(Stage::Layout) && wanted(s))
       report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
   report.warnings = warning_lines(diagnostics);
 

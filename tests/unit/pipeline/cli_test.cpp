@@ -74,14 +74,20 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
     EXPECT_TRUE(summary.at("observations").contains(key)) << key;
   EXPECT_EQ(summary.at("observations").at("joints"), 2);
   EXPECT_EQ(summary.at("observations").at("contacts"), 1);
+  for (const char* key : {"status", "inclusions", "layerings", "levels", "total_thickness", "hinges_total",
+                          "hinges_supported_both_sides", "intervals", "conflict"})
+    EXPECT_TRUE(summary.at("layout").contains(key)) << key;
+  EXPECT_EQ(summary.at("layout").at("status"), "optimal");
+  EXPECT_EQ(summary.at("layout").at("hinges_supported_both_sides"), 2);
   // Stages not written yet are reported as such, and leave their keys out.
-  EXPECT_FALSE(summary.contains("layout"));
+  EXPECT_FALSE(summary.contains("geometry"));
   EXPECT_EQ(summary.at("stages").at(1).at("name"), "simulate");
   EXPECT_EQ(summary.at("stages").at(1).at("status"), "done");
-  EXPECT_EQ(summary.at("stages").at(3).at("name"), "layout");
-  EXPECT_EQ(summary.at("stages").at(3).at("status"), "not_implemented");
+  EXPECT_EQ(summary.at("stages").at(4).at("name"), "geometry");
+  EXPECT_EQ(summary.at("stages").at(4).at("status"), "not_implemented");
+  for (const char* key : {"orient", "solve"}) EXPECT_TRUE(summary.at("timings_ms").contains(key)) << key;
   EXPECT_EQ(summary.at("status"), "incomplete");
-  for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "scene.json"})
+  for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& f : summary.at("outputs")) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
   for (const auto& e : fs::directory_iterator(out))

@@ -1,0 +1,107 @@
+#pragma once
+/// The `layout` stage (paper §4.2–4.6): orient the mechanism graph, then solve the integer
+/// depth intervals with a proven-optimal total thickness.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mechfab/error.hpp"
+#include "mechfab/observations.hpp"
+
+namespace mechfab {
+
+enum class RuleKind {
+  Include,       ///< a ⊃ b: l_a < l_b and h_a > h_b
+  LayerOverlap,  ///< l_a > h_b + 1 or l_b > h_a + 1
+  LayerHinge,    ///< l_a = h_b + 1 or l_b = h_a + 1
+  Interact,      ///< l_a = l_b or l_a = h_b or h_a = l_b or h_a = h_b
+};
+
+/// One interval rule and the observation that produced it (its provenance).
+struct Rule {
+  RuleKind kind = RuleKind::Include;
+  NodeId a = 0;
+  NodeId b = 0;
+  std::string reason;
+  bool free_choice = false;  ///< an inclusion chosen by the cost heuristic, not forced
+};
+
+/// Result of the graph orientation (§4.3).
+struct Orientation {
+  std::vector<NodeId> nodes;  ///< parts, and the chassis when any rule names it
+  std::vector<Rule> rules;
+  int restarts = 0;           ///< contradictions resolved by layering
+};
+
+/// An edge to layer from the start, and why (see `layout_mechanism`).
+struct PresetLayering {
+  NodeId a = 0;
+  NodeId b = 0;
+  std::string reason;
+};
+
+/// Orients H and O edges (chassis edges first, then H with a constraint, H without, O with,
+/// O without), resolving contradictions by layering and restarting, as the paper does.
+/// The chassis, when present, is the background wall behind every part: it gets an O edge
+/// to each part it has no H, O or C edge with, so that it includes everything it can.
+[[nodiscard]] Orientation orient_graph(const Observations& observations,
+                                       const std::vector<PresetLayering>& preset = {});
+
+struct Interval {
+  int l = 0;
+  int h = 0;
+  friend bool operator==(const Interval&, const Interval&) = default;
+};
+
+enum class LayoutStatus { Optimal, Feasible, Infeasible };
+[[nodiscard]] std::string_view to_string(LayoutStatus status);
+
+struct Layout {
+  LayoutStatus status = LayoutStatus::Optimal;
+  std::map<NodeId, Interval> intervals;
+  long objective = 0;   ///< Σ (h − l) of the answer
+  long bound = 0;       ///< proven lower bound on the objective (= objective when optimal)
+  int components = 0;   ///< independent sub-problems solved
+  double solve_ms = 0;
+  std::vector<Rule> conflict;  ///< infeasible: a minimal set of rules that cannot hold together
+};
+
+struct SolveOptions {
+  double time_limit_s = 30.0;
+};
+
+/// Solves the depth problem (§4.4–4.5) on each independent component with Z3, tightening
+/// the objective bound until unsatisfiable (proven optimum) or the time limit. Infeasible
+/// problems come back with status Infeasible and a minimal conflicting rule subset
+/// (unsat core, then deletion filtering).
+[[nodiscard]] Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options);
+
+/// Orientation + depth solve, with one step beyond the paper: when the depth problem is
+/// infeasible and its minimal conflict contains an inclusion that was a free choice of the
+/// heuristic, that edge is layered instead and the orientation restarts. Infeasibility
+/// that only forced rules explain is reported as such.
+struct LayoutResult {
+  Orientation orientation;
+  Layout layout;
+  double orient_ms = 0.0;
+  int retries = 0;  ///< free-choice inclusions turned into layering after an infeasible solve
+};
+[[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options);
+
+/// Independent checker: the first rule the intervals violate, in words; nullopt when all
+/// hold. Used on every answer (a violation is an internal error).
+[[nodiscard]] std::optional<std::string> check_layout(const Orientation& orientation, const Layout& layout);
+
+/// Hinges among the joints (H pairs held by a hinge, not only fixed joints), and how many of
+/// them became an inclusion: the including part then holds the axle on both sides.
+struct HingeSupport {
+  int total = 0;
+  int both_sides = 0;
+};
+[[nodiscard]] HingeSupport hinge_support(const Observations& observations, const Orientation& orientation);
+
+/// A rule in words: "P5 ⊃ P6", "P7 layered with P8 (overlap)", ...
+[[nodiscard]] std::string describe(const Rule& rule);
+
+}  // namespace mechfab

@@ -1,0 +1,80 @@
+// layout.json (mechfab.layout/1) and depth.svg.
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "mechfab/stage_io.hpp"
+
+namespace mechfab {
+namespace {
+
+std::string_view kind_name(RuleKind k) {
+  switch (k) {
+    case RuleKind::Include: return "include";
+    case RuleKind::LayerOverlap: return "layer_overlap";
+    case RuleKind::LayerHinge: return "layer_hinge";
+    case RuleKind::Interact: return "interact";
+  }
+  return "?";
+}
+
+}  // namespace
+
+std::string layout_to_json(const Orientation& o, const Layout& l) {
+  using ordered = nlohmann::ordered_json;
+  ordered doc;
+  doc["schema"] = "mechfab.layout/1";
+  doc["status"] = std::string(to_string(l.status));
+  doc["objective"] = l.objective;
+  doc["bound"] = l.bound;
+  doc["components"] = l.components;
+  doc["solve_ms"] = l.solve_ms;
+  doc["orientation_restarts"] = o.restarts;
+  ordered iv = ordered::object();
+  for (const auto& [n, i] : l.intervals) iv[node_name(n)] = ordered::array({i.l, i.h});
+  doc["intervals"] = std::move(iv);
+  ordered rules = ordered::array();
+  for (const Rule& r : o.rules)
+    rules.push_back(ordered{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)},
+                            {"reason", r.reason}});
+  doc["rules"] = std::move(rules);
+  ordered conflict = ordered::array();
+  for (const Rule& r : l.conflict)
+    conflict.push_back(ordered{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)},
+                               {"rule", describe(r)}, {"reason", r.reason}});
+  doc["conflict"] = std::move(conflict);
+  return doc.dump(2) + "\n";
+}
+
+std::string depth_to_svg(const Orientation& o, const Layout& l, const Scene& scene) {
+  int levels = 1;
+  for (const auto& [n, i] : l.intervals) levels = std::max(levels, i.h + 1);
+  const double row = 22, col = 28, left = 90, top = 40;
+  const double width = left + col * levels + 20, height = top + row * static_cast<double>(o.nodes.size()) + 20;
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" viewBox=\"0 0 {:.0f} {:.0f}\" "
+      "font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      "<text x=\"10\" y=\"18\">depth intervals ({}, {} levels; level 0 is on the build plate)</text>\n",
+      width, height, width, height, to_string(l.status), levels);
+  for (int k = 0; k < levels; ++k)
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", left + col * (k + 0.5), top - 4, k);
+  double y = top;
+  for (const NodeId n : o.nodes) {
+    std::string colour = "#8b5a2b";
+    for (const Geom& g : scene.geoms)
+      if (g.id == n)
+        colour = fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(std::lround(std::clamp(g.color[0], 0.0, 1.0) * 255)),
+                             static_cast<int>(std::lround(std::clamp(g.color[1], 0.0, 1.0) * 255)),
+                             static_cast<int>(std::lround(std::clamp(g.color[2], 0.0, 1.0) * 255)));
+    svg += fmt::format("<text x=\"10\" y=\"{:.1f}\">{}</text>\n", y + 15, node_name(n));
+    if (const auto it = l.intervals.find(n); it != l.intervals.end())
+      svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\" stroke=\"black\"/>\n",
+                         left + col * it->second.l, y + 3, col * (it->second.h - it->second.l + 1), row - 6, colour);
+    y += row;
+  }
+  return svg + "</svg>\n";
+}
+
+}  // namespace mechfab

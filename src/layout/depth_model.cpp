@@ -1,0 +1,81 @@
+// The depth problem without any solver: rule semantics, the independent checker.
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "mechfab/layout.hpp"
+
+namespace mechfab {
+
+std::string_view to_string(LayoutStatus status) {
+  switch (status) {
+    case LayoutStatus::Optimal: return "optimal";
+    case LayoutStatus::Feasible: return "feasible";
+    case LayoutStatus::Infeasible: return "infeasible";
+  }
+  return "?";
+}
+
+std::optional<std::string> check_layout(const Orientation& orientation, const Layout& layout) {
+  if (layout.status == LayoutStatus::Infeasible) return std::nullopt;
+  const int top = 2 * static_cast<int>(orientation.nodes.size());
+  for (const NodeId n : orientation.nodes) {
+    const auto it = layout.intervals.find(n);
+    if (it == layout.intervals.end()) return fmt::format("{} has no interval", node_name(n));
+    const Interval i = it->second;
+    if (i.l < 0 || i.l > i.h || i.h > top)
+      return fmt::format("{} has the interval [{}, {}] outside 0 <= l <= h <= {}", node_name(n), i.l, i.h, top);
+  }
+  long objective = 0;
+  for (const auto& [n, i] : layout.intervals) objective += i.h - i.l;
+  if (objective != layout.objective)
+    return fmt::format("the reported objective {} is not the intervals' total {}", layout.objective, objective);
+  for (const Rule& r : orientation.rules) {
+    const Interval a = layout.intervals.at(r.a), b = layout.intervals.at(r.b);
+    bool ok = true;
+    switch (r.kind) {
+      case RuleKind::Include: ok = a.l < b.l && a.h > b.h; break;
+      case RuleKind::LayerOverlap: ok = a.l > b.h + 1 || b.l > a.h + 1; break;
+      case RuleKind::LayerHinge: ok = a.l == b.h + 1 || b.l == a.h + 1; break;
+      case RuleKind::Interact: ok = a.l == b.l || a.l == b.h || a.h == b.l || a.h == b.h; break;
+    }
+    if (!ok)
+      return fmt::format("{} does not hold: {} = [{}, {}], {} = [{}, {}]", describe(r), node_name(r.a), a.l, a.h,
+                         node_name(r.b), b.l, b.h);
+  }
+  return std::nullopt;
+}
+
+}  // namespace mechfab
+
+#include <chrono>
+
+namespace mechfab {
+
+Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  LayoutResult out;
+  std::vector<PresetLayering> preset;
+  const auto start = Clock::now();
+  for (;;) {
+    const auto t0 = Clock::now();
+    out.orientation = orient_graph(observations, preset);
+    out.orient_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    SolveOptions left = options;
+    left.time_limit_s = std::max(0.01, options.time_limit_s - std::chrono::duration<double>(Clock::now() - start).count());
+    auto layout = solve_depths(out.orientation, left);
+    if (!layout) return std::unexpected(layout.error());
+    out.layout = std::move(*layout);
+    if (out.layout.status != LayoutStatus::Infeasible) return out;
+    // Beyond the paper: a free-choice inclusion in the conflict can be layered instead.
+    const auto free = std::find_if(out.layout.conflict.begin(), out.layout.conflict.end(),
+                                   [](const Rule& r) { return r.kind == RuleKind::Include && r.free_choice; });
+    if (free == out.layout.conflict.end()) return out;
+    preset.push_back({free->a, free->b,
+                      fmt::format("layered because the depth problem was infeasible with the free choice '{}'",
+                                  describe(*free))});
+    ++out.retries;
+  }
+}
+
+}  // namespace mechfab

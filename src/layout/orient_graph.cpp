@@ -1,0 +1,338 @@
+// Graph orientation (paper §4.3): inclusion-first, layering on contradictions.
+//
+// Nodes are few (≤ a few hundred), so reachability is recomputed by depth-first search
+// for each candidate orientation instead of maintaining a transitive closure: simpler, and
+// far below a millisecond per edge at these sizes.
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mechfab/layout.hpp"
+
+namespace mechfab {
+
+std::string describe(const Rule& r) {
+  switch (r.kind) {
+    case RuleKind::Include: return fmt::format("{} includes {}", node_name(r.a), node_name(r.b));
+    case RuleKind::LayerOverlap: return fmt::format("{} layered with {} (overlap)", node_name(r.a), node_name(r.b));
+    case RuleKind::LayerHinge: return fmt::format("{} layered with {} (hinge, adjacent)", node_name(r.a), node_name(r.b));
+    case RuleKind::Interact: return fmt::format("{} interacts with {}", node_name(r.a), node_name(r.b));
+  }
+  return "?";
+}
+
+namespace {
+
+using Pair = std::pair<NodeId, NodeId>;
+Pair key(NodeId a, NodeId b) { return {std::min(a, b), std::max(a, b)}; }
+
+struct Edge {
+  NodeId a = 0, b = 0;
+  bool hinge_set = false;  // in H (else O)
+};
+
+// A required orientation (from ⊃ to) and the observation that requires it.
+struct Requirement {
+  NodeId from = 0, to = 0;
+  std::string why;
+  std::optional<Detachment> detachment;  // dropped when its pair gets layered
+};
+
+class Orienter {
+ public:
+  Orienter(const Observations& o, const std::vector<PresetLayering>& preset) : obs_(o) {
+    for (const NodePair& c : o.contacts) contacts_.insert(key(c.a, c.b));
+    std::set<Pair> h, adjacent;
+    for (const NodePair& p : o.joints) {
+      edges_.push_back({p.a, p.b, true});
+      h.insert(key(p.a, p.b));
+      adjacent.insert(key(p.a, p.b));
+    }
+    for (const NodePair& p : o.overlaps)
+      if (!h.contains(key(p.a, p.b))) {
+        edges_.push_back({p.a, p.b, false});
+        adjacent.insert(key(p.a, p.b));
+      }
+    for (const NodePair& p : o.contacts) adjacent.insert(key(p.a, p.b));
+    // The background wall lies behind every part: the chassis overlaps all of them.
+    const bool chassis = std::any_of(adjacent.begin(), adjacent.end(), [](const Pair& p) { return p.first == kChassisNode; });
+    if (chassis)
+      for (const NodeId p : o.parts)
+        if (!adjacent.contains(key(kChassisNode, p))) {
+          edges_.push_back({kChassisNode, p, false});
+          wall_.insert(key(kChassisNode, p));
+        }
+    for (const PresetLayering& l : preset) {
+      const auto it = std::find_if(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(l.a, l.b); });
+      if (it != edges_.end()) layer({l.a, l.b}, it->hinge_set, l.reason);
+    }
+    for (const Erasure& e : o.erasures)
+      requirements_.push_back({e.eraser, e.erased, fmt::format("{} erases {}", node_name(e.eraser), node_name(e.erased)), {}});
+    for (const Detachment& d : o.detachments) {
+      const std::string why = fmt::format("{} detaches ({}, {})", node_name(d.detacher), node_name(d.a), node_name(d.b));
+      if (d.a == kChassisNode || d.b == kChassisNode) {
+        // The detaching part is the most included: the axle exists on both sides of it.
+        const NodeId part = d.a == kChassisNode ? d.b : d.a;
+        requirements_.push_back({part, d.detacher, why, d});
+        requirements_.push_back({kChassisNode, d.detacher, why, d});
+      } else {
+        requirements_.push_back({d.detacher, d.a, why, d});
+        requirements_.push_back({d.detacher, d.b, why, d});
+      }
+    }
+  }
+
+  Orientation run() {
+    Orientation out;
+    for (;;) {
+      const auto order = ordered_edges();
+      oriented_.clear();
+      bool restarted = false;
+      for (const Edge& e : order) {
+        if (removed_.contains(key(e.a, e.b))) continue;
+        std::string why_not[2];
+        std::optional<std::pair<NodeId, NodeId>> best;
+        int best_cost = 0;
+        const std::pair<NodeId, NodeId> options[2] = {{e.a, e.b}, {e.b, e.a}};
+        for (int k = 0; k < 2; ++k) {
+          const auto [from, to] = options[k];
+          why_not[k] = reject(e, from, to);
+          if (!why_not[k].empty()) continue;
+          oriented_.push_back({from, to});
+          const int cost = longest(e.a) + longest(e.b);
+          oriented_.pop_back();
+          if (!best || cost < best_cost) {
+            best = options[k];
+            best_cost = cost;
+          }
+        }
+        if (best) {
+          oriented_.push_back(*best);
+          reasons_[*best] = reason_for(e, best->first, best->second);
+          free_[*best] = reasons_[*best].ends_with("free choice (shortest inclusion chains)");
+          continue;
+        }
+        const std::string contradiction =
+            fmt::format("contradiction on the {} edge {}–{}: {} ⊃ {} {}; {} ⊃ {} {}",
+                        e.hinge_set ? "joint (H)" : "overlap (O)", node_name(e.a), node_name(e.b), node_name(e.a),
+                        node_name(e.b), why_not[0], node_name(e.b), node_name(e.a), why_not[1]);
+        // Beyond the paper, in its spirit (layering on joints makes fragile axles): when a
+        // joint edge is blocked by "X detaches (Y, K)" and X–K is an overlap edge, layer X
+        // with K instead; that drops the detachment and leaves the joint to inclusion.
+        if (const auto alt = e.hinge_set ? overlap_to_layer_instead(e) : std::nullopt) {
+          layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
+                                         contradiction));
+        } else {
+          layer({e.a, e.b}, e.hinge_set, contradiction);
+        }
+        ++out.restarts;
+        restarted = true;
+        break;
+      }
+      if (!restarted) break;
+    }
+    std::set<NodeId> nodes(obs_.parts.begin(), obs_.parts.end());
+    for (const auto& [from, to] : oriented_) {
+      out.rules.push_back({RuleKind::Include, from, to, reasons_[{from, to}], free_[{from, to}]});
+      nodes.insert(from);
+      nodes.insert(to);
+    }
+    for (const Rule& r : layered_) {
+      out.rules.push_back(r);
+      nodes.insert(r.a);
+      nodes.insert(r.b);
+    }
+    for (const NodePair& c : obs_.contacts) {
+      out.rules.push_back({RuleKind::Interact, c.a, c.b, fmt::format("contact (C), first seen at frame {}", c.first_frame)});
+      nodes.insert(c.a);
+      nodes.insert(c.b);
+    }
+    out.nodes.assign(nodes.begin(), nodes.end());
+    return out;
+  }
+
+ private:
+  // Removes the edge, adds the layering rule (no common descendant from now on) and drops
+  // the detachment constraints between the two parts.
+  void layer(Pair p, bool hinge, std::string reason) {
+    removed_.insert(key(p.first, p.second));
+    layered_.push_back({hinge ? RuleKind::LayerHinge : RuleKind::LayerOverlap, std::min(p.first, p.second),
+                        std::max(p.first, p.second), std::move(reason), false});
+    const NodeId x = p.first, y = p.second;
+    std::erase_if(requirements_, [&](const Requirement& r) {
+      return r.detachment && ((r.detachment->detacher == x && (r.detachment->a == y || r.detachment->b == y)) ||
+                              (r.detachment->detacher == y && (r.detachment->a == x || r.detachment->b == x)));
+    });
+  }
+
+  // For a blocked joint edge: an O edge (detacher, other part) whose layering would lift a
+  // detachment requirement that blocks one orientation of the joint.
+  std::optional<Pair> overlap_to_layer_instead(const Edge& e) const {
+    for (const Requirement& r : requirements_) {
+      if (!r.detachment || key(r.from, r.to) != key(e.a, e.b)) continue;
+      const Detachment& d = *r.detachment;
+      const NodeId other = d.a == e.a || d.a == e.b ? d.b : d.a;
+      if (other == e.a || other == e.b || other == kChassisNode) continue;
+      const bool is_overlap_edge = std::any_of(edges_.begin(), edges_.end(), [&](const Edge& x) {
+        return !x.hinge_set && key(x.a, x.b) == key(d.detacher, other);
+      });
+      if (is_overlap_edge && !removed_.contains(key(d.detacher, other))) return Pair{d.detacher, other};
+    }
+    return std::nullopt;
+  }
+
+  // Chassis edges first, then H with a constraint, H without, O with, O without.
+  std::vector<Edge> ordered_edges() const {
+    auto constrained = [&](const Edge& e) {
+      return std::any_of(requirements_.begin(), requirements_.end(),
+                         [&](const Requirement& r) { return key(r.from, r.to) == key(e.a, e.b); });
+    };
+    auto group = [&](const Edge& e) {
+      if (e.a == kChassisNode || e.b == kChassisNode) return 0;
+      return (e.hinge_set ? 1 : 3) + (constrained(e) ? 0 : 1);
+    };
+    std::vector<Edge> out = edges_;
+    std::stable_sort(out.begin(), out.end(), [&](const Edge& x, const Edge& y) {
+      const int gx = group(x), gy = group(y);
+      return gx != gy ? gx < gy : key(x.a, x.b) < key(y.a, y.b);
+    });
+    return out;
+  }
+
+  std::set<NodeId> descendants(NodeId n) const {
+    std::set<NodeId> seen;
+    std::vector<NodeId> stack{n};
+    while (!stack.empty()) {
+      const NodeId x = stack.back();
+      stack.pop_back();
+      for (const auto& [from, to] : oriented_)
+        if (from == x && seen.insert(to).second) stack.push_back(to);
+    }
+    return seen;
+  }
+
+  int longest(NodeId n) const {
+    std::map<NodeId, int> memo;
+    std::function<int(NodeId)> go = [&](NodeId x) -> int {
+      if (auto it = memo.find(x); it != memo.end()) return it->second;
+      memo[x] = 0;  // the graph is acyclic; this only guards against surprises
+      int best = 0;
+      for (const auto& [from, to] : oriented_)
+        if (from == x) best = std::max(best, 1 + go(to));
+      return memo[x] = best;
+    };
+    return go(n);
+  }
+
+  // Why `from ⊃ to` is not possible now ("" when it is).
+  std::string reject(const Edge& e, NodeId from, NodeId to) {
+    if (to == kChassisNode) return "(the chassis includes everything)";
+    for (const Requirement& r : requirements_)
+      if (r.from == to && r.to == from) return fmt::format("(contradicts '{}')", r.why);
+    oriented_.push_back({from, to});
+    const std::string why = violation();
+    oriented_.pop_back();
+    (void)e;
+    return why;
+  }
+
+  // Checks the tentative orientation: no cycle, no inclusion path between interacting
+  // parts, no common descendant (following C edges) for a layered pair.
+  std::string violation() const {
+    std::map<NodeId, std::set<NodeId>> desc;
+    auto d = [&](NodeId n) -> const std::set<NodeId>& {
+      auto it = desc.find(n);
+      if (it == desc.end()) it = desc.emplace(n, descendants(n)).first;
+      return it->second;
+    };
+    for (const auto& [from, to] : oriented_)
+      if (d(to).contains(from) || from == to) return "(would make an inclusion cycle)";
+    for (const Pair& c : contacts_)
+      if (d(c.first).contains(c.second) || d(c.second).contains(c.first))
+        return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.first),
+                           node_name(c.second));
+    for (const Rule& l : layered_) {
+      std::set<NodeId> p = d(l.a), q = d(l.b);
+      if (p.contains(l.b) || q.contains(l.a))
+        return fmt::format("(would nest layered {} and {})", node_name(l.a), node_name(l.b));
+      p.insert(l.a);
+      q.insert(l.b);
+      for (const NodeId u : p) {
+        if (u != l.a && q.contains(u))
+          return fmt::format("(would give layered {} and {} the common descendant {})", node_name(l.a), node_name(l.b),
+                             node_name(u));
+        for (const NodeId v : q)
+          if (!(u == l.a && v == l.b) && contacts_.contains(key(u, v)))
+            return fmt::format("(layered {} and {} would include interacting {} and {})", node_name(l.a),
+                               node_name(l.b), node_name(u), node_name(v));
+      }
+    }
+    // Hinge layering puts two parts on adjacent levels: if one of them is strictly inside a
+    // part P, the other reaches into P's levels, so it cannot also be layered with P.
+    for (const Rule& hl : layered_) {
+      if (hl.kind != RuleKind::LayerHinge) continue;
+      for (const auto& [u, v] : {std::pair{hl.a, hl.b}, std::pair{hl.b, hl.a}})
+        for (const Rule& l : layered_) {
+          if (&l == &hl || (l.a != v && l.b != v)) continue;
+          const NodeId p = l.a == v ? l.b : l.a;
+          if (d(p).contains(u))
+            return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})", node_name(u),
+                               node_name(p), node_name(v), node_name(u));
+        }
+    }
+    return "";
+  }
+
+  std::string reason_for(const Edge& e, NodeId from, NodeId to) const {
+    const std::string edge =
+        wall_.contains(key(e.a, e.b))
+            ? fmt::format("chassis wall behind {}", node_name(e.a == kChassisNode ? e.b : e.a))
+            : fmt::format("{} edge {}–{}", e.hinge_set ? "joint (H)" : "overlap (O)", node_name(e.a), node_name(e.b));
+    for (const Requirement& r : requirements_)
+      if (r.from == from && r.to == to) return fmt::format("{}, oriented by '{}'", edge, r.why);
+    if (from == kChassisNode) return edge + ", the chassis includes everything";
+    return edge + ", free choice (shortest inclusion chains)";
+  }
+
+  const Observations& obs_;
+  std::set<Pair> contacts_;
+  std::vector<Edge> edges_;
+  std::vector<Requirement> requirements_;
+  std::set<Pair> removed_;
+  std::vector<Rule> layered_;
+  std::vector<std::pair<NodeId, NodeId>> oriented_;
+  std::map<std::pair<NodeId, NodeId>, std::string> reasons_;
+  std::map<std::pair<NodeId, NodeId>, bool> free_;
+  std::set<Pair> wall_;  // implicit chassis O edges
+};
+
+}  // namespace
+
+Orientation orient_graph(const Observations& observations, const std::vector<PresetLayering>& preset) {
+  return Orienter(observations, preset).run();
+}
+
+HingeSupport hinge_support(const Observations& observations, const Orientation& orientation) {
+  std::set<Pair> hinged;
+  for (const Axle& axle : observations.axles) {
+    if (axle.fixed) continue;
+    for (std::size_t i = 0; i < axle.nodes.size(); ++i)
+      for (std::size_t j = i + 1; j < axle.nodes.size(); ++j) hinged.insert(key(axle.nodes[i], axle.nodes[j]));
+  }
+  HingeSupport out;
+  for (const NodePair& h : observations.joints) {
+    if (!hinged.contains(key(h.a, h.b))) continue;
+    ++out.total;
+    const bool included = std::any_of(orientation.rules.begin(), orientation.rules.end(), [&](const Rule& r) {
+      return r.kind == RuleKind::Include && key(r.a, r.b) == key(h.a, h.b);
+    });
+    out.both_sides += included;
+  }
+  return out;
+}
+
+}  // namespace mechfab

@@ -1,0 +1,107 @@
+// The layout stage: orientation, proven-optimal depths, the checker, conflicts.
+#include <gtest/gtest.h>
+
+#include "../sim/sim_support.hpp"
+#include "mechfab/layout.hpp"
+
+namespace mechfab {
+namespace {
+
+LayoutResult layout_of(const char* example) {
+  auto r = layout_mechanism(test::example(example).observations, SolveOptions{});
+  if (!r) throw std::runtime_error(to_string(r.error()));
+  return *r;
+}
+
+int count(const Orientation& o, RuleKind k) {
+  return static_cast<int>(std::count_if(o.rules.begin(), o.rules.end(), [&](const Rule& r) { return r.kind == k; }));
+}
+
+bool includes(const Orientation& o, NodeId a, NodeId b) {
+  return std::any_of(o.rules.begin(), o.rules.end(),
+                     [&](const Rule& r) { return r.kind == RuleKind::Include && r.a == a && r.b == b; });
+}
+
+TEST(Layout, EagleNeedsNoLayering) {
+  const LayoutResult r = layout_of("eagle.phn");
+  EXPECT_EQ(r.layout.status, LayoutStatus::Optimal);
+  EXPECT_EQ(count(r.orientation, RuleKind::LayerOverlap) + count(r.orientation, RuleKind::LayerHinge), 0);
+  EXPECT_FALSE(check_layout(r.orientation, r.layout).has_value());
+}
+
+TEST(Layout, GearTrainLayersTheCycle) {
+  const LayoutResult r = layout_of("gear-train.phn");
+  EXPECT_EQ(r.layout.status, LayoutStatus::Optimal);
+  const bool cycle_layered = std::any_of(r.orientation.rules.begin(), r.orientation.rules.end(), [](const Rule& x) {
+    return (x.kind == RuleKind::LayerOverlap || x.kind == RuleKind::LayerHinge) && x.a >= 5 && x.b <= 8;
+  });
+  EXPECT_TRUE(cycle_layered);
+}
+
+TEST(Layout, ThreeLegBecomesACrankshaft) {
+  const LayoutResult r = layout_of("three-leg.phn");
+  ASSERT_EQ(r.layout.status, LayoutStatus::Optimal);
+  for (const NodeId leg : {6, 8, 10}) EXPECT_TRUE(includes(r.orientation, 5, leg)) << "crank includes leg " << leg;
+}
+
+TEST(Layout, EveryExampleIsCheckedAndProvenOptimalExceptKnownGaps) {
+  for (const char* name : {"gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "rack-slider.phn", "scissor.phn",
+                           "frogger.phn"}) {
+    const LayoutResult r = layout_of(name);
+    EXPECT_EQ(r.layout.status, LayoutStatus::Optimal) << name;
+    EXPECT_EQ(r.layout.bound, r.layout.objective) << name;
+    EXPECT_FALSE(check_layout(r.orientation, r.layout).has_value()) << name;
+  }
+}
+
+Orientation tiny(std::vector<Rule> rules) {
+  Orientation o;
+  std::set<NodeId> nodes;
+  for (const Rule& r : rules) nodes.insert({r.a, r.b});
+  o.nodes.assign(nodes.begin(), nodes.end());
+  o.rules = std::move(rules);
+  return o;
+}
+
+TEST(Layout, SmallModelsHaveTheirKnownOptimum) {
+  // A ⊃ B ⊃ C: |C| = 0, |B| = 2, |A| = 4.
+  auto chain = solve_depths(tiny({{RuleKind::Include, 1, 2, "t"}, {RuleKind::Include, 2, 3, "t"}}), {});
+  ASSERT_TRUE(chain.has_value());
+  EXPECT_EQ(chain->status, LayoutStatus::Optimal);
+  EXPECT_EQ(chain->objective, 6);
+  // Layered by overlap and both interacting with a third: all thin, total 0.
+  auto layered = solve_depths(tiny({{RuleKind::LayerOverlap, 1, 2, "t"}, {RuleKind::Interact, 1, 3, "t"},
+                                    {RuleKind::Interact, 2, 3, "t"}}),
+                              {});
+  ASSERT_TRUE(layered.has_value());
+  EXPECT_EQ(layered->status, LayoutStatus::Optimal);
+  EXPECT_EQ(layered->objective, 2) << "3 must span from 1's level to 2's (gap of one)";
+}
+
+TEST(Layout, ContradictionsAreExplainedByAMinimalConflict) {
+  auto r = solve_depths(tiny({{RuleKind::Include, 1, 2, "first"}, {RuleKind::Include, 2, 1, "second"},
+                              {RuleKind::Interact, 3, 4, "unrelated"}, {RuleKind::Include, 1, 5, "harmless"}}),
+                        {});
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->status, LayoutStatus::Infeasible);
+  ASSERT_EQ(r->conflict.size(), 2u);
+  EXPECT_EQ(r->conflict[0].reason, "first");
+  EXPECT_EQ(r->conflict[1].reason, "second");
+}
+
+TEST(Layout, CheckerRejectsAWrongSolution) {
+  const Orientation o = tiny({{RuleKind::Include, 1, 2, "t"}, {RuleKind::LayerHinge, 2, 3, "t"}});
+  auto good = solve_depths(o, {});
+  ASSERT_TRUE(good.has_value());
+  EXPECT_FALSE(check_layout(o, *good).has_value());
+  Layout bad = *good;
+  bad.intervals[2] = bad.intervals[1];  // B as thick as A: not strictly included
+  bad.objective = 0;
+  for (const auto& [n, i] : bad.intervals) bad.objective += i.h - i.l;
+  const auto why = check_layout(o, bad);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("P1 includes P2"), std::string::npos) << *why;
+}
+
+}  // namespace
+}  // namespace mechfab
