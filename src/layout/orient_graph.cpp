@@ -187,10 +187,9 @@ class Orienter {
 
   // Chassis edges first, then H with a constraint, H without, O with, O without.
   std::vector<Edge> ordered_edges() const {
-    auto constrained = [&](const Edge& e) {
-      return std::any_of(requirements_.begin(), requirements_.end(),
-                         [&](const Requirement& r) { return key(r.from, r.to) == key(e.a, e.b); });
-    };
+    std::set<Pair> with_constraint;
+    for (const Requirement& r : requirements_) with_constraint.insert(key(r.from, r.to));
+    auto constrained = [&](const Edge& e) { return with_constraint.contains(key(e.a, e.b)); };
     auto group = [&](const Edge& e) {
       if (e.a == kChassisNode || e.b == kChassisNode) return 0;
       return (e.hinge_set ? 1 : 3) + (constrained(e) ? 0 : 1);
@@ -249,8 +248,8 @@ class Orienter {
       if (it == desc.end()) it = desc.emplace(n, descendants(n)).first;
       return it->second;
     };
-    for (const auto& [from, to] : oriented_)
-      if (d(to).contains(from) || from == to) return "(would make an inclusion cycle)";
+    // Only the tentative (last) edge can close a cycle: the rest was acyclic already.
+    if (const auto& [from, to] = oriented_.back(); from == to || d(to).contains(from)) return "(would make an inclusion cycle)";
     for (const Pair& c : contacts_)
       if (d(c.first).contains(c.second) || d(c.second).contains(c.first))
         return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.first),
