@@ -200,6 +200,10 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10.0));
   build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
   double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4;
+  std::string layout_mode = "inclusion";
+  build->add_option("--layout", layout_mode,
+                    "inclusion (the paper's method) or layering (the prior-work baseline, for comparison)")
+      ->check(CLI::IsMember({"inclusion", "layering"}));
   build->add_option("--solver-time-s", solver_time_s, "Time limit of the depth solver (s)")->check(CLI::Range(0.01, 3600.0));
   build->add_option("--thickness-mm", thickness_mm, "Thickness of one depth level (mm)")->check(CLI::Range(0.2, 50.0));
   build->add_option("--spacing-mm", spacing_mm, "Gap between consecutive depth levels (mm)")->check(CLI::Range(0.0, 10.0));
@@ -229,6 +233,7 @@ int run(int argc, char** argv) {
     extra.sample_mm = sample_mm;
     extra.axle_mm = axle_mm;
     extra.solver_time_s = solver_time_s;
+    extra.layout_mode = layout_mode == "layering" ? LayoutMode::Layering : LayoutMode::Inclusion;
     extra.thickness_mm = thickness_mm;
     extra.spacing_mm = spacing_mm;
     return run_build_verb(build_args, out_dir, stop_after, extra);

@@ -81,13 +81,23 @@ struct SolveOptions {
 /// infeasible and its minimal conflict contains an inclusion that was a free choice of the
 /// heuristic, that edge is layered instead and the orientation restarts. Infeasibility
 /// that only forced rules explain is reported as such.
+enum class LayoutMode {
+  Inclusion,  ///< the paper's method (default)
+  Layering,   ///< prior-work baseline: every joined or overlapping pair layered, no inclusion
+};
+
+/// The baseline's rules: the chassis includes the parts it joins or lies behind (as the
+/// sandwich walls do), every other joint is layered by hinge, every overlap by overlap.
+[[nodiscard]] Orientation layering_baseline(const Observations& observations);
+
 struct LayoutResult {
   Orientation orientation;
   Layout layout;
   double orient_ms = 0.0;
   int retries = 0;  ///< free-choice inclusions turned into layering after an infeasible solve
 };
-[[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options);
+[[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options,
+                                                    LayoutMode mode = LayoutMode::Inclusion);
 
 /// Independent checker: the first rule the intervals violate, in words; nullopt when all
 /// hold. Used on every answer (a violation is an internal error).

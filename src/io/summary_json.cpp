@@ -83,6 +83,7 @@ std::string summary_to_json(const BuildReport& report) {
     const Orientation& o = *report.orientation;
     ordered lay;
     lay["status"] = std::string(to_string(l->status));
+    lay["mode"] = report.layout_mode == LayoutMode::Inclusion ? "inclusion" : "layering";
     int inclusions = 0, layerings = 0;
     for (const Rule& r : o.rules) {
       inclusions += r.kind == RuleKind::Include;

@@ -1,5 +1,6 @@
 // The depth problem without any solver: rule semantics, the independent checker.
 #include <algorithm>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -52,9 +53,46 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
 
 namespace mechfab {
 
-Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options) {
+Orientation layering_baseline(const Observations& observations) {
+  Orientation o;
+  std::set<std::pair<NodeId, NodeId>> seen, contact;
+  std::set<NodeId> nodes(observations.parts.begin(), observations.parts.end());
+  for (const NodePair& c : observations.contacts) contact.insert({c.a, c.b});
+  auto add = [&](const NodePair& p, bool joint) {
+    if (!seen.insert({p.a, p.b}).second) return;
+    nodes.insert({p.a, p.b});
+    if (p.a == kChassisNode)
+      o.rules.push_back({RuleKind::Include, kChassisNode, p.b,
+                         fmt::format("baseline: the chassis holds {} between its walls", node_name(p.b)), false});
+    else
+      o.rules.push_back({joint ? RuleKind::LayerHinge : RuleKind::LayerOverlap, p.a, p.b,
+                         fmt::format("baseline: {} {}–{} layered", joint ? "joint" : "overlap", node_name(p.a),
+                                     node_name(p.b)),
+                         false});
+  };
+  for (const NodePair& p : observations.joints) add(p, true);
+  for (const NodePair& p : observations.overlaps) add(p, false);
+  if (nodes.contains(kChassisNode))
+    for (const NodeId p : observations.parts)
+      if (!contact.contains({kChassisNode, p})) add({kChassisNode, p, 0}, false);
+  for (const NodePair& c : observations.contacts)
+    o.rules.push_back({RuleKind::Interact, c.a, c.b, fmt::format("contact (C), first seen at frame {}", c.first_frame), false});
+  o.nodes.assign(nodes.begin(), nodes.end());
+  return o;
+}
+
+Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode) {
   using Clock = std::chrono::steady_clock;
   LayoutResult out;
+  if (mode == LayoutMode::Layering) {
+    const auto t0 = Clock::now();
+    out.orientation = layering_baseline(observations);
+    out.orient_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    auto layout = solve_depths(out.orientation, options);
+    if (!layout) return std::unexpected(layout.error());
+    out.layout = std::move(*layout);
+    return out;
+  }
   std::vector<PresetLayering> preset;
   const auto start = Clock::now();
   for (;;) {

@@ -200,7 +200,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     const auto t0 = Clock::now();
     SolveOptions so;
     so.time_limit_s = options.solver_time_s;
-    auto result = layout_mechanism(*report.observations, so);
+    auto result = layout_mechanism(*report.observations, so, options.layout_mode);
+    report.layout_mode = options.layout_mode;
     if (!result) return std::unexpected(result.error());
     report.orientation = std::move(result->orientation);
     report.layout = std::move(result->layout);

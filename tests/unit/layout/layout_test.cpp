@@ -105,3 +105,25 @@ TEST(Layout, CheckerRejectsAWrongSolution) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// Figure 2: with inclusion, more axles are held on both sides than with layering.
+TEST(Layout, WheelInclusionSupportsMoreHingesThanLayering) {
+  const Observations& obs = test::example("wheel.phn").observations;
+  auto inclusion = layout_mechanism(obs, SolveOptions{}, LayoutMode::Inclusion);
+  auto layering = layout_mechanism(obs, SolveOptions{}, LayoutMode::Layering);
+  ASSERT_TRUE(inclusion && layering);
+  ASSERT_EQ(inclusion->layout.status, LayoutStatus::Optimal);
+  ASSERT_EQ(layering->layout.status, LayoutStatus::Optimal);
+  const HingeSupport a = hinge_support(obs, inclusion->orientation), b = hinge_support(obs, layering->orientation);
+  EXPECT_EQ(a.total, b.total);
+  EXPECT_GT(a.both_sides, b.both_sides);
+  EXPECT_FALSE(check_layout(layering->orientation, layering->layout).has_value());
+  for (const Rule& r : layering->orientation.rules)
+    if (r.kind == RuleKind::Include) EXPECT_EQ(r.a, kChassisNode) << "the baseline includes nothing but in the chassis";
+}
+
+}  // namespace
+}  // namespace mechfab
