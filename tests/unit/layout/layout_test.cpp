@@ -121,8 +121,11 @@ TEST(Layout, WheelInclusionSupportsMoreHingesThanLayering) {
   EXPECT_EQ(a.total, b.total);
   EXPECT_GT(a.both_sides, b.both_sides);
   EXPECT_FALSE(check_layout(layering->orientation, layering->layout).has_value());
-  for (const Rule& r : layering->orientation.rules)
-    if (r.kind == RuleKind::Include) EXPECT_EQ(r.a, kChassisNode) << "the baseline includes nothing but in the chassis";
+  for (const Rule& r : layering->orientation.rules) {
+    if (r.kind == RuleKind::Include) {
+      EXPECT_EQ(r.a, kChassisNode) << "the baseline includes nothing but in the chassis";
+    }
+  }
 }
 
 }  // namespace
