@@ -16,8 +16,11 @@ namespace mechfab {
 /// frame where each was first seen.
 [[nodiscard]] std::string observations_to_json(const Observations& observations, const Scene& scene);
 
-/// `graph.svg`: the mechanism graph (parts in scene colours, edges by kind).
-[[nodiscard]] std::string graph_to_svg(const Observations& observations, const Scene& scene);
+/// `graph.svg`: the mechanism graph (parts in scene colours, edges by kind). With an
+/// orientation (after the layout stage): inclusion edges as arrows from the including part,
+/// layering edges in red, interactions in blue (Figure 3 middle).
+[[nodiscard]] std::string graph_to_svg(const Observations& observations, const Scene& scene,
+                                       const Orientation* orientation = nullptr);
 
 /// `layout.json` (mechfab.layout/1): intervals, every rule with its provenance, solver status.
 [[nodiscard]] std::string layout_to_json(const Orientation& orientation, const Layout& layout);

@@ -1,4 +1,5 @@
 // Output files that are either complete or absent.
+#include <algorithm>
 #include <fstream>
 
 #include <fmt/format.h>
@@ -49,7 +50,7 @@ Result<void> OutputSet::add(const std::string& name, std::string_view bytes) {
   std::error_code ec;
   std::filesystem::create_directories((dir_ / name).parent_path(), ec);
   if (ec) return make_error(ErrorCode::BadUsage, fmt::format("cannot create the output folder '{}': {}", dir_.string(), ec.message()));
-  names_.push_back(name);
+  if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);  // a later stage may redraw it
   return write_bytes(partial_name(dir_ / name), bytes);
 }
 

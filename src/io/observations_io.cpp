@@ -1,4 +1,5 @@
 // observations.json (mechfab.observations/1) and graph.svg.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -59,8 +60,8 @@ std::string observations_to_json(const Observations& o, const Scene&) {
   return doc.dump(2) + "\n";
 }
 
-std::string graph_to_svg(const Observations& o, const Scene& scene) {
-  // Nodes on a circle (chassis at the top), edges: H solid black, O dashed grey, C bold blue.
+std::string graph_to_svg(const Observations& o, const Scene& scene, const Orientation* orientation) {
+  // Nodes on a circle (chassis at the top).
   std::vector<NodeId> nodes{kChassisNode};
   nodes.insert(nodes.end(), o.parts.begin(), o.parts.end());
   const double size = 640, cx = size / 2, cy = size / 2 + 10, radius = size / 2 - 60;
@@ -70,30 +71,41 @@ std::string graph_to_svg(const Observations& o, const Scene& scene) {
     at[nodes[i]] = {cx + radius * std::cos(a), cy - radius * std::sin(a)};
   }
   std::map<NodeId, std::string> colour{{kChassisNode, "#8b5a2b"}};
+  auto channel = [](double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255)); };
   for (const Geom& g : scene.geoms)
-    colour.try_emplace(g.id, fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(std::lround(std::clamp(g.color[0], 0.0, 1.0) * 255)),
-                                         static_cast<int>(std::lround(std::clamp(g.color[1], 0.0, 1.0) * 255)),
-                                         static_cast<int>(std::lround(std::clamp(g.color[2], 0.0, 1.0) * 255))));
+    colour.try_emplace(g.id, fmt::format("#{:02x}{:02x}{:02x}", channel(g.color[0]), channel(g.color[1]), channel(g.color[2])));
+  const char* legend = orientation ? "inclusion A -> B: A includes B (black arrow), layering (red), interaction (blue)"
+                                   : "H joint (black), O overlap (dashed grey), C contact (blue)";
   std::string svg = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
-      "font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      "<text x=\"10\" y=\"18\">mechanism graph: H joint (black), O overlap (dashed grey), C contact (blue)</text>\n",
-      size, size + 20);
-  auto edges = [&](const std::vector<NodePair>& v, const char* style) {
-    for (const NodePair& p : v) {
-      if (!at.contains(p.a) || !at.contains(p.b)) continue;
-      svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" {}/>\n", at[p.a].x, at[p.a].y,
-                         at[p.b].x, at[p.b].y, style);
-    }
+      "font-family=\"sans-serif\" font-size=\"11\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"24\" "
+      "refY=\"5\" markerWidth=\"8\" markerHeight=\"8\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\"/></marker></defs>\n"
+      "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"10\" y=\"18\">mechanism graph: {2}</text>\n",
+      size, size + 20, legend);
+  auto line = [&](NodeId a, NodeId b, const char* style) {
+    if (!at.contains(a) || !at.contains(b)) return;
+    svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" {}/>\n", at[a].x, at[a].y, at[b].x,
+                       at[b].y, style);
   };
-  edges(o.overlaps, "stroke=\"#999\" stroke-width=\"1.5\" stroke-dasharray=\"5,4\"");
-  edges(o.contacts, "stroke=\"#1f5fd6\" stroke-width=\"3.5\"");
-  edges(o.joints, "stroke=\"black\" stroke-width=\"2\"");
+  if (orientation) {
+    for (const Rule& r : orientation->rules) {
+      switch (r.kind) {
+        case RuleKind::Include: line(r.a, r.b, "stroke=\"black\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\""); break;
+        case RuleKind::LayerOverlap:
+        case RuleKind::LayerHinge: line(r.a, r.b, "stroke=\"#d62728\" stroke-width=\"3\""); break;
+        case RuleKind::Interact: line(r.a, r.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\""); break;
+      }
+    }
+  } else {
+    for (const NodePair& p : o.overlaps) line(p.a, p.b, "stroke=\"#999\" stroke-width=\"1.5\" stroke-dasharray=\"5,4\"");
+    for (const NodePair& p : o.contacts) line(p.a, p.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\"");
+    for (const NodePair& p : o.joints) line(p.a, p.b, "stroke=\"black\" stroke-width=\"2\"");
+  }
   for (const NodeId n : nodes)
     svg += fmt::format(
         "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"14\" fill=\"{}\" stroke=\"black\"/>\n<text x=\"{:.1f}\" y=\"{:.1f}\" "
         "text-anchor=\"middle\">{}</text>\n",
-        at[n].x, at[n].y, colour[n], at[n].x, at[n].y + 28, n == kChassisNode ? "chassis" : fmt::format("P{}", n));
+        at[n].x, at[n].y, colour[n], at[n].x, at[n].y + 28, node_name(n));
   return svg + "</svg>\n";
 }
 

@@ -222,6 +222,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       return std::unexpected(r.error());
     if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r)
       return std::unexpected(r.error());
+    if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
+      return std::unexpected(r.error());
   }
   // The later stages are not written yet: each is reported as such, never faked.
   for (const Stage s : kAllStages)
