@@ -5,6 +5,8 @@
 #include "mechfab/layout.hpp"
 #include "mechfab/pipeline.hpp"
 
+#include <set>
+
 namespace {
 
 const mechfab::Observations& frogger() {
@@ -42,5 +44,33 @@ void BM_SolveFrogger(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SolveFrogger)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+#include "synthetic.hpp"
+
+namespace {
+
+// Orientation + proven optimum (or the best bound at the 10 s limit) on synthetic mechanisms.
+void BM_LayoutSynthetic(benchmark::State& state) {
+  const auto obs = mechfab::bench::synthetic_mechanism(static_cast<int>(state.range(0)));
+  mechfab::SolveOptions so;
+  so.time_limit_s = 10.0;
+  std::string status;
+  long gap = 0;
+  for (auto _ : state) {
+    auto r = mechfab::layout_mechanism(obs, so);
+    if (!r) {
+      state.SkipWithError("layout failed");
+      return;
+    }
+    status = std::string(mechfab::to_string(r->layout.status));
+    gap = r->layout.objective - r->layout.bound;
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetLabel(status);
+  state.counters["gap"] = static_cast<double>(gap);
+}
+BENCHMARK(BM_LayoutSynthetic)->Arg(10)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
