@@ -200,7 +200,9 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10.0));
   build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
   double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4;
-  std::string layout_mode = "inclusion";
+  std::string layout_mode = "inclusion", constraints;
+  build->add_option("--constraints", constraints,
+                    "Forced layout rules (JSON mechfab.constraints/1: include, layer, no-include for named parts)");
   build->add_option("--layout", layout_mode,
                     "inclusion (the paper's method) or layering (the prior-work baseline, for comparison)")
       ->check(CLI::IsMember({"inclusion", "layering"}));
@@ -234,6 +236,7 @@ int run(int argc, char** argv) {
     extra.axle_mm = axle_mm;
     extra.solver_time_s = solver_time_s;
     extra.layout_mode = layout_mode == "layering" ? LayoutMode::Layering : LayoutMode::Inclusion;
+    if (!constraints.empty()) extra.constraints_file = constraints;
     extra.thickness_mm = thickness_mm;
     extra.spacing_mm = spacing_mm;
     return run_build_verb(build_args, out_dir, stop_after, extra);

@@ -32,6 +32,18 @@ struct Orientation {
   std::vector<NodeId> nodes;  ///< parts, and the chassis when any rule names it
   std::vector<Rule> rules;
   int restarts = 0;           ///< contradictions resolved by layering
+  /// Forced inclusions the orientation could not keep, with the contradiction as reason.
+  std::vector<Rule> broken_forced;
+};
+
+/// A rule the user forces (`--constraints FILE`, the paper's "user control by editing the
+/// constraint graph"): put in before orientation, reported with the result.
+struct ForcedRule {
+  enum class Kind { Include, Layer, NoInclude };
+  Kind kind = Kind::Include;
+  NodeId a = 0;  ///< Include: a ⊃ b
+  NodeId b = 0;
+  std::string source;  ///< e.g. "constraints.json: rules[2]"
 };
 
 /// An edge to layer from the start, and why (see `layout_mechanism`).
@@ -46,7 +58,8 @@ struct PresetLayering {
 /// The chassis, when present, is the background wall behind every part: it gets an O edge
 /// to each part it has no H, O or C edge with, so that it includes everything it can.
 [[nodiscard]] Orientation orient_graph(const Observations& observations,
-                                       const std::vector<PresetLayering>& preset = {});
+                                       const std::vector<PresetLayering>& preset = {},
+                                       const std::vector<ForcedRule>& forced = {});
 
 struct Interval {
   int l = 0;
@@ -97,7 +110,8 @@ struct LayoutResult {
   int retries = 0;  ///< free-choice inclusions turned into layering after an infeasible solve
 };
 [[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options,
-                                                    LayoutMode mode = LayoutMode::Inclusion);
+                                                    LayoutMode mode = LayoutMode::Inclusion,
+                                                    const std::vector<ForcedRule>& forced = {});
 
 /// Independent checker: the first rule the intervals violate, in words; nullopt when all
 /// hold. Used on every answer (a violation is an internal error).

@@ -83,6 +83,7 @@ struct BuildOptions {
   double axle_mm = 5.0;             ///< `--axle-mm`: axle diameter at print scale
   double solver_time_s = 30.0;      ///< `--solver-time-s`: bound on the depth solver
   LayoutMode layout_mode = LayoutMode::Inclusion;  ///< `--layout inclusion|layering`
+  std::optional<std::filesystem::path> constraints_file;  ///< `--constraints FILE`: forced rules
   double thickness_mm = 2.0;        ///< `--thickness-mm`: one level's thickness t
   double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels
 };
@@ -105,6 +106,7 @@ struct BuildReport {
   double orient_ms = 0.0;
   int layout_retries = 0;
   LayoutMode layout_mode = LayoutMode::Inclusion;
+  std::vector<ForcedRule> forced;
   double thickness_mm = 2.0;
   double spacing_mm = 0.4;
   double sample_mm = 0.0;

@@ -42,4 +42,13 @@ struct SceneSettings {
 /// duplicates, in geom order). A listed geomID missing from the scene is BadInput.
 [[nodiscard]] Result<Scene> apply_settings(Scene scene, const SceneSettings& settings);
 
+struct ForcedRule;
+
+/// Parses `--constraints FILE` (`mechfab.constraints/1`):
+/// `{"schema": "mechfab.constraints/1", "rules": [{"include": ["P5", "P6"]}, {"layer": ["P7", 8]},
+/// {"no-include": ["chassis", "P9"]}]}`. Parts are "P<geomID>", a geomID, or "chassis".
+/// Unknown parts and contradictory rules for one pair are BadInput.
+[[nodiscard]] Result<std::vector<ForcedRule>> constraints_from_json(std::string_view text, std::string_view file,
+                                                                    const Scene& scene);
+
 }  // namespace mechfab

@@ -2,10 +2,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mechfab/layout.hpp"
 #include "mechfab/scene_json.hpp"
 
 namespace mechfab {
@@ -418,6 +420,73 @@ Result<Scene> apply_settings(Scene scene, const SceneSettings& settings) {
     if (hit && !is_excluded(scene, g.id)) scene.excluded.push_back(g.id);
   }
   return scene;
+}
+
+}  // namespace mechfab
+
+// --- forced layout rules (`--constraints FILE`) -------------------------------------------
+
+namespace mechfab {
+
+Result<std::vector<ForcedRule>> constraints_from_json(std::string_view text, std::string_view file, const Scene& scene) {
+  MECHFAB_TRY(doc, parse_document(text, file));
+  const Reader r(file);
+  if (!doc.is_object()) return r.bad("(document)", "a JSON object");
+  const json* schema = r.member(doc, "schema");
+  if (!schema || !schema->is_string() || schema->get<std::string>() != "mechfab.constraints/1")
+    return r.bad("schema", "\"mechfab.constraints/1\"");
+  const json* rules = r.member(doc, "rules");
+  if (!rules || !rules->is_array()) return r.bad("rules", "a list of {\"include\"|\"layer\"|\"no-include\": [A, B]}");
+  // A node is "chassis", "P<geomID>" or a geomID; it must be a fabricated part (or the chassis).
+  auto node = [&](const json& j, const std::string& path) -> Result<NodeId> {
+    std::int64_t id = -1;
+    if (j.is_number_integer()) id = j.get<std::int64_t>();
+    else if (j.is_string() && j.get<std::string>() == "chassis") return kChassisNode;
+    else if (j.is_string() && j.get<std::string>().size() > 1 && j.get<std::string>()[0] == 'P') {
+      try {
+        id = std::stoll(j.get<std::string>().substr(1));
+      } catch (const std::exception&) {
+        id = -1;
+      }
+    }
+    for (const Geom& g : scene.geoms)
+      if (g.id == id && id > 0) {
+        if (is_excluded(scene, id)) return r.bad(path, "a part that is not excluded");
+        return is_background(g) ? kChassisNode : static_cast<NodeId>(id);
+      }
+    return r.bad(path, "\"chassis\", \"P<geomID>\" or a geomID of the scene");
+  };
+  std::vector<ForcedRule> out;
+  std::map<std::pair<NodeId, NodeId>, std::string> seen;  // unordered pair -> what was forced
+  for (std::size_t i = 0; i < rules->size(); ++i) {
+    const std::string path = fmt::format("rules[{}]", i);
+    const json& rule = (*rules)[i];
+    if (!rule.is_object() || rule.size() != 1) return r.bad(path, "one of {\"include\"|\"layer\"|\"no-include\": [A, B]}");
+    const std::string kind = rule.begin().key();
+    const json& ends = rule.begin().value();
+    ForcedRule f;
+    if (kind == "include") f.kind = ForcedRule::Kind::Include;
+    else if (kind == "layer") f.kind = ForcedRule::Kind::Layer;
+    else if (kind == "no-include") f.kind = ForcedRule::Kind::NoInclude;
+    else return r.bad(path, "\"include\", \"layer\" or \"no-include\"");
+    if (!ends.is_array() || ends.size() != 2) return r.bad(path + "." + kind, "[A, B]");
+    MECHFAB_TRY(a, node(ends[0], path + "." + kind + "[0]"));
+    MECHFAB_TRY(b, node(ends[1], path + "." + kind + "[1]"));
+    if (a == b) return r.bad(path, "two different parts");
+    f.a = a;
+    f.b = b;
+    f.source = fmt::format("{}: {}", file, path);
+    const std::string what = kind == "include" ? fmt::format("{} includes {}", node_name(a), node_name(b)) : kind;
+    const auto k = std::pair(std::min(a, b), std::max(a, b));
+    if (const auto it = seen.find(k); it != seen.end() && it->second != what)
+      return make_error(ErrorCode::BadInput,
+                        fmt::format("{}: contradictory forced rules for {} and {}: '{}' and '{}'", path, node_name(a),
+                                    node_name(b), it->second, what),
+                        SourceLocation{std::string(file), 0, 0});
+    seen[k] = what;
+    out.push_back(f);
+  }
+  return out;
 }
 
 }  // namespace mechfab

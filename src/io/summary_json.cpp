@@ -109,6 +109,7 @@ std::string summary_to_json(const BuildReport& report) {
     lay["components"] = l->components;
     lay["orientation_restarts"] = o.restarts;
     lay["infeasible_retries"] = report.layout_retries;
+    lay["forced_rules"] = report.forced.size();
     doc["layout"] = std::move(lay);
   }
   ordered stages = ordered::array();

@@ -81,7 +81,8 @@ Orientation layering_baseline(const Observations& observations) {
   return o;
 }
 
-Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode) {
+Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode,
+                                      const std::vector<ForcedRule>& forced) {
   using Clock = std::chrono::steady_clock;
   LayoutResult out;
   if (mode == LayoutMode::Layering) {
@@ -97,7 +98,14 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
   const auto start = Clock::now();
   for (;;) {
     const auto t0 = Clock::now();
-    out.orientation = orient_graph(observations, preset);
+    out.orientation = orient_graph(observations, preset, forced);
+    if (!out.orientation.broken_forced.empty()) {
+      // The user's rule cannot be kept: say so instead of silently layering it.
+      out.layout = Layout{};
+      out.layout.status = LayoutStatus::Infeasible;
+      out.layout.conflict = out.orientation.broken_forced;
+      return out;
+    }
     out.orient_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     SolveOptions left = options;
     left.time_limit_s = std::max(0.01, options.time_limit_s - std::chrono::duration<double>(Clock::now() - start).count());

@@ -44,7 +44,8 @@ struct Requirement {
 
 class Orienter {
  public:
-  Orienter(const Observations& o, const std::vector<PresetLayering>& preset) : obs_(o) {
+  Orienter(const Observations& o, const std::vector<PresetLayering>& preset, const std::vector<ForcedRule>& forced)
+      : obs_(o) {
     for (const NodePair& c : o.contacts) contacts_.insert(key(c.a, c.b));
     std::set<Pair> h, adjacent;
     for (const NodePair& p : o.joints) {
@@ -66,6 +67,22 @@ class Orienter {
           edges_.push_back({kChassisNode, p, false});
           wall_.insert(key(kChassisNode, p));
         }
+    for (const ForcedRule& f : forced) {
+      if (f.kind == ForcedRule::Kind::Include) {
+        if (!adjacent.contains(key(f.a, f.b))) {  // a forced inclusion between unrelated parts
+          edges_.push_back({f.a, f.b, false});
+          adjacent.insert(key(f.a, f.b));
+        }
+        requirements_.push_back({f.a, f.b, fmt::format("forced by {}", f.source), {}});
+        forced_include_.insert(key(f.a, f.b));
+        continue;
+      }
+      const auto it = std::find_if(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(f.a, f.b); });
+      const bool hinge = it != edges_.end() && it->hinge_set;
+      if (it == edges_.end()) edges_.push_back({f.a, f.b, false});
+      layer({f.a, f.b}, hinge,
+            fmt::format("forced {} by {}", f.kind == ForcedRule::Kind::Layer ? "layering" : "no inclusion", f.source));
+    }
     for (const PresetLayering& l : preset) {
       const auto it = std::find_if(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(l.a, l.b); });
       if (it != edges_.end()) layer({l.a, l.b}, it->hinge_set, l.reason);
@@ -123,6 +140,10 @@ class Orienter {
         // Beyond the paper, in its spirit (layering on joints makes fragile axles): when a
         // joint edge is blocked by "X detaches (Y, K)" and X–K is an overlap edge, layer X
         // with K instead; that drops the detachment and leaves the joint to inclusion.
+        if (forced_include_.contains(key(e.a, e.b)))
+          for (const Requirement& r : requirements_)
+            if (key(r.from, r.to) == key(e.a, e.b) && r.why.starts_with("forced"))
+              out.broken_forced.push_back({RuleKind::Include, r.from, r.to, "forced, but it cannot hold: " + contradiction, false});
         if (const auto alt = e.hinge_set ? overlap_to_layer_instead(e) : std::nullopt) {
           layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
                                          contradiction));
@@ -180,7 +201,8 @@ class Orienter {
       const bool is_overlap_edge = std::any_of(edges_.begin(), edges_.end(), [&](const Edge& x) {
         return !x.hinge_set && key(x.a, x.b) == key(d.detacher, other);
       });
-      if (is_overlap_edge && !removed_.contains(key(d.detacher, other))) return Pair{d.detacher, other};
+      if (is_overlap_edge && !removed_.contains(key(d.detacher, other)) && !forced_include_.contains(key(d.detacher, other)))
+        return Pair{d.detacher, other};
     }
     return std::nullopt;
   }
@@ -307,12 +329,14 @@ class Orienter {
   std::map<std::pair<NodeId, NodeId>, std::string> reasons_;
   std::map<std::pair<NodeId, NodeId>, bool> free_;
   std::set<Pair> wall_;  // implicit chassis O edges
+  std::set<Pair> forced_include_;
 };
 
 }  // namespace
 
-Orientation orient_graph(const Observations& observations, const std::vector<PresetLayering>& preset) {
-  return Orienter(observations, preset).run();
+Orientation orient_graph(const Observations& observations, const std::vector<PresetLayering>& preset,
+                         const std::vector<ForcedRule>& forced) {
+  return Orienter(observations, preset, forced).run();
 }
 
 HingeSupport hinge_support(const Observations& observations, const Orientation& orientation) {

@@ -21,12 +21,12 @@ double ms_since(Clock::time_point t0) {
 Result<std::string> read_small_file(const std::filesystem::path& path, std::size_t max_bytes) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return make_error(ErrorCode::BadInput, "cannot read the settings file", SourceLocation{path.string(), 0, 0});
-  if (size > max_bytes) return make_error(ErrorCode::BadInput, "the settings file is too large", SourceLocation{path.string(), 0, 0});
+  if (ec) return make_error(ErrorCode::BadInput, "cannot read the file", SourceLocation{path.string(), 0, 0});
+  if (size > max_bytes) return make_error(ErrorCode::BadInput, "the file is too large", SourceLocation{path.string(), 0, 0});
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
-  if (!in) return make_error(ErrorCode::BadInput, "cannot read the settings file", SourceLocation{path.string(), 0, 0});
+  if (!in) return make_error(ErrorCode::BadInput, "cannot read the file", SourceLocation{path.string(), 0, 0});
   return s.str();
 }
 
@@ -156,6 +156,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
                                   "excluded, or absent)",
                                   SourceLocation{options.load.input.string(), 0, 0}};
 
+  // Forced layout rules are read with the scene: a bad file is bad input, before any work.
+  if (options.constraints_file) {
+    auto text = read_small_file(*options.constraints_file, 1u << 20);
+    if (!text) return std::unexpected(text.error());
+    auto forced = constraints_from_json(*text, options.constraints_file->string(), report.scene);
+    if (!forced) return std::unexpected(forced.error());
+    report.forced = std::move(*forced);
+  }
   const Stage last = options.stop_after.value_or(Stage::Verify);
   auto wanted = [&](Stage s) { return !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last); };
   OutputSet out(options.out_dir);
@@ -200,7 +208,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     const auto t0 = Clock::now();
     SolveOptions so;
     so.time_limit_s = options.solver_time_s;
-    auto result = layout_mechanism(*report.observations, so, options.layout_mode);
+    auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced);
     report.layout_mode = options.layout_mode;
     if (!result) return std::unexpected(result.error());
     report.orientation = std::move(result->orientation);

@@ -211,3 +211,42 @@ TEST_F(Cli, MessagesCarryFileLineColumn) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// --constraints: forced rules go in before orientation; contradictions are clear errors.
+TEST_F(Cli, ForcedLayoutRules) {
+  const std::string scene = q(test::source_dir() / "examples" / "three-leg.phn");
+  const fs::path layer = write("layer.json", R"({"schema": "mechfab.constraints/1", "rules": [{"layer": ["P5", "P6"]}]})");
+  CliRun r = run("build " + scene + " -o " + q(dir_ / "a") + " --stop-after layout --constraints " + q(layer));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto layout = nlohmann::json::parse(test::read_text(dir_ / "a" / "layout.json"));
+  bool forced = false;
+  for (const auto& rule : layout.at("rules"))
+    forced = forced || (rule.at("kind") == "layer_hinge" && rule.at("reason").get<std::string>().starts_with("forced"));
+  EXPECT_TRUE(forced);
+
+  const fs::path impossible = write("inc.json", R"({"schema": "mechfab.constraints/1", "rules": [{"include": ["P8", "P6"]}]})");
+  r = run("build " + scene + " -o " + q(dir_ / "b") + " --stop-after layout --constraints " + q(impossible));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("P8 includes P6 (forced, but it cannot hold"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "b" / "summary.json"));
+  EXPECT_EQ(summary.at("layout").at("status"), "infeasible");
+  EXPECT_FALSE(summary.at("layout").at("conflict").empty());
+
+  const fs::path contradictory =
+      write("bad.json", R"({"schema": "mechfab.constraints/1", "rules": [{"include": ["P6", "P5"]}, {"layer": ["P5", "P6"]}]})");
+  r = run("build " + scene + " -o " + q(dir_ / "c") + " --constraints " + q(contradictory));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("contradictory forced rules"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c"));
+
+  const fs::path unknown = write("unk.json", R"({"schema": "mechfab.constraints/1", "rules": [{"include": ["P999", "P5"]}]})");
+  r = run("build " + scene + " -o " + q(dir_ / "d") + " --constraints " + q(unknown));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("rules[0].include[0]"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mechfab
