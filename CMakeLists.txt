@@ -40,6 +40,7 @@ add_library(mechfab_core STATIC
   src/layout/orient_graph.cpp
   src/layout/depth_model.cpp
   src/layout/z3_solver.cpp
+  src/layout/cbc_solver.cpp
   src/scene/thyme_parser.cpp
   src/scene/algodoo_scene.cpp
   src/scene/scene.cpp
@@ -56,7 +57,7 @@ add_library(mechfab_core STATIC
   src/pipeline/build.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 box2d::box2d)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC box2d::box2d)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

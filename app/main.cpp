@@ -200,7 +200,8 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10.0));
   build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
   double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4;
-  std::string layout_mode = "inclusion", constraints;
+  std::string layout_mode = "inclusion", constraints, solver = "z3";
+  build->add_option("--solver", solver, "Depth solver: z3 (default) or cbc")->check(CLI::IsMember({"z3", "cbc"}));
   build->add_option("--constraints", constraints,
                     "Forced layout rules (JSON mechfab.constraints/1: include, layer, no-include for named parts)");
   build->add_option("--layout", layout_mode,
@@ -237,6 +238,7 @@ int run(int argc, char** argv) {
     extra.solver_time_s = solver_time_s;
     extra.layout_mode = layout_mode == "layering" ? LayoutMode::Layering : LayoutMode::Inclusion;
     if (!constraints.empty()) extra.constraints_file = constraints;
+    extra.solver = solver == "cbc" ? DepthSolver::Cbc : DepthSolver::Z3;
     extra.thickness_mm = thickness_mm;
     extra.spacing_mm = spacing_mm;
     return run_build_verb(build_args, out_dir, stop_after, extra);

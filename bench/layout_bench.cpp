@@ -35,15 +35,19 @@ void BM_OrientFrogger(benchmark::State& state) {
 }
 BENCHMARK(BM_OrientFrogger)->Unit(benchmark::kMillisecond);
 
+// Arg 0: Z3, 1: CBC.
 void BM_SolveFrogger(benchmark::State& state) {
   const auto orientation = mechfab::orient_graph(frogger());
+  mechfab::SolveOptions so;
+  so.solver = state.range(0) == 0 ? mechfab::DepthSolver::Z3 : mechfab::DepthSolver::Cbc;
+  state.SetLabel(state.range(0) == 0 ? "z3" : "cbc");
   for (auto _ : state) {
-    auto layout = mechfab::solve_depths(orientation, {});
+    auto layout = mechfab::solve_depths(orientation, so);
     if (!layout || layout->status != mechfab::LayoutStatus::Optimal) state.SkipWithError("not optimal");
     benchmark::DoNotOptimize(layout);
   }
 }
-BENCHMARK(BM_SolveFrogger)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SolveFrogger)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
@@ -52,10 +56,12 @@ BENCHMARK(BM_SolveFrogger)->Unit(benchmark::kMillisecond);
 namespace {
 
 // Orientation + proven optimum (or the best bound at the 10 s limit) on synthetic mechanisms.
+// Args: parts, solver (0: Z3, 1: CBC).
 void BM_LayoutSynthetic(benchmark::State& state) {
   const auto obs = mechfab::bench::synthetic_mechanism(static_cast<int>(state.range(0)));
   mechfab::SolveOptions so;
   so.time_limit_s = 10.0;
+  so.solver = state.range(1) == 0 ? mechfab::DepthSolver::Z3 : mechfab::DepthSolver::Cbc;
   std::string status;
   long gap = 0;
   for (auto _ : state) {
@@ -68,9 +74,12 @@ void BM_LayoutSynthetic(benchmark::State& state) {
     gap = r->layout.objective - r->layout.bound;
     benchmark::DoNotOptimize(r);
   }
-  state.SetLabel(status);
+  state.SetLabel(status + (state.range(1) == 0 ? " z3" : " cbc"));
   state.counters["gap"] = static_cast<double>(gap);
 }
-BENCHMARK(BM_LayoutSynthetic)->Arg(10)->Arg(25)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_LayoutSynthetic)
+    ->ArgsProduct({{10, 25, 50, 100, 200}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace

@@ -80,8 +80,14 @@ struct Layout {
   std::vector<Rule> conflict;  ///< infeasible: a minimal set of rules that cannot hold together
 };
 
+enum class DepthSolver {
+  Z3,   ///< SMT, bound tightening (default: see docs/performance.md)
+  Cbc,  ///< MIP, big-M disjunctions
+};
+
 struct SolveOptions {
   double time_limit_s = 30.0;
+  DepthSolver solver = DepthSolver::Z3;
 };
 
 /// Solves the depth problem (§4.4–4.5) on each independent component with Z3, tightening
@@ -89,6 +95,10 @@ struct SolveOptions {
 /// problems come back with status Infeasible and a minimal conflicting rule subset
 /// (unsat core, then deletion filtering).
 [[nodiscard]] Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options);
+
+/// The two back ends behind `solve_depths` (one adapter file each).
+[[nodiscard]] Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOptions& options);
+[[nodiscard]] Result<Layout> solve_depths_cbc(const Orientation& orientation, const SolveOptions& options);
 
 /// Orientation + depth solve, with one step beyond the paper: when the depth problem is
 /// infeasible and its minimal conflict contains an inclusion that was a free choice of the

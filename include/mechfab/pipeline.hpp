@@ -83,6 +83,7 @@ struct BuildOptions {
   double axle_mm = 5.0;             ///< `--axle-mm`: axle diameter at print scale
   double solver_time_s = 30.0;      ///< `--solver-time-s`: bound on the depth solver
   LayoutMode layout_mode = LayoutMode::Inclusion;  ///< `--layout inclusion|layering`
+  DepthSolver solver = DepthSolver::Z3;             ///< `--solver z3|cbc`
   std::optional<std::filesystem::path> constraints_file;  ///< `--constraints FILE`: forced rules
   double thickness_mm = 2.0;        ///< `--thickness-mm`: one level's thickness t
   double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels

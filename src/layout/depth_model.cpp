@@ -17,6 +17,10 @@ std::string_view to_string(LayoutStatus status) {
   return "?";
 }
 
+Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options) {
+  return options.solver == DepthSolver::Cbc ? solve_depths_cbc(orientation, options) : solve_depths_z3(orientation, options);
+}
+
 std::optional<std::string> check_layout(const Orientation& orientation, const Layout& layout) {
   if (layout.status == LayoutStatus::Infeasible) return std::nullopt;
   const int top = 2 * static_cast<int>(orientation.nodes.size());

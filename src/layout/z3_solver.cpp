@@ -163,7 +163,7 @@ class ComponentSolver {
 
 }  // namespace
 
-Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options) {
+Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOptions& options) {
   const auto start = Clock::now();
   Layout out;
   const int top = 2 * static_cast<int>(orientation.nodes.size());

@@ -208,6 +208,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     const auto t0 = Clock::now();
     SolveOptions so;
     so.time_limit_s = options.solver_time_s;
+    so.solver = options.solver;
     auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced);
     report.layout_mode = options.layout_mode;
     if (!result) return std::unexpected(result.error());

@@ -130,3 +130,31 @@ TEST(Layout, WheelInclusionSupportsMoreHingesThanLayering) {
 
 }  // namespace
 }  // namespace mechfab
+
+#include "../../../bench/synthetic.hpp"
+
+namespace mechfab {
+namespace {
+
+// Two independent back ends must agree on every proven optimum (and pass the checker).
+TEST(Layout, Z3AndCbcAgreeOnTheOptimum) {
+  std::vector<Orientation> problems;
+  for (const char* name : {"gear-pair.phn", "gear-train.phn", "three-leg.phn", "wheel.phn", "eagle.phn"})
+    problems.push_back(orient_graph(test::example(name).observations));
+  for (const int parts : {10, 25}) problems.push_back(orient_graph(bench::synthetic_mechanism(parts)));
+  for (const Orientation& o : problems) {
+    SolveOptions z3, cbc;
+    cbc.solver = DepthSolver::Cbc;
+    auto a = solve_depths(o, z3);
+    auto b = solve_depths(o, cbc);
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(a->status, b->status);
+    if (a->status == LayoutStatus::Optimal) {
+      EXPECT_EQ(a->objective, b->objective);
+      EXPECT_FALSE(check_layout(o, *b).has_value());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mechfab
