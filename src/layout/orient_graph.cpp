@@ -4,6 +4,8 @@
 // for each candidate orientation instead of maintaining a transitive closure: simpler, and
 // far below a millisecond per edge at these sizes.
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -87,6 +89,12 @@ class Orienter {
       const auto it = std::find_if(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(l.a, l.b); });
       if (it != edges_.end()) layer({l.a, l.b}, it->hinge_set, l.reason);
     }
+    std::set<NodeId> all(o.parts.begin(), o.parts.end());
+    all.insert(kChassisNode);
+    for (const Edge& e : edges_) all.insert({e.a, e.b});
+    for (const Pair& c : contacts_) all.insert({c.first, c.second});
+    universe_.assign(all.begin(), all.end());
+    for (std::size_t i = 0; i < universe_.size(); ++i) index_[universe_[i]] = static_cast<int>(i);
     for (const Erasure& e : o.erasures)
       requirements_.push_back({e.eraser, e.erased, fmt::format("{} erases {}", node_name(e.eraser), node_name(e.erased)), {}});
     for (const Detachment& d : o.detachments) {
@@ -120,7 +128,7 @@ class Orienter {
           why_not[k] = reject(e, from, to);
           if (!why_not[k].empty()) continue;
           oriented_.push_back({from, to});
-          const int cost = longest(e.a) + longest(e.b);
+          const int cost = longest_sum(e.a, e.b);
           oriented_.pop_back();
           if (!best || cost < best_cost) {
             best = options[k];
@@ -224,29 +232,19 @@ class Orienter {
     return out;
   }
 
-  std::set<NodeId> descendants(NodeId n) const {
-    std::set<NodeId> seen;
-    std::vector<NodeId> stack{n};
-    while (!stack.empty()) {
-      const NodeId x = stack.back();
-      stack.pop_back();
-      for (const auto& [from, to] : oriented_)
-        if (from == x && seen.insert(to).second) stack.push_back(to);
-    }
-    return seen;
-  }
-
-  int longest(NodeId n) const {
-    std::map<NodeId, int> memo;
-    std::function<int(NodeId)> go = [&](NodeId x) -> int {
-      if (auto it = memo.find(x); it != memo.end()) return it->second;
-      memo[x] = 0;  // the graph is acyclic; this only guards against surprises
+  // L(a) + L(b): longest inclusion paths from a and from b in the oriented graph.
+  int longest_sum(NodeId a, NodeId b) const {
+    const auto kids = children();
+    std::vector<int> memo(universe_.size(), -1);
+    std::function<int(int)> go = [&](int x) -> int {
+      int& m = memo[static_cast<std::size_t>(x)];
+      if (m >= 0) return m;
+      m = 0;  // the graph is acyclic; this only guards against surprises
       int best = 0;
-      for (const auto& [from, to] : oriented_)
-        if (from == x) best = std::max(best, 1 + go(to));
-      return memo[x] = best;
+      for (const int c : kids[static_cast<std::size_t>(x)]) best = std::max(best, 1 + go(c));
+      return m = best;
     };
-    return go(n);
+    return go(idx(a)) + go(idx(b));
   }
 
   // Why `from ⊃ to` is not possible now ("" when it is).
@@ -263,33 +261,84 @@ class Orienter {
 
   // Checks the tentative orientation: no cycle, no inclusion path between interacting
   // parts, no common descendant (following C edges) for a layered pair.
+  // Dense indices for bitset reachability (nodes are few: parts + chassis).
+  int idx(NodeId n) const { return index_.at(n); }
+
+  std::vector<std::vector<int>> children() const {
+    std::vector<std::vector<int>> kids(universe_.size());
+    for (const auto& [from, to] : oriented_) kids[static_cast<std::size_t>(idx(from))].push_back(idx(to));
+    return kids;
+  }
+
+  // Checks the tentative orientation (the last oriented edge): no cycle, no inclusion path
+  // between interacting parts, no common descendant (following C edges) for a layered pair.
+  // Descendant sets are bitsets computed once per check in post-order.
   std::string violation() const {
-    std::map<NodeId, std::set<NodeId>> desc;
-    auto d = [&](NodeId n) -> const std::set<NodeId>& {
-      auto it = desc.find(n);
-      if (it == desc.end()) it = desc.emplace(n, descendants(n)).first;
-      return it->second;
-    };
-    // Only the tentative (last) edge can close a cycle: the rest was acyclic already.
-    if (const auto& [from, to] = oriented_.back(); from == to || d(to).contains(from)) return "(would make an inclusion cycle)";
+    const std::size_t n = universe_.size(), w = (n + 63) / 64;
+    const auto kids = children();
+    {
+      const auto [from, to] = oriented_.back();
+      if (from == to) return "(would make an inclusion cycle)";
+      std::vector<char> seen(n, 0);
+      std::vector<int> stack{idx(to)};
+      while (!stack.empty()) {  // only the tentative edge can close a cycle
+        const int x = stack.back();
+        stack.pop_back();
+        if (x == idx(from)) return "(would make an inclusion cycle)";
+        for (const int c : kids[static_cast<std::size_t>(x)])
+          if (!seen[static_cast<std::size_t>(c)]) {
+            seen[static_cast<std::size_t>(c)] = 1;
+            stack.push_back(c);
+          }
+      }
+    }
+    std::vector<std::uint64_t> desc(n * w, 0);
+    auto bits = [&](int i) { return desc.data() + static_cast<std::size_t>(i) * w; };
+    auto has = [&](int i, int j) { return (bits(i)[j / 64] >> (j % 64)) & 1u; };
+    {
+      std::vector<char> state(n, 0);  // 0 new, 1 open, 2 done
+      for (std::size_t root = 0; root < n; ++root) {
+        if (state[root]) continue;
+        std::vector<std::pair<int, std::size_t>> stack{{static_cast<int>(root), 0}};
+        state[root] = 1;
+        while (!stack.empty()) {
+          auto& [x, k] = stack.back();
+          const auto& ks = kids[static_cast<std::size_t>(x)];
+          if (k < ks.size()) {
+            const int c = ks[k++];
+            if (!state[static_cast<std::size_t>(c)]) {
+              state[static_cast<std::size_t>(c)] = 1;
+              stack.push_back({c, 0});
+            }
+            continue;
+          }
+          for (const int c : ks) {
+            bits(x)[c / 64] |= std::uint64_t{1} << (c % 64);
+            for (std::size_t word = 0; word < w; ++word) bits(x)[word] |= bits(c)[word];
+          }
+          state[static_cast<std::size_t>(x)] = 2;
+          stack.pop_back();
+        }
+      }
+    }
     for (const Pair& c : contacts_)
-      if (d(c.first).contains(c.second) || d(c.second).contains(c.first))
+      if (has(idx(c.first), idx(c.second)) || has(idx(c.second), idx(c.first)))
         return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.first),
                            node_name(c.second));
     for (const Rule& l : layered_) {
-      std::set<NodeId> p = d(l.a), q = d(l.b);
-      if (p.contains(l.b) || q.contains(l.a))
-        return fmt::format("(would nest layered {} and {})", node_name(l.a), node_name(l.b));
-      p.insert(l.a);
-      q.insert(l.b);
-      for (const NodeId u : p) {
-        if (u != l.a && q.contains(u))
+      const int a = idx(l.a), b = idx(l.b);
+      if (has(a, b) || has(b, a)) return fmt::format("(would nest layered {} and {})", node_name(l.a), node_name(l.b));
+      for (std::size_t word = 0; word < w; ++word)
+        if (const std::uint64_t common = bits(a)[word] & bits(b)[word]; common != 0)
           return fmt::format("(would give layered {} and {} the common descendant {})", node_name(l.a), node_name(l.b),
-                             node_name(u));
-        for (const NodeId v : q)
-          if (!(u == l.a && v == l.b) && contacts_.contains(key(u, v)))
-            return fmt::format("(layered {} and {} would include interacting {} and {})", node_name(l.a),
-                               node_name(l.b), node_name(u), node_name(v));
+                             node_name(universe_[word * 64 + static_cast<std::size_t>(std::countr_zero(common))]));
+      auto in_p = [&](NodeId u) { return u == l.a || has(a, idx(u)); };
+      auto in_q = [&](NodeId v) { return v == l.b || has(b, idx(v)); };
+      for (const Pair& c : contacts_) {
+        if (key(c.first, c.second) == key(l.a, l.b)) continue;
+        if ((in_p(c.first) && in_q(c.second)) || (in_p(c.second) && in_q(c.first)))
+          return fmt::format("(layered {} and {} would include interacting {} and {})", node_name(l.a), node_name(l.b),
+                             node_name(c.first), node_name(c.second));
       }
     }
     // Hinge layering puts two parts on adjacent levels: if one of them is strictly inside a
@@ -300,7 +349,7 @@ class Orienter {
         for (const Rule& l : layered_) {
           if (&l == &hl || (l.a != v && l.b != v)) continue;
           const NodeId p = l.a == v ? l.b : l.a;
-          if (d(p).contains(u))
+          if (has(idx(p), idx(u)))
             return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})", node_name(u),
                                node_name(p), node_name(v), node_name(u));
         }
@@ -330,6 +379,8 @@ class Orienter {
   std::map<std::pair<NodeId, NodeId>, bool> free_;
   std::set<Pair> wall_;  // implicit chassis O edges
   std::set<Pair> forced_include_;
+  std::vector<NodeId> universe_;
+  std::map<NodeId, int> index_;
 };
 
 }  // namespace
