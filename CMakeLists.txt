@@ -29,6 +29,10 @@ if(MECHFAB_SANITIZE OR MECHFAB_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(MECHFAB_FUZZ)
+  # Coverage instrumentation for the library too, or libFuzzer mutates blind.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 add_library(mechfab_core STATIC
   src/polygon/clipper_adapter.cpp

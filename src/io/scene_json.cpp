@@ -108,6 +108,12 @@ Result<json> parse_document(std::string_view text, std::string_view file) {
     if (const auto p = what.rfind(": "); p != std::string::npos) what = what.substr(p + 2);
     return make_error(ErrorCode::BadInput, fmt::format("invalid JSON: {}", what),
                       SourceLocation{std::string(file), line, col});
+  } catch (const json::exception& e) {
+    // Not a syntax error but still the input's fault, e.g. a number too large for a double
+    // (found by fuzz_scene_json): nlohmann reports those as out_of_range.
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    return make_error(ErrorCode::BadInput, fmt::format("invalid JSON: {}", what), SourceLocation{std::string(file), 0, 0});
   }
 }
 

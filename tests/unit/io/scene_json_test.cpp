@@ -71,3 +71,17 @@ TEST(Settings, SidecarParsesAndApplies) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+TEST(RegressionScenes, JsonNumberOverflowIsBadInput) {
+  Diagnostics d;
+  auto s = read_scene(test::source_dir() / "tests/scenes/json-number-overflow.json", ReadOptions{}, d);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_EQ(s.error().code, ErrorCode::BadInput);
+  EXPECT_NE(s.error().message.find("number overflow"), std::string::npos) << s.error().message;
+}
+
+}  // namespace
+}  // namespace mechfab
