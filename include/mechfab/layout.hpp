@@ -96,6 +96,9 @@ struct SolveOptions {
 /// (unsat core, then deletion filtering).
 [[nodiscard]] Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options);
 
+/// Independent sub-problems: the nodes grouped by the rules that join them, in node order.
+[[nodiscard]] std::vector<std::vector<NodeId>> rule_components(const Orientation& orientation);
+
 /// The two back ends behind `solve_depths` (one adapter file each).
 [[nodiscard]] Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOptions& options);
 [[nodiscard]] Result<Layout> solve_depths_cbc(const Orientation& orientation, const SolveOptions& options);

@@ -100,14 +100,7 @@ Result<Layout> solve_depths_cbc(const Orientation& orientation, const SolveOptio
   const auto start = Clock::now();
   Layout out;
   const int top = 2 * static_cast<int>(orientation.nodes.size());
-  // Components as in the Z3 path: nodes joined by rules.
-  std::map<NodeId, NodeId> parent;
-  for (const NodeId n : orientation.nodes) parent[n] = n;
-  std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
-  for (const Rule& r : orientation.rules) parent[find(r.a)] = find(r.b);
-  std::map<NodeId, std::vector<NodeId>> groups;
-  for (const NodeId n : orientation.nodes) groups[find(n)].push_back(n);
-  for (const auto& [root, nodes] : groups) {
+  for (const auto& nodes : rule_components(orientation)) {
     ++out.components;
     Mip mip(top);
     for (const NodeId n : nodes) mip.node(n);

@@ -1,5 +1,7 @@
 // The depth problem without any solver: rule semantics, the independent checker.
 #include <algorithm>
+#include <functional>
+#include <map>
 #include <set>
 
 #include <fmt/format.h>
@@ -15,6 +17,18 @@ std::string_view to_string(LayoutStatus status) {
     case LayoutStatus::Infeasible: return "infeasible";
   }
   return "?";
+}
+
+std::vector<std::vector<NodeId>> rule_components(const Orientation& o) {
+  std::map<NodeId, NodeId> parent;
+  for (const NodeId n : o.nodes) parent[n] = n;
+  std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  for (const Rule& r : o.rules) parent[find(r.a)] = find(r.b);
+  std::map<NodeId, std::vector<NodeId>> groups;
+  for (const NodeId n : o.nodes) groups[find(n)].push_back(n);
+  std::vector<std::vector<NodeId>> out;
+  for (auto& [root, g] : groups) out.push_back(std::move(g));
+  return out;
 }
 
 Result<Layout> solve_depths(const Orientation& orientation, const SolveOptions& options) {

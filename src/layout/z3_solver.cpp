@@ -21,19 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Connected components of the nodes under the rules.
-std::vector<std::vector<NodeId>> components(const Orientation& o) {
-  std::map<NodeId, NodeId> parent;
-  for (const NodeId n : o.nodes) parent[n] = n;
-  std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
-  for (const Rule& r : o.rules) parent[find(r.a)] = find(r.b);
-  std::map<NodeId, std::vector<NodeId>> groups;
-  for (const NodeId n : o.nodes) groups[find(n)].push_back(n);
-  std::vector<std::vector<NodeId>> out;
-  for (auto& [root, g] : groups) out.push_back(std::move(g));
-  return out;
-}
-
 // Σ over nodes of 2 × (longest inclusion chain below it): each strict inclusion adds one
 // level on each side.
 long inclusion_lower_bound(const std::vector<const Rule*>& rules, const std::vector<NodeId>& nodes) {
@@ -168,7 +155,7 @@ Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOption
   Layout out;
   const int top = 2 * static_cast<int>(orientation.nodes.size());
   try {
-    for (const auto& nodes : components(orientation)) {
+    for (const auto& nodes : rule_components(orientation)) {
       std::set<NodeId> in(nodes.begin(), nodes.end());
       std::vector<const Rule*> rules;
       for (const Rule& r : orientation.rules)
