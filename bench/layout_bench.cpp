@@ -16,13 +16,9 @@ const mechfab::Observations& frogger() {
     mechfab::Diagnostics d;
     auto loaded = mechfab::load_scene(load, d);
     const auto summary = mechfab::summarize_scene(loaded->scene, 150.0);
-    mechfab::SimulateOptions so;
-    so.scale_mm_per_m = summary.scale_mm_per_m;
-    so.sample_m = 0.2 / summary.scale_mm_per_m;
-    mechfab::AnalyzeOptions ao;
-    ao.scale_mm_per_m = summary.scale_mm_per_m;
-    ao.axle_m = 5.0 / summary.scale_mm_per_m;
-    ao.sweep_sample_m = 0.5 / summary.scale_mm_per_m;
+    const auto stage = mechfab::stage_options(summary, mechfab::BuildOptions{});
+    const auto& so = stage.simulate;
+    const auto& ao = stage.analyze;
     auto t = mechfab::simulate(loaded->scene, so, d);
     return *mechfab::observe(loaded->scene, *t, ao, d);
   }();

@@ -89,6 +89,14 @@ struct BuildOptions {
   double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels
 };
 
+/// The simulate and analyze options of a build, converted from print millimetres to scene
+/// metres with the scene's scale. `build`, the tests and the benchmarks all use this one.
+struct StageOptions {
+  SimulateOptions simulate;
+  AnalyzeOptions analyze;
+};
+[[nodiscard]] StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options);
+
 /// What a build did; `summary.json` is this, serialized.
 struct BuildReport {
   std::filesystem::path input;

@@ -7,7 +7,6 @@
 // infeasible component is re-solved there.
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <map>
 #include <set>
 

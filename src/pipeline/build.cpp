@@ -138,6 +138,20 @@ SceneSummary summarize_scene(const Scene& scene, double size_mm) {
   return s;
 }
 
+StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options) {
+  const double scale = summary.scale_mm_per_m;
+  StageOptions out;
+  out.simulate.gravity = options.gravity;
+  out.simulate.max_time_s = options.max_time_s;
+  out.simulate.scale_mm_per_m = scale;
+  out.simulate.sample_m = options.sample_mm / scale;
+  out.analyze.scale_mm_per_m = scale;
+  out.analyze.axle_m = options.axle_mm / scale;
+  // Erasure sweeps need not be as dense as the frames: 0.5 mm slivers are within tolerance.
+  out.analyze.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
+  return out;
+}
+
 Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
   const auto t_total = Clock::now();
   BuildReport report;
@@ -168,17 +182,13 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   auto wanted = [&](Stage s) { return !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last); };
   OutputSet out(options.out_dir);
   const double scale = report.summary.scale_mm_per_m;
+  const StageOptions stage = stage_options(report.summary, options);
 
   if (wanted(Stage::Simulate)) {
     const auto t0 = Clock::now();
     if (auto r = check_rest_pose(report.scene, scale); !r) return std::unexpected(r.error());
-    SimulateOptions so;
-    so.gravity = options.gravity;
-    so.max_time_s = options.max_time_s;
-    so.scale_mm_per_m = scale;
-    so.sample_m = options.sample_mm / scale;
     report.sample_mm = options.sample_mm;
-    auto traj = simulate(report.scene, so, diagnostics);
+    auto traj = simulate(report.scene, stage.simulate, diagnostics);
     if (!traj && traj.error().code != ErrorCode::NotFabricable) return std::unexpected(traj.error());
     if (!traj) {
       report.not_fabricable = traj.error();
@@ -191,11 +201,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   }
   if (wanted(Stage::Analyze)) {
     const auto t0 = Clock::now();
-    AnalyzeOptions ao;
-    ao.scale_mm_per_m = scale;
-    ao.axle_m = options.axle_mm / scale;
-    ao.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
-    auto obs = observe(report.scene, *report.trajectory, ao, diagnostics);
+    auto obs = observe(report.scene, *report.trajectory, stage.analyze, diagnostics);
     if (!obs) return std::unexpected(obs.error());
     report.observations = std::move(*obs);
     report.stages.push_back({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});

@@ -19,20 +19,9 @@ struct Simulated {
   Diagnostics diagnostics;
 };
 
-inline SimulateOptions sim_options(const SceneSummary& s) {
-  SimulateOptions o;
-  o.scale_mm_per_m = s.scale_mm_per_m;
-  o.sample_m = 0.2 / s.scale_mm_per_m;
-  return o;
-}
-
-inline AnalyzeOptions analyze_options(const SceneSummary& s) {
-  AnalyzeOptions o;
-  o.scale_mm_per_m = s.scale_mm_per_m;
-  o.axle_m = 5.0 / s.scale_mm_per_m;
-  o.sweep_sample_m = 0.5 / s.scale_mm_per_m;
-  return o;
-}
+// The options `build` uses by default (0.2 mm sampling, 5 mm axles).
+inline SimulateOptions sim_options(const SceneSummary& s) { return stage_options(s, BuildOptions{}).simulate; }
+inline AnalyzeOptions analyze_options(const SceneSummary& s) { return stage_options(s, BuildOptions{}).analyze; }
 
 // Simulates and observes an already loaded scene (the scale is taken from `scale_from`).
 inline std::unique_ptr<Simulated> run_scene(Scene scene, std::optional<SceneSummary> scale_from = std::nullopt) {
