@@ -567,6 +567,7 @@ class Scene(object):
         self.geoms = []
         self.joints = []
         self.meshes = []          # (gear geom 1, gear geom 2)
+        self.mesh_carriers = {}   # (id(geom 1), id(geom 2)) -> geom whose body carries both axles
         self.fourbars = []        # dicts, see add_fourbar
         self.sliders = []         # (geom, direction)
         self.pin_slots = []       # (pin geom, slider geom, point on slot axis, slot dir)
@@ -685,8 +686,12 @@ class Scene(object):
         return j
 
     # -- kinematic annotations (not written to the file) ---------------------
-    def mesh(self, g1, g2):
+    def mesh(self, g1, g2, carrier=None):
+        """g1 and g2 mesh; with a carrier (the rigid body both gear axles are
+        on), their angles relative to the carrier keep the ratio."""
         self.meshes.append((g1, g2))
+        if carrier is not None:
+            self.mesh_carriers[(id(g1), id(g2))] = carrier
 
     def still(self, g):
         """This part is expected to stay at rest (balanced, untouched)."""
@@ -1019,7 +1024,11 @@ class Kinematics(object):
                 sgn = 1.0 if j.ccw else -1.0
                 angle_eq([(b0, 1.0), (b1, -1.0)], sgn * j.speed * t)
         for g1, g2 in sc.meshes:
-            angle_eq([(g1.body, float(g1.gear.z)), (g2.body, float(g2.gear.z))], 0.0)
+            terms = [(g1.body, float(g1.gear.z)), (g2.body, float(g2.gear.z))]
+            carrier = sc.mesh_carriers.get((id(g1), id(g2)))
+            if carrier is not None:
+                terms.append((carrier.body, -float(g1.gear.z + g2.gear.z)))
+            angle_eq(terms, 0.0)
         done = set()
         for g in sc.geoms:
             if g.role == "still" and g.body not in done:
@@ -1982,42 +1991,45 @@ def scene_detach():
 
 
 def scene_four_bars():
-    """Paper Fig. 6: A and B welded in an X; C and D hinged to their ends and
-    turning on motors sweep across the fixed joint between A and B.  No
-    assignment of layers can avoid C and D cutting the weld: expected to be
-    infeasible."""
+    """Paper Fig. 6: bars A and B welded into one carrier that turns on a
+    background motor; gear C turns on A (motor) and drives gear D, which
+    turns on B.  The weld X between A and B lies at the mesh point, so both
+    gears sweep across it, and B also passes over C's hinge on A.  C and D
+    must mesh in a common plane, yet C sits next to A and D next to B on
+    opposite sides of the weld: no assignment of depth intervals exists.
+    Printing it needs a differently shaped fixed joint (paper Fig. 6 right),
+    which mechfab does not invent: expected to be infeasible."""
     sc = Scene("four-bars", "Four bars (unsolvable)",
-               "bars A+B welded in an X, C and D hinged to them sweep across the weld; "
-               "this layout is expected to be infeasible (paper Fig. 6)")
+               "carrier bars A+B welded at the mesh point of gears C (on A) and D (on B); "
+               "the gears sweep across the weld and must mesh in one plane: expected to be "
+               "infeasible (paper Fig. 6)")
+    m = 0.12
+    s = GearSpec(m, 16, THIN)
     O = (0.0, 6.3)
-    X = add(O, (1.9, 0.0))
-    EA = add(O, (3.2, 0.0))
-    # C and D are long enough to sweep across each other's hinge (EA and EB are 2.30 m
-    # apart, EB is 2.69 m from A's background axle, EA 3.2 m) but not across A's background
-    # axle: each then has to include the other, which
-    # turns into layering, and the layering leaves no interval assignment (paper Sec. 4.6).
-    EB = add(X, (0.0, 1.9))
-    A = sc.bar("A", add(O, (-0.45, 0.0)), EA, width=0.3, color=ORANGE)
-    B = sc.bar("B", add(X, (0.0, -1.3)), EB, width=0.3, color=YELLOW, body=A)
+    EA = add(O, (2.0, 0.0))
+    EB = mesh_centre(s, EA, s, 0.0)
+    X = lerp(EA, EB, 0.5)               # the mesh point: inside both gears' discs
+    phC = 0.0
+    phD = mating_phase(s, phC, EA, s, EB)
+    A = sc.bar("A", O, add(X, (0.2, 0.0)), width=0.3, color=ORANGE)
+    B = sc.bar("B", add(EA, (-0.2, 0.0)), EB, width=0.3, color=YELLOW, body=A)
     sc.fix(B, A, X)
-    C = sc.bar("C", EA, add(EA, (0.0, -2.3)), color=BLUE)
-    D = sc.bar("D", EB, add(EB, (2.3, 0.0)), color=GREEN)
+    C = sc.gear("C", s, EA, phC, BLUE, collide=1)
+    D = sc.gear("D", s, EB, phD, GREEN, collide=1)
     sc.hinge(A, None, O, motor=(0.5, True, 400.0))
     sc.hinge(C, A, EA, motor=(1.0, True, 150.0))
-    sc.hinge(D, B, EB, motor=(1.0, False, 150.0))
+    sc.hinge(D, B, EB)
+    sc.mesh(C, D, carrier=A)
     for g in (C, D):
         sc.intent("%s sweeps across the fixed joint between A and B" % g.name,
-                  lambda c, g_=g: (c.ever_inside(g_, A, X), "weld at the crossing"))
+                  lambda c, g_=g: (c.ever_inside(g_, A, X), "weld at the mesh point"))
         sc.intent("%s stays clear of A's background axle" % g.name,
                   lambda c, g_=g: (not c.ever_inside(g_, None, O), ""))
-    for g, carrier, other_hinge in ((C, B, EB), (D, A, EA)):
-        sc.intent("%s sweeps across the other rotating bar's hinge" % g.name,
-                  lambda c, g_=g, k_=carrier, h_=other_hinge: (c.ever_inside(g_, k_, h_), ""))
-    sc.base_box((4.2, 0.9), 1.2, 0.4)
+    sc.intent("B passes over C's hinge on A",
+              lambda c: (c.ever_inside(B, A, EA), ""))
+    sc.base_box((4.6, 0.9), 1.2, 0.4)
     sc.samples = 144
     return sc
-
-
 
 
 def ellipse_loop(center, rx, ry, n=20):

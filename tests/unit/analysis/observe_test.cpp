@@ -55,15 +55,16 @@ bool detaches(const Observations& o, NodeId by, NodeId a, NodeId b) {
   });
 }
 
-// Figure 6: A (5) and B (6) welded; C (7) hinged to A and D (8) hinged to B both cut the
-// weld and each other's hinge, so each would have to include the other.
-TEST(Observe, FourBarsRotatingBarsCutTheWeldAndEachOthersHinge) {
+// Figure 6: bars A (5) and B (6) welded at the mesh point of gears C (7, on A) and D (8,
+// on B): both gears cut the weld, B passes over C's hinge, and the gears mesh.
+TEST(Observe, FourBarsGearsCutTheWeldAndMesh) {
   const Observations& o = example("four-bars.phn").observations;
   EXPECT_TRUE(detaches(o, 7, 5, 6));
   EXPECT_TRUE(detaches(o, 8, 5, 6));
-  EXPECT_TRUE(detaches(o, 7, 6, 8));
-  EXPECT_TRUE(detaches(o, 8, 5, 7));
-  EXPECT_TRUE(has_pair(o.overlaps, 7, 8));
+  EXPECT_TRUE(detaches(o, 6, 5, 7));
+  EXPECT_TRUE(has_pair(o.contacts, 7, 8));
+  EXPECT_FALSE(has_pair(o.overlaps, 7, 8));
+  EXPECT_FALSE(detaches(o, 7, kChassisNode, 5)) << "C stays clear of A's background axle";
   EXPECT_FALSE(detaches(o, 8, kChassisNode, 5)) << "D stays clear of A's background axle";
 }
 

@@ -44,7 +44,28 @@ TEST(Layout, ThreeLegBecomesACrankshaft) {
   for (const NodeId leg : {6, 8, 10}) EXPECT_TRUE(includes(r.orientation, 5, leg)) << "crank includes leg " << leg;
 }
 
-TEST(Layout, EveryExampleIsCheckedAndProvenOptimalExceptKnownGaps) {
+// Figure 6: the gears must mesh in one plane, yet each sits next to its own carrier bar on
+// opposite sides of the weld. The explanation is a minimal set that names the parts.
+TEST(Layout, FourBarsIsInfeasibleAndExplained) {
+  const LayoutResult r = layout_of("four-bars.phn");
+  ASSERT_EQ(r.layout.status, LayoutStatus::Infeasible);
+  ASSERT_FALSE(r.layout.conflict.empty());
+  EXPECT_TRUE(std::any_of(r.layout.conflict.begin(), r.layout.conflict.end(), [](const Rule& x) {
+    return x.kind == RuleKind::Interact && x.a == 7 && x.b == 8;
+  })) << "the gear mesh is part of the conflict";
+  // Minimal: dropping any one rule of the conflict makes the rest solvable.
+  for (std::size_t k = 0; k < r.layout.conflict.size(); ++k) {
+    std::vector<Rule> rest = r.layout.conflict;
+    rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(k));
+    Orientation o = r.orientation;
+    o.rules = rest;
+    auto s = solve_depths(o, SolveOptions{});
+    ASSERT_TRUE(s.has_value());
+    EXPECT_NE(s->status, LayoutStatus::Infeasible) << "without rule " << k;
+  }
+}
+
+TEST(Layout, EveryExampleIsCheckedAndProvenOptimal) {
   for (const char* name : {"gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "rack-slider.phn", "scissor.phn",
                            "frogger.phn"}) {
     const LayoutResult r = layout_of(name);

@@ -250,3 +250,21 @@ TEST_F(Cli, ForcedLayoutRules) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// Figure 6 end to end: exit 3, the conflict on stderr and in summary.json.
+TEST_F(Cli, FourBarsIsRefusedWithItsConflict) {
+  const std::string scene = q(test::source_dir() / "examples" / "four-bars.phn");
+  const CliRun r = run("build " + scene + " -o " + q(dir_ / "fb"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("no layout exists"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("P7 interacts with P8"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "fb" / "summary.json"));
+  EXPECT_EQ(summary.at("layout").at("status"), "infeasible");
+  EXPECT_GE(summary.at("layout").at("conflict").size(), 2u);
+}
+
+}  // namespace
+}  // namespace mechfab
