@@ -1,7 +1,7 @@
 # Sourced by the scripts: installs the Debian 12 packages mechfab needs when missing.
 MECHFAB_APT_PACKAGES=(
   cmake ninja-build g++ pkg-config ccache python3
-  libfmt-dev nlohmann-json3-dev libcli11-dev libzip-dev libpolyclipping-dev libbox2d-dev libz3-dev coinor-libcbc-dev
+  libfmt-dev nlohmann-json3-dev libcli11-dev libzip-dev libpolyclipping-dev libbox2d-dev libz3-dev coinor-libcbc-dev lib3mf-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 MECHFAB_FUZZ_PACKAGES=(clang-16 libclang-rt-16-dev)

@@ -7,6 +7,7 @@ add_executable(mechfab_tests
   unit/scene/validate_scene_test.cpp
   unit/scene/real_scenes_test.cpp
   unit/io/scene_json_test.cpp
+  unit/io/mesh_io_test.cpp
   unit/pipeline/cli_test.cpp
   unit/polygon/convex_decomposition_test.cpp
 )

@@ -135,14 +135,16 @@ struct BuildReport {
                                           const SceneSummary& summary, const std::vector<std::string>& warnings);
 
 /// Writes files under temporary names and renames them all into place on `commit`; files
-/// not committed are removed when the set is destroyed.
+/// not committed are removed when the set is destroyed, and so are the folders the set
+/// created for them (the output folder included) when they are left empty.
 class OutputSet {
  public:
   explicit OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {}
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
   ~OutputSet();
-  /// Creates the folder if needed and writes `name` under a temporary name.
+  /// Creates the folder, and the subfolders of a name such as "parts/gear.stl", if needed
+  /// and writes `name` under a temporary name. `name` is relative, without "." or "..".
   [[nodiscard]] Result<void> add(const std::string& name, std::string_view bytes);
   [[nodiscard]] Result<void> commit();
   [[nodiscard]] const std::vector<std::string>& names() const { return names_; }
@@ -150,6 +152,7 @@ class OutputSet {
  private:
   std::filesystem::path dir_;
   std::vector<std::string> names_;
+  std::vector<std::filesystem::path> created_dirs_;  ///< in creation order: parents first
   bool committed_ = false;
 };
 

@@ -44,12 +44,28 @@ OutputSet::~OutputSet() {
   if (committed_) return;
   std::error_code ec;
   for (const std::string& n : names_) std::filesystem::remove(partial_name(dir_ / n), ec);
+  // Deepest first; remove() leaves a folder that is not empty (something else wrote there).
+  for (auto d = created_dirs_.rbegin(); d != created_dirs_.rend(); ++d) std::filesystem::remove(*d, ec);
 }
 
 Result<void> OutputSet::add(const std::string& name, std::string_view bytes) {
+  const std::filesystem::path relative(name);
+  bool plain = !name.empty() && relative.is_relative() && relative.has_filename();
+  for (const auto& part : relative) plain = plain && part != "." && part != "..";
+  if (!plain) return make_error(ErrorCode::Internal, fmt::format("bad output file name '{}'", name));
+
+  // The folders that do not exist yet are noted before creating them, so that a rollback
+  // removes exactly those and never a folder that was there before.
+  const std::filesystem::path parent = (dir_ / relative).parent_path();
+  std::vector<std::filesystem::path> missing;
   std::error_code ec;
-  std::filesystem::create_directories((dir_ / name).parent_path(), ec);
-  if (ec) return make_error(ErrorCode::BadUsage, fmt::format("cannot create the output folder '{}': {}", dir_.string(), ec.message()));
+  for (std::filesystem::path p = parent; !p.empty() && !std::filesystem::exists(p, ec); p = p.parent_path()) {
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  std::filesystem::create_directories(parent, ec);
+  created_dirs_.insert(created_dirs_.end(), missing.rbegin(), missing.rend());
+  if (ec) return make_error(ErrorCode::BadUsage, fmt::format("cannot create the output folder '{}': {}", parent.string(), ec.message()));
   if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);  // a later stage may redraw it
   return write_bytes(partial_name(dir_ / name), bytes);
 }
