@@ -60,9 +60,12 @@ add_library(mechfab_core STATIC
   src/io/atomic_file.cpp
   src/io/stl_io.cpp src/io/threemf_adapter.cpp
   src/pipeline/build.cpp
+  src/geometry/part_solids.cpp
+  src/geometry/stack_mesher.cpp
+  src/geometry/cgal_adapter.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

@@ -141,7 +141,12 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
   if (report->not_fabricable) return fail(*report->not_fabricable);
   const bool incomplete = std::any_of(report->stages.begin(), report->stages.end(),
                                       [](const StageReport& s) { return s.status != StageStatus::Done; });
-  if (incomplete)
+  const bool meshes = std::find(report->outputs.begin(), report->outputs.end(), "mechanism.3mf") != report->outputs.end();
+  if (incomplete && meshes)
+    fmt::print(stderr,
+               "note: the stages marked not_implemented are not written yet: the parts' meshes are written, but "
+               "without the chassis that holds the background axles, and not verified over the motion\n");
+  else if (incomplete)
     fmt::print(stderr,
                "note: the stages marked not_implemented are not written yet; no printable mesh was produced\n");
   return 0;
@@ -199,7 +204,7 @@ int run(int argc, char** argv) {
                     "Record frames so no part moves more than this relative to another between frames (print mm)")
       ->check(CLI::Range(0.01, 10.0));
   build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
-  double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4;
+  double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4, clearance_mm = 0.4, min_wall_mm = 0.8;
   std::string layout_mode = "inclusion", constraints, solver = "z3";
   build->add_option("--solver", solver, "Depth solver: z3 (default) or cbc")->check(CLI::IsMember({"z3", "cbc"}));
   build->add_option("--constraints", constraints,
@@ -210,6 +215,9 @@ int run(int argc, char** argv) {
   build->add_option("--solver-time-s", solver_time_s, "Time limit of the depth solver (s)")->check(CLI::Range(0.01, 3600.0));
   build->add_option("--thickness-mm", thickness_mm, "Thickness of one depth level (mm)")->check(CLI::Range(0.2, 50.0));
   build->add_option("--spacing-mm", spacing_mm, "Gap between consecutive depth levels (mm)")->check(CLI::Range(0.0, 10.0));
+  build->add_option("--clearance-mm", clearance_mm, "In-plane gap kept between moving parts (mm)")
+      ->check(CLI::Range(0.05, 5.0));
+  build->add_option("--min-wall-mm", min_wall_mm, "Thinnest printable wall (mm)")->check(CLI::Range(0.0, 10.0));
 
   std::string conv_in, conv_out;
   CLI::App* convert = app.add_subcommand("convert", "Convert between .phz/.phn and mechfab's JSON scene format");
@@ -241,6 +249,8 @@ int run(int argc, char** argv) {
     extra.solver = solver == "cbc" ? DepthSolver::Cbc : DepthSolver::Z3;
     extra.thickness_mm = thickness_mm;
     extra.spacing_mm = spacing_mm;
+    extra.clearance_mm = clearance_mm;
+    extra.min_wall_mm = min_wall_mm;
     return run_build_verb(build_args, out_dir, stop_after, extra);
   }
   if (convert->parsed()) return run_convert(conv_in, conv_out);

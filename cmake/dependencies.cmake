@@ -9,6 +9,8 @@ pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF)  # capital MF
+# Header-only and heavy: only src/geometry/cgal_adapter.cpp includes it.
+find_package(CGAL REQUIRED)
 if(NOT MECHFAB_FUZZ)
   find_package(CLI11 REQUIRED)
 endif()

@@ -2,8 +2,11 @@
 MECHFAB_APT_PACKAGES=(
   cmake ninja-build g++ pkg-config ccache python3
   libfmt-dev nlohmann-json3-dev libcli11-dev libzip-dev libpolyclipping-dev libbox2d-dev libz3-dev coinor-libcbc-dev lib3mf-dev
+  libcgal-dev libgmp-dev libmpfr-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+# The real slicer the tests hand the meshes to.
+MECHFAB_TEST_PACKAGES=(prusa-slicer)
 MECHFAB_FUZZ_PACKAGES=(clang-16 libclang-rt-16-dev)
 
 mechfab_install() {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mechfab/error.hpp"
+#include "mechfab/geometry.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/read_scene.hpp"
@@ -87,6 +88,8 @@ struct BuildOptions {
   std::optional<std::filesystem::path> constraints_file;  ///< `--constraints FILE`: forced rules
   double thickness_mm = 2.0;        ///< `--thickness-mm`: one level's thickness t
   double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels
+  double clearance_mm = 0.4;        ///< `--clearance-mm`: in-plane gap kept from every carving sweep
+  double min_wall_mm = 0.8;         ///< `--min-wall-mm`: thinnest printable wall
 };
 
 /// The simulate and analyze options of a build, converted from print millimetres to scene
@@ -111,6 +114,7 @@ struct BuildReport {
   std::optional<Observations> observations;  ///< analyze
   std::optional<Orientation> orientation;    ///< layout (graph orientation)
   std::optional<Layout> layout;              ///< layout (depth intervals)
+  std::optional<Geometry> geometry;          ///< geometry (part solids and meshes)
   HingeSupport hinges;
   double orient_ms = 0.0;
   int layout_retries = 0;
@@ -119,6 +123,7 @@ struct BuildReport {
   double thickness_mm = 2.0;
   double spacing_mm = 0.4;
   double sample_mm = 0.0;
+  double clearance_mm = 0.4;
   double total_ms = 0.0;
   double export_ms = 0.0;
 };

@@ -64,10 +64,23 @@ struct Pose2 {
 [[nodiscard]] Region difference(const Region& a, const Region& b);
 /// Union of many regions (the time sweep of a part is the union of its poses).
 [[nodiscard]] Region union_of(const std::vector<Region>& regions);
+/// The region grown by `delta` (shrunk when negative), round corners within
+/// `arc_tolerance` of true arcs. Same length unit as the region.
+[[nodiscard]] Region offset(const Region& region, double delta, double arc_tolerance);
+/// Union of a region's pieces with Clipper's clean-up: vertices closer than `distance`
+/// merged, collinear ones dropped. Same length unit as the region. `strictly_simple`: no
+/// loop touches itself or another (slower: quadratic on large regions).
+[[nodiscard]] Region cleaned(const Region& region, double distance, bool strictly_simple = false);
+/// The loop with every point rounded to the region kernel's grid, exactly as the kernel's
+/// own results are (a loop used next to kernel results must be on the same grid).
+[[nodiscard]] Loop on_grid(const Loop& loop);
 /// Douglas–Peucker simplification of a closed loop: no removed vertex lies farther than
 /// `tolerance` from the result. Keeps at least 3 vertices.
 [[nodiscard]] Loop simplified(const Loop& loop, double tolerance);
 
+/// The region cut to a box (Sutherland–Hodgman, no clipper): the loops may come back with
+/// edges along the box, which the non-zero rule of the other operations fills correctly.
+[[nodiscard]] Region clipped_to_box(const Region& region, const Box2& box);
 /// Axis-aligned bounds of a region.
 [[nodiscard]] Box2 bounds(const Region& region);
 

@@ -112,6 +112,33 @@ std::string summary_to_json(const BuildReport& report) {
     lay["forced_rules"] = report.forced.size();
     doc["layout"] = std::move(lay);
   }
+  if (const auto& g = report.geometry) {
+    ordered geo;
+    ordered parts = ordered::object();
+    for (const PartSolid& p : g->parts) {
+      ordered q;
+      q["volume_mm3"] = p.volume_mm3;
+      q["closed_manifold"] = p.closed_manifold;
+      q["components"] = p.components;
+      q["levels"] = ordered::array({p.lo, p.hi});
+      q["triangles"] = p.mesh.triangles.size();
+      q["problems"] = p.problems;
+      parts[p.name] = std::move(q);
+    }
+    geo["parts"] = std::move(parts);
+    int axles = 0, layered = 0, bulges = 0;
+    for (const BuiltJoint& j : g->joints) {
+      axles += j.kind == JointKind::IncludedHinge || j.kind == JointKind::LayeredHinge;
+      layered += j.kind == JointKind::LayeredHinge;
+      bulges += j.bulged;
+    }
+    geo["axles"] = axles;
+    geo["interlocking_axles"] = layered;
+    geo["joints_with_bulge"] = bulges;
+    geo["clearance_mm"] = report.clearance_mm;
+    geo["fins"] = "not_implemented";
+    doc["geometry"] = std::move(geo);
+  }
   ordered stages = ordered::array();
   bool complete = true;
   for (const StageReport& s : report.stages) {

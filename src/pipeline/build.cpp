@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "mechfab/mesh_io.hpp"
 #include "mechfab/pipeline.hpp"
 #include "mechfab/stage_io.hpp"
 
@@ -240,9 +241,47 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
       return std::unexpected(r.error());
   }
+  if (wanted(Stage::Geometry)) {
+    const auto t0 = Clock::now();
+    GeometryOptions go;
+    go.scale_mm_per_m = scale;
+    go.thickness_mm = options.thickness_mm;
+    go.spacing_mm = options.spacing_mm;
+    go.clearance_mm = options.clearance_mm;
+    go.axle_mm = options.axle_mm;
+    go.min_wall_mm = options.min_wall_mm;
+    auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
+                              *report.layout, go, diagnostics);
+    if (!geo) return std::unexpected(geo.error());
+    report.geometry = std::move(*geo);
+    report.clearance_mm = options.clearance_mm;
+    std::string problems;
+    for (const PartSolid& p : report.geometry->parts)
+      for (const std::string& why : p.problems) problems += fmt::format("\n  - {}: {}", p.name, why);
+    if (!problems.empty()) {
+      // Never write a mesh that would print broken: the summary says which part and why.
+      report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
+                                    SourceLocation{options.load.input.string(), 0, 0}};
+      report.stages.push_back({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
+    } else {
+      std::vector<MeshObject> objects;
+      for (const PartSolid& p : report.geometry->parts) {
+        if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
+        objects.push_back({p.name, p.color, posed(p.mesh, p.rest_mm)});
+        if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
+          return std::unexpected(r.error());
+      }
+      auto threemf = threemf_bytes(objects);
+      if (!threemf) return std::unexpected(threemf.error());
+      if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
+      if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
+        return std::unexpected(r.error());
+      report.stages.push_back({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
+    }
+  }
   // The later stages are not written yet: each is reported as such, never faked.
   for (const Stage s : kAllStages)
-    if (static_cast<int>(s) > static_cast<int>(Stage::Layout) && wanted(s))
+    if (static_cast<int>(s) > static_cast<int>(Stage::Geometry) && wanted(s))
       report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
   report.warnings = warning_lines(diagnostics);
 

@@ -111,4 +111,40 @@ std::vector<PolygonWithHoles> resolve_nonzero(const std::vector<Loop>& loops, do
   return out;
 }
 
+// The union of a region's own loops under the non-zero rule (not "strictly simple": that
+// clean-up is quadratic on large sweeps and nothing here needs it).
+ClipperLib::Paths normalised(const ClipperLib::Paths& paths) {
+  ClipperLib::Clipper clipper;
+  clipper.AddPaths(paths, ClipperLib::ptSubject, true);
+  ClipperLib::Paths out;
+  clipper.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  return out;
+}
+
+Region offset(const Region& region, double delta, double arc_tolerance) {
+  ClipperLib::ClipperOffset off(2.0, std::max(arc_tolerance, 1.0 / kScale) * kScale);
+  // Normalise first: offsetting overlapping loops would add them up.
+  const ClipperLib::Paths simple = normalised(to_paths(region));
+  off.AddPaths(simple, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
+  ClipperLib::Paths out;
+  off.Execute(out, delta * kScale);
+  return to_region(out);
+}
+
+Loop on_grid(const Loop& loop) { return to_loop(to_path(loop, kScale), 1.0 / kScale); }
+
+Region cleaned(const Region& region, double distance, bool strictly_simple) {
+  ClipperLib::Paths simple = normalised(to_paths(region));
+  ClipperLib::CleanPolygons(simple, distance * kScale);
+  ClipperLib::Paths out;
+  if (strictly_simple) {
+    ClipperLib::SimplifyPolygons(simple, out, ClipperLib::pftNonZero);
+  } else {
+    out = normalised(simple);
+  }
+  // Drop slivers that cleaning reduced to fewer than three vertices.
+  out.erase(std::remove_if(out.begin(), out.end(), [](const ClipperLib::Path& p) { return p.size() < 3; }), out.end());
+  return to_region(out);
+}
+
 }  // namespace mechfab

@@ -104,4 +104,41 @@ Loop simplified(const Loop& loop, double tolerance) {
   return out.size() >= 3 ? out : loop;
 }
 
+namespace {
+
+// One Sutherland–Hodgman pass: keep the side where `inside` holds.
+template <class Inside, class Cross>
+Loop clip_pass(const Loop& in, Inside inside, Cross cross) {
+  Loop out;
+  const std::size_t n = in.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = in[i], b = in[(i + 1) % n];
+    const bool ia = inside(a), ib = inside(b);
+    if (ia) out.push_back(a);
+    if (ia != ib) out.push_back(cross(a, b));
+  }
+  return out;
+}
+
+}  // namespace
+
+Region clipped_to_box(const Region& region, const Box2& box) {
+  Region out;
+  for (const Loop& l : region) {
+    Loop c = l;
+    auto at_x = [](double x) {
+      return [x](Vec2 a, Vec2 b) { return Vec2{x, a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x)}; };
+    };
+    auto at_y = [](double y) {
+      return [y](Vec2 a, Vec2 b) { return Vec2{a.x + (b.x - a.x) * (y - a.y) / (b.y - a.y), y}; };
+    };
+    c = clip_pass(c, [&](Vec2 p) { return p.x >= box.min.x; }, at_x(box.min.x));
+    if (c.size() >= 3) c = clip_pass(c, [&](Vec2 p) { return p.x <= box.max.x; }, at_x(box.max.x));
+    if (c.size() >= 3) c = clip_pass(c, [&](Vec2 p) { return p.y >= box.min.y; }, at_y(box.min.y));
+    if (c.size() >= 3) c = clip_pass(c, [&](Vec2 p) { return p.y <= box.max.y; }, at_y(box.max.y));
+    if (c.size() >= 3) out.push_back(std::move(c));
+  }
+  return out;
+}
+
 }  // namespace mechfab

@@ -79,15 +79,26 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
     EXPECT_TRUE(summary.at("layout").contains(key)) << key;
   EXPECT_EQ(summary.at("layout").at("status"), "optimal");
   EXPECT_EQ(summary.at("layout").at("hinges_supported_both_sides"), 2);
-  // Stages not written yet are reported as such, and leave their keys out.
-  EXPECT_FALSE(summary.contains("geometry"));
   EXPECT_EQ(summary.at("stages").at(1).at("name"), "simulate");
   EXPECT_EQ(summary.at("stages").at(1).at("status"), "done");
   EXPECT_EQ(summary.at("stages").at(4).at("name"), "geometry");
-  EXPECT_EQ(summary.at("stages").at(4).at("status"), "not_implemented");
+  EXPECT_EQ(summary.at("stages").at(4).at("status"), "done");
+  for (const char* part : {"P5", "P6"}) {
+    const auto& g = summary.at("geometry").at("parts").at(part);
+    EXPECT_GT(g.at("volume_mm3").get<double>(), 0.0) << part;
+    EXPECT_TRUE(g.at("closed_manifold").get<bool>()) << part;
+    EXPECT_EQ(g.at("components"), 1) << part;
+    EXPECT_TRUE(fs::exists(out / "parts" / (std::string(part) + ".stl"))) << part;
+  }
+  // Stages not written yet are reported as such, and leave their keys out.
+  EXPECT_FALSE(summary.contains("chassis"));
+  EXPECT_FALSE(summary.contains("verification"));
+  EXPECT_EQ(summary.at("stages").at(5).at("name"), "chassis");
+  EXPECT_EQ(summary.at("stages").at(5).at("status"), "not_implemented");
   for (const char* key : {"orient", "solve"}) EXPECT_TRUE(summary.at("timings_ms").contains(key)) << key;
   EXPECT_EQ(summary.at("status"), "incomplete");
-  for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json"})
+  for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json",
+                        "mechanism.3mf", "mechanism.stl"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& f : summary.at("outputs")) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
   for (const auto& e : fs::directory_iterator(out))

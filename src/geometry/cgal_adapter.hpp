@@ -1,0 +1,26 @@
+#pragma once
+// The one file that includes CGAL (cgal_adapter.cpp): constrained triangulation of planar
+// caps and the self-intersection test of meshes.
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "mechfab/geometry.hpp"
+
+namespace mechfab::cgal {
+
+struct IdPoint {
+  Vec2 p;
+  int id = 0;  ///< the caller's vertex index
+};
+
+/// Triangulates the region bounded by `loops` (closed, pairwise non-crossing; filled by
+/// parity) using exactly their points, no new ones. Triangles CCW, as caller ids. Empty
+/// optional when the loops cross (the triangulation would need new points).
+[[nodiscard]] std::optional<std::vector<std::array<int, 3>>> triangulate(const std::vector<std::vector<IdPoint>>& loops);
+
+/// Whether two triangles that share no vertex intersect, or two that do share one meet
+/// elsewhere (CGAL's polygon mesh processing, exact predicates).
+[[nodiscard]] bool self_intersects(const Mesh& mesh);
+
+}  // namespace mechfab::cgal

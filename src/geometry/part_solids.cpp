@@ -1,0 +1,574 @@
+// Part solids (paper §5): each part is a stack of z-ranges, each with a 2D region in the
+// part's frame (millimetres):
+//   - the part's outline, grown by a bulge around each of its hinges where it is narrow;
+//   - minus the time sweeps of the parts it includes that overlap it and of the parts it
+//     touches, each dilated by the clearance in the plane (plus half the sampling step, so
+//     the sampled sweep covers the continuous motion) and by the spacing in depth, over
+//     the depth range of that part;
+//   - with axles: a hinge between an including part and an included one gets an axle of
+//     the includer through a clearance hole of the included part; a hinge between
+//     adjacent (layered) parts gets an axle of the upper part down through the lower one,
+//     ending in a 45° conical head in a matching conical hole (it locks both ways along z
+//     and prints without support);
+//   - rigidly joined parts (one Algodoo body) are fused: the includer is cut by the exact
+//     outline of the included part (faces touch), layered ones are bridged across the gap.
+// Levels: level k spans z in [(t+s)k, (t+s)k + t]; a part on [l, h] spans
+// [(t+s)l, (t+s)(h+1) - s], the gaps between its own levels included.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mechfab/geometry.hpp"
+
+namespace mechfab {
+
+double level_bottom_mm(int level, const GeometryOptions& o) { return (o.thickness_mm + o.spacing_mm) * level; }
+double level_top_mm(int level, const GeometryOptions& o) { return level_bottom_mm(level, o) + o.thickness_mm; }
+
+namespace {
+
+constexpr double kArcTol = 0.01;  // mm: round offsets within 10 µm of true arcs
+constexpr int kCircleSegments = 48;
+
+Loop circle(Vec2 c, double r, bool clockwise = false) {
+  Loop l;
+  l.reserve(kCircleSegments);
+  for (int k = 0; k < kCircleSegments; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / kCircleSegments * (clockwise ? -1.0 : 1.0);
+    // Circumscribed polygon: the true circle lies inside it.
+    const double rr = r / std::cos(std::numbers::pi / kCircleSegments);
+    l.push_back({c.x + rr * std::cos(a), c.y + rr * std::sin(a)});
+  }
+  return on_grid(l);
+}
+
+Region scaled(const std::vector<Loop>& loops, double k) {
+  Region out;
+  for (const Loop& l : loops) {
+    Loop s;
+    s.reserve(l.size());
+    for (const Vec2& p : l) s.push_back({p.x * k, p.y * k});
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+int outer_count(const Region& r) {
+  int n = 0;
+  for (const Loop& l : r)
+    if (region_area({l}) > 0.0) ++n;
+  return n;
+}
+
+struct Part {
+  NodeId node = 0;
+  std::size_t geom = 0;  // index in scene.geoms
+  std::size_t traj = 0;  // index in trajectory.geoms
+  std::int64_t body = 0;
+  Region outline;        // part frame, mm (bulges included)
+  Interval iv;
+};
+
+struct Hole {  // a round hole through a z-range; tapered when r0 != r1
+  Vec2 c;
+  double z0 = 0.0, z1 = 0.0;
+  double r0 = 0.0, r1 = 0.0;  // radius at z0 and z1
+};
+
+struct Disc {  // a round solid (an axle) over a z-range; tapered when r0 != r1
+  Vec2 c;
+  double z0 = 0.0, z1 = 0.0;
+  double r0 = 0.0, r1 = 0.0;
+};
+
+struct Fuse {  // extra material joining a rigid partner
+  double z0 = 0.0, z1 = 0.0;
+  Region region;
+};
+
+struct Cut {  // a carving over a z-range
+  NodeId by = 0;
+  double z0 = 0.0, z1 = 0.0;
+};
+
+class Builder {
+ public:
+  Builder(const Scene& scene, const Trajectory& traj, const Observations& obs, const Orientation& orientation,
+          const Layout& layout, const GeometryOptions& opt)
+      : scene_(scene), traj_(traj), obs_(obs), layout_(layout), o_(opt) {
+    for (const Rule& r : orientation.rules) {
+      if (r.kind == RuleKind::Include) kids_[r.a].insert(r.b);
+      if (r.kind == RuleKind::LayerHinge) layered_hinge_.insert(key(r.a, r.b));
+    }
+    for (const NodePair& p : obs.overlaps) overlaps_.insert(key(p.a, p.b));
+    for (const NodePair& p : obs.contacts) contacts_.insert(key(p.a, p.b));
+  }
+
+  Result<Geometry> run() {
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    if (auto r = collect_parts(); !r) return std::unexpected(r.error());
+    joints();
+    auto t1 = Clock::now();
+    plan_cuts();
+    auto t2 = Clock::now();
+    geo_.sweeps_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+    for (std::size_t i = 0; i < parts_.size(); ++i) geo_.parts.push_back(solid(i));
+    auto t3 = Clock::now();
+    geo_.solids_ms = std::chrono::duration<double, std::milli>(t3 - t2).count() +
+                     std::chrono::duration<double, std::milli>(t1 - t0).count();
+    for (PartSolid& p : geo_.parts) {
+      auto m = mesh_stack(p.slabs);
+      if (!m) return std::unexpected(m.error());
+      p.mesh = std::move(*m);
+      p.volume_mm3 = mesh_volume(p.mesh);
+      p.closed_manifold = is_closed_manifold(p.mesh);
+      p.components = mesh_components(p.mesh);
+      if (!p.closed_manifold && !p.mesh.triangles.empty()) p.problems.push_back("its mesh is not a closed 2-manifold");
+      if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)]))
+        p.problems.push_back(fmt::format("carving splits it into {} pieces", p.components));
+      if (p.mesh.triangles.empty()) {
+        const auto host = std::find_if(parts_.begin(), parts_.end(), [&](const Part& q) {
+          return rigid(q, parts_[index_.at(p.node)]) && includes(q.node, p.node);
+        });
+        if (host != parts_.end()) {
+          p.absorbed_into = host->node;
+          geo_.warnings.push_back(fmt::format("{} lies inside {}, rigidly joined to it, at all its levels: it is printed "
+                                              "as part of {}",
+                                              p.name, node_name(host->node), node_name(host->node)));
+          p.closed_manifold = true;  // nothing to print
+        } else {
+          p.problems.push_back("nothing of it is left after carving");
+        }
+      }
+    }
+    geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
+    return std::move(geo_);
+  }
+
+ private:
+  static std::pair<NodeId, NodeId> key(NodeId a, NodeId b) { return {std::min(a, b), std::max(a, b)}; }
+
+  Result<void> collect_parts() {
+    std::map<GeomId, std::size_t> traj_index;
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) traj_index[traj_.geoms[k]] = k;
+    for (const NodeId n : obs_.parts) {
+      Part p;
+      p.node = n;
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == n; });
+      auto t = traj_index.find(n);
+      auto iv = layout_.intervals.find(n);
+      if (g == scene_.geoms.end() || t == traj_index.end() || iv == layout_.intervals.end())
+        return make_error(ErrorCode::Internal, fmt::format("part {} is missing from the scene, trajectory or layout",
+                                                           node_name(n)));
+      p.geom = static_cast<std::size_t>(g - scene_.geoms.begin());
+      p.traj = t->second;
+      p.body = g->body;
+      p.outline = cleaned(union_of({scaled(local_outline(*g, 96), o_.scale_mm_per_m)}), 1e-4);
+      p.iv = iv->second;
+      index_[n] = parts_.size();
+      parts_.push_back(std::move(p));
+    }
+    for (auto& [n, kids] : kids_) {  // transitive closure (the graph is acyclic)
+      std::vector<NodeId> stack(kids.begin(), kids.end());
+      while (!stack.empty()) {
+        const NodeId c = stack.back();
+        stack.pop_back();
+        if (auto it = kids_.find(c); it != kids_.end())
+          for (const NodeId g : it->second)
+            if (desc_[n].insert(g).second) stack.push_back(g);
+      }
+      for (const NodeId k : kids) desc_[n].insert(k);
+    }
+    return {};
+  }
+
+  bool includes(NodeId a, NodeId b) const {
+    auto it = desc_.find(a);
+    return it != desc_.end() && it->second.count(b) > 0;
+  }
+  bool rigid(const Part& a, const Part& b) const { return a.body != 0 && a.body == b.body; }
+  // Included by a rigid partner: cut by its outline, so each piece left touches it (a piece
+  // of B \ A for connected B borders A) and is held by it.
+  bool fused_inside(const Part& p) const {
+    return std::any_of(parts_.begin(), parts_.end(), [&](const Part& q) { return rigid(q, p) && includes(q.node, p.node); });
+  }
+  const Part* part(NodeId n) const {
+    auto it = index_.find(n);
+    return it == index_.end() ? nullptr : &parts_[it->second];
+  }
+  double z_lo(const Part& p) const { return level_bottom_mm(p.iv.l, o_); }
+  double z_hi(const Part& p) const { return level_top_mm(p.iv.h, o_); }
+
+  // Pose of a part at a frame, translation in mm.
+  Pose2 pose_mm(std::size_t frame, const Part& p) const {
+    Pose2 q = traj_.frames[frame].poses[p.traj];
+    q.x_m *= o_.scale_mm_per_m;
+    q.y_m *= o_.scale_mm_per_m;
+    return q;
+  }
+
+  // Where a scene anchor (in a geom's local frame, metres) lies in that part's frame, mm.
+  Vec2 local_mm(Vec2 anchor_m) const { return {anchor_m.x * o_.scale_mm_per_m, anchor_m.y * o_.scale_mm_per_m}; }
+
+  void add_bulge(Part& p, Vec2 c, double r) {
+    const Region disc{circle(c, r)};
+    if (region_area(difference(disc, p.outline)) <= 1e-6) return;
+    p.outline = union_of({p.outline, disc});
+    bulged_[p.node].push_back({c, r});
+  }
+
+  // Hinges: ownership, holes, axles and bulges.
+  void joints() {
+    const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, w = o_.min_wall_mm;
+    const double cl = c * std::numbers::sqrt2;          // layered joints: normal clearance c on the cone
+    head_ = std::min(1.0, 0.5 * o_.thickness_mm);        // 45° head: as high as it is wide
+    auto is_background = [&](GeomId g) {
+      if (g == 0) return true;
+      auto it = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == g; });
+      return it == scene_.geoms.end() || it->body == 0;
+    };
+    for (const Hinge& h : scene_.hinges) {
+      const bool bg0 = is_background(h.geom0), bg1 = is_background(h.geom1);
+      if (bg0 && bg1) continue;
+      const GeomId g0 = bg0 ? h.geom1 : h.geom0;
+      const Vec2 a0 = local_mm(bg0 ? h.anchor1_m : h.anchor0_m);
+      Part* p0 = const_cast<Part*>(part(g0));
+      if (!p0) continue;  // excluded
+      if (bg0 || bg1) {
+        // The chassis owns the axle; the part turns on it through a clearance hole.
+        add_bulge(*p0, a0, r + c + w);
+        holes_[p0->node].push_back({a0, z_lo(*p0) - 1.0, z_hi(*p0) + 1.0, r + c, r + c});
+        geo_.joints.push_back({JointKind::Background, kChassisNode, p0->node, world_rest(*p0, a0), z_lo(*p0),
+                               z_hi(*p0), false});
+        continue;
+      }
+      Part* p1 = const_cast<Part*>(part(h.geom1));
+      if (!p1) continue;
+      const Vec2 a1 = local_mm(h.anchor1_m);
+      Part* owner = nullptr;
+      Part* other = nullptr;
+      Vec2 ao, at;
+      if (includes(p0->node, p1->node)) {
+        owner = p0, other = p1, ao = a0, at = a1;
+      } else if (includes(p1->node, p0->node)) {
+        owner = p1, other = p0, ao = a1, at = a0;
+      }
+      if (owner) {
+        add_bulge(*owner, ao, r + w);
+        add_bulge(*other, at, r + c + w);
+        discs_[owner->node].push_back({ao, z_lo(*other) - o_.spacing_mm, z_hi(*other) + o_.spacing_mm, r, r});
+        holes_[other->node].push_back({at, z_lo(*other) - 1.0, z_hi(*other) + 1.0, r + c, r + c});
+        geo_.joints.push_back({JointKind::IncludedHinge, owner->node, other->node, world_rest(*owner, ao),
+                               z_lo(*other) - o_.spacing_mm, z_hi(*other) + o_.spacing_mm, false});
+        continue;
+      }
+      if (layered_hinge_.count(key(p0->node, p1->node)) && (p0->iv.l == p1->iv.h + 1 || p1->iv.l == p0->iv.h + 1)) {
+        // The upper part owns the axle; it goes down through the lower one.
+        const bool upper0 = p0->iv.l == p1->iv.h + 1;
+        owner = upper0 ? p0 : p1, other = upper0 ? p1 : p0;
+        ao = upper0 ? a0 : a1, at = upper0 ? a1 : a0;
+        const double zb = z_lo(*other), zt = z_lo(*owner);
+        add_bulge(*owner, ao, r + w);
+        add_bulge(*other, at, r + head_ + cl + w);
+        discs_[owner->node].push_back({ao, zb, zb + head_, r + head_, r});
+        discs_[owner->node].push_back({ao, zb + head_, zt, r, r});
+        holes_[other->node].push_back({at, zb, zb + head_, r + head_ + cl, r + cl});
+        holes_[other->node].push_back({at, zb + head_, z_hi(*other) + 1.0, r + cl, r + cl});
+        geo_.joints.push_back({JointKind::LayeredHinge, owner->node, other->node, world_rest(*owner, ao), zb, zt, false});
+        continue;
+      }
+      problems_[p0->node].push_back(fmt::format("its hinge with {} has no axle: the two are neither nested nor on "
+                                                "adjacent levels",
+                                                node_name(p1->node)));
+    }
+    for (auto& j : geo_.joints) j.bulged = bulged_.count(j.other) > 0 || bulged_.count(j.owner) > 0;
+  }
+
+  Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
+
+  // Which parts cut which, over which z-range; the sweeps they cut with.
+  void plan_cuts() {
+    const double s = o_.spacing_mm;
+    for (const Part& host : parts_) {
+      for (const Part& mover : parts_) {
+        if (&host == &mover) continue;
+        const auto k = key(host.node, mover.node);
+        if (rigid(host, mover)) {
+          if (includes(host.node, mover.node)) {
+            // The included part gives way: the includer stays whole through it, and the two
+          // touch face to face (fused).
+          exact_cuts_[mover.node].push_back({host.node, z_lo(mover), z_hi(mover)});
+          } else if (layered_hinge_.count(k) && host.iv.l == mover.iv.h + 1) {
+            // Host just above its rigid partner: bridge the gap over their common area.
+            fuses_[host.node].push_back({z_hi(mover), z_lo(host), intersection(host.outline, relative_outline(host, mover))});
+          } else if (overlaps_.count(k) && !includes(mover.node, host.node) && !layered_hinge_.count(k)) {
+            problems_[host.node].push_back(
+                fmt::format("it is rigidly joined to {} but layered apart from it: nothing would hold them together",
+                            node_name(mover.node)));
+          }
+          continue;
+        }
+        const bool carve = (includes(host.node, mover.node) && overlaps_.count(k)) || contacts_.count(k);
+        if (!carve) continue;
+        cuts_[host.node].push_back({mover.node, z_lo(mover) - s, z_hi(mover) + s});
+        sweep(host, mover);
+      }
+    }
+  }
+
+  // The mover's outline where it sits at rest, in the host's frame (rigid partners).
+  Region relative_outline(const Part& host, const Part& mover) const {
+    return transformed(mover.outline, compose(inverse(pose_mm(0, host)), pose_mm(0, mover)));
+  }
+
+  // The sweep of `mover` in `host`'s frame, dilated: cached per ordered pair.
+  // Relative poses are taken when the mover has moved `step` since the last one taken
+  // (largest point motion), so every point of the continuous motion is within step/2 of a
+  // sampled placement; a pose within step/2 of one already kept is skipped (periods of many
+  // turns repeat themselves). The union is dilated by the clearance plus both bounds, so
+  // the clearance holds against the continuous motion. Placements are cut to a box around
+  // the host first: only what comes near it matters.
+  const Region& sweep(const Part& host, const Part& mover) {
+    const auto k = std::pair{host.node, mover.node};
+    if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
+    const double step = o_.sweep_step_mm, near = 0.5 * step;
+    const double grow = o_.clearance_mm + 0.5 * step + near;
+    const double rm = std::max(1.0, radius_of(mover.outline));
+    const double rh = radius_of(host.outline);
+    const Box2 hb = bounds(host.outline);
+    const double margin = grow + 1.0;
+    const Box2 window{{hb.min.x - margin, hb.min.y - margin}, {hb.max.x + margin, hb.max.y + margin}};
+    auto metric = [&](const Pose2& u, const Pose2& v) {
+      return std::hypot(u.x_m - v.x_m, u.y_m - v.y_m) +
+             std::fabs(std::remainder(u.angle_rad - v.angle_rad, 2.0 * std::numbers::pi)) * rm;
+    };
+    std::vector<Region> placed;
+    std::map<std::array<std::int64_t, 3>, std::vector<Pose2>> kept;  // by cell of size `near`
+    Pose2 last;
+    bool have_last = false;
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+      const Pose2 a = pose_mm(f, host), b = pose_mm(f, mover);
+      if (std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) > rh + rm + margin) {
+        have_last = false;
+        continue;
+      }
+      const Pose2 rel = compose(inverse(a), b);
+      if (have_last && f + 1 < traj_.frames.size() && metric(rel, last) < step) continue;
+      last = rel;
+      have_last = true;
+      const double turn = std::remainder(rel.angle_rad, 2.0 * std::numbers::pi) * rm;
+      const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(std::floor(rel.x_m / near)),
+                                          static_cast<std::int64_t>(std::floor(rel.y_m / near)),
+                                          static_cast<std::int64_t>(std::floor(turn / near))};
+      bool repeat = false;
+      for (std::int64_t dx = -1; dx <= 1 && !repeat; ++dx)
+        for (std::int64_t dy = -1; dy <= 1 && !repeat; ++dy)
+          for (std::int64_t dt = -1; dt <= 1 && !repeat; ++dt) {
+            auto it = kept.find({c[0] + dx, c[1] + dy, c[2] + dt});
+            if (it == kept.end()) continue;
+            for (const Pose2& q : it->second)
+              if (metric(q, rel) < near) repeat = true;
+          }
+      if (repeat) continue;
+      kept[c].push_back(rel);
+      Region r = transformed(mover.outline, rel);
+      const Box2 rb = bounds(r);
+      if (rb.max.x < window.min.x || rb.min.x > window.max.x || rb.max.y < window.min.y || rb.min.y > window.max.y)
+        continue;
+      const bool inside = rb.min.x >= window.min.x && rb.max.x <= window.max.x && rb.min.y >= window.min.y &&
+                          rb.max.y <= window.max.y;
+      if (!inside) r = clipped_to_box(r, window);
+      if (!r.empty()) placed.push_back(std::move(r));
+    }
+    Region u = union_of(placed);
+    // Cleaning (vertices closer than 1 µm merged) may move the boundary in by that much.
+    return sweeps_[k] = cleaned(offset(cleaned(u, 1e-3), grow + 2e-3, kArcTol), 1e-3);
+  }
+
+  static double radius_of(const Region& r) {
+    double m = 0.0;
+    for (const Loop& l : r)
+      for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
+    return m;
+  }
+
+  // The carved region at height z (mid-slab), before axles and holes.
+  const Region& carved(const Part& p, double z) {
+    std::vector<NodeId> active, exact;
+    for (const Cut& c : cuts_[p.node])
+      if (z > c.z0 && z < c.z1) active.push_back(c.by);
+    for (const Cut& c : exact_cuts_[p.node])
+      if (z > c.z0 && z < c.z1) exact.push_back(c.by);
+    std::vector<NodeId> cache_key = active;
+    cache_key.push_back(0);
+    cache_key.insert(cache_key.end(), exact.begin(), exact.end());
+    auto& cache = carved_[p.node];
+    if (auto it = cache.find(cache_key); it != cache.end()) return it->second;
+    std::vector<Region> cutters;
+    for (const NodeId n : active) cutters.push_back(sweeps_.at({p.node, n}));
+    for (const NodeId n : exact) cutters.push_back(relative_outline(p, *part(n)));
+    Region r = cutters.empty() ? p.outline : difference(p.outline, union_of(cutters));
+    if (!exact.empty() && o_.min_wall_mm > 0.0) {
+      // What is left beside a rigid partner is fused to it along the cut; slivers thinner
+      // than a wall would not print on their own: the partner's wall stands for them.
+      const double h = 0.5 * o_.min_wall_mm;
+      r = intersection(r, offset(offset(r, -h, kArcTol), h, kArcTol));
+    }
+    return cache[cache_key] = std::move(r);
+  }
+
+  PartSolid solid(std::size_t index) {
+    Part& p = parts_[index];
+    const Geom& g = scene_.geoms[p.geom];
+    PartSolid out;
+    out.node = p.node;
+    out.name = node_name(p.node);
+    out.color = g.color;
+    out.rest_mm = pose_mm(0, p);
+    out.lo = p.iv.l;
+    out.hi = p.iv.h;
+    if (auto it = problems_.find(p.node); it != problems_.end()) out.problems = it->second;
+    // z breakpoints: own levels, axles, holes, fuses.
+    std::set<double> zs;
+    for (int k = p.iv.l; k <= p.iv.h; ++k) zs.insert({level_bottom_mm(k, o_), level_top_mm(k, o_)});
+    for (const Disc& d : discs_[p.node]) zs.insert({d.z0, d.z1});
+    for (const Fuse& f : fuses_[p.node]) zs.insert({f.z0, f.z1});
+    for (const Hole& h : holes_[p.node])
+      for (const double z : {h.z0, h.z1})
+        if (z > z_lo(p) && z < z_hi(p)) zs.insert(z);
+    for (const Cut& c : cuts_[p.node])
+      for (const double z : {c.z0, c.z1})
+        if (z > z_lo(p) && z < z_hi(p)) zs.insert(z);
+    // Heights computed along different paths (level + spacing, level - spacing) must meet
+    // exactly, or two slabs that touch would not share their interface: snap to 1 nm.
+    std::set<double> snapped;
+    for (const double v : zs) snapped.insert(std::round(v * 1e6) / 1e6);
+    const std::vector<double> z(snapped.begin(), snapped.end());
+    for (std::size_t k = 0; k + 1 < z.size(); ++k) {
+      const double z0 = z[k], z1 = z[k + 1], zm = 0.5 * (z0 + z1);
+      const bool own = zm > z_lo(p) && zm < z_hi(p);
+      Region prism = own ? carved(p, zm) : Region{};
+      std::vector<Region> extra;
+      std::vector<std::pair<Loop, Loop>> tapered_solids;  // bottom, top
+      for (const Disc& d : discs_[p.node]) {
+        if (!(zm > d.z0 && zm < d.z1)) continue;
+        if (d.r0 == d.r1) {
+          extra.push_back({circle(d.c, d.r0)});
+        } else {
+          const double t0 = (z0 - d.z0) / (d.z1 - d.z0), t1 = (z1 - d.z0) / (d.z1 - d.z0);
+          tapered_solids.push_back({circle(d.c, d.r0 + (d.r1 - d.r0) * t0), circle(d.c, d.r0 + (d.r1 - d.r0) * t1)});
+        }
+      }
+      for (const Fuse& f : fuses_[p.node])
+        if (zm > f.z0 && zm < f.z1) extra.push_back(f.region);
+      if (!extra.empty()) {
+        extra.push_back(prism);
+        prism = union_of(extra);
+      }
+      std::vector<std::pair<Loop, Loop>> tapered_holes;
+      std::vector<Region> cut_holes;
+      for (const Hole& h : holes_[p.node]) {
+        if (!(zm > h.z0 && zm < h.z1)) continue;
+        if (h.r0 == h.r1) {
+          cut_holes.push_back({circle(h.c, h.r0)});
+        } else {
+          const double t0 = (z0 - h.z0) / (h.z1 - h.z0), t1 = (z1 - h.z0) / (h.z1 - h.z0);
+          tapered_holes.push_back(
+              {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, true), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, true)});
+        }
+      }
+      if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));
+      Slab slab{z0, z1, prism, prism};
+      // Tapered loops go in as loops of their own: they must lie inside the material
+      // (holes) or apart from it (solids), which the bulges provide.
+      for (const auto& [b, t] : tapered_holes) {
+        const Loop& wide = region_area({b}) < region_area({t}) ? b : t;  // CW: more negative is wider
+        Loop ccw(wide.rbegin(), wide.rend());
+        const Region grown = offset({ccw}, 1e-3, kArcTol);
+        if (region_area(difference(grown, prism)) > 1e-9) {
+          out.problems.push_back(fmt::format("the conical hole of a joint at z = {:.2f} mm is not inside its material "
+                                             "(the part is too narrow there)",
+                                             zm));
+          continue;
+        }
+        slab.bottom.push_back(b);
+        slab.top.push_back(t);
+      }
+      for (const auto& [b, t] : tapered_solids) {
+        const Loop& wide = region_area({b}) > region_area({t}) ? b : t;
+        const Region grown = offset({wide}, 1e-3, kArcTol);
+        if (!prism.empty() && region_area(intersection(grown, prism)) > 1e-9) {
+          out.problems.push_back(fmt::format("the conical head of a joint at z = {:.2f} mm meets other material", zm));
+          continue;
+        }
+        slab.bottom.push_back(b);
+        slab.top.push_back(t);
+      }
+      if (slab.bottom.empty()) continue;
+      if (own && o_.min_wall_mm > 0.0 && !prism.empty() && !fused_inside(p)) {
+        const Region eroded = offset(prism, -0.5 * o_.min_wall_mm + 1e-3, kArcTol);
+        const int before = outer_count(prism), after = outer_count(eroded);
+        if (after != before) {
+          const std::string msg = fmt::format("a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm", o_.min_wall_mm,
+                                              z0, z1);
+          if (std::find(out.problems.begin(), out.problems.end(), msg) == out.problems.end())
+            out.problems.push_back(msg);
+        }
+      }
+      // Merge with the slab below when both are the same prism.
+      if (!out.slabs.empty()) {
+        Slab& below = out.slabs.back();
+        if (below.z1_mm == z0 && below.bottom == below.top && slab.bottom == slab.top && below.top == slab.bottom) {
+          below.z1_mm = z1;
+          continue;
+        }
+      }
+      out.slabs.push_back(std::move(slab));
+    }
+    return out;
+  }
+
+  const Scene& scene_;
+  const Trajectory& traj_;
+  const Observations& obs_;
+  const Layout& layout_;
+  const GeometryOptions& o_;
+  std::vector<Part> parts_;
+  std::map<NodeId, std::size_t> index_;
+  std::map<NodeId, std::set<NodeId>> kids_, desc_;
+  std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_;
+  std::map<NodeId, std::vector<Hole>> holes_;
+  std::map<NodeId, std::vector<Disc>> discs_;
+  std::map<NodeId, std::vector<Fuse>> fuses_;
+  std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
+  std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
+  std::map<NodeId, std::vector<std::string>> problems_;
+  std::map<std::pair<NodeId, NodeId>, Region> sweeps_;
+  std::map<NodeId, std::map<std::vector<NodeId>, Region>> carved_;
+  double head_ = 1.0;
+  Geometry geo_;
+};
+
+}  // namespace
+
+Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
+                                const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
+                                Diagnostics& diagnostics) {
+  if (layout.status == LayoutStatus::Infeasible)
+    return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
+  Builder b(scene, trajectory, observations, orientation, layout, options);
+  auto g = b.run();
+  if (!g) return g;
+  for (const std::string& w : g->warnings) diagnostics.warn("geometry", w);
+  return g;
+}
+
+}  // namespace mechfab

@@ -1,0 +1,356 @@
+// Slab stacks to closed triangle meshes, and the checks on meshes.
+//
+// Each slab contributes ruled walls, one per loop edge; each interface between two slabs
+// (or a slab and nothing) contributes the caps: A \ B facing up and B \ A facing down,
+// where A is the region just below and B just above. A closed, consistently oriented mesh
+// needs every edge at an interface to be shared exactly: the walls' rings and the caps'
+// loops are therefore all refined by the same point set (every vertex of A, B and both
+// caps, snapped together within kSnap), splitting any edge that passes within kSnap of a
+// point. The caps are then triangulated on exactly those points.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "cgal_adapter.hpp"
+#include "mechfab/geometry.hpp"
+
+namespace mechfab {
+namespace {
+
+// mm: two grid steps of the region kernel (1e-8, clipper_adapter.cpp), which is how far a
+// rounded intersection point can be from the edges it lies on.
+constexpr double kSnap = 2e-8;
+
+// Points of one interface, snapped together, with a uniform grid for edge queries.
+class PointSet {
+ public:
+  explicit PointSet(double cell) : cell_(cell) {}
+
+  // The representative of p: the first point added within kSnap of it, or p itself. The
+  // slabs' own rings are added first, so cap points snap onto them.
+  Vec2 add(Vec2 p) {
+    const auto [cx, cy] = cell_of(p);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = grid_.find(key(cx + dx, cy + dy));
+        if (it == grid_.end()) continue;
+        for (const int i : it->second)
+          if (std::hypot(points_[static_cast<std::size_t>(i)].x - p.x, points_[static_cast<std::size_t>(i)].y - p.y) <=
+              kSnap)
+            return points_[static_cast<std::size_t>(i)];
+      }
+    grid_[key(cx, cy)].push_back(static_cast<int>(points_.size()));
+    points_.push_back(p);
+    return p;
+  }
+
+  // Points strictly inside segment ab (within kSnap of it, not at its ends), ordered a->b.
+  std::vector<Vec2> on_segment(Vec2 a, Vec2 b) const {
+    std::vector<std::pair<double, int>> hits;
+    const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    if (l2 <= 0.0) return {};
+    const auto [x0, y0] = cell_of({std::min(a.x, b.x) - kSnap, std::min(a.y, b.y) - kSnap});
+    const auto [x1, y1] = cell_of({std::max(a.x, b.x) + kSnap, std::max(a.y, b.y) + kSnap});
+    const double len = std::sqrt(l2);
+    // Long edges over many cells: walk only the cells near the segment.
+    for (std::int64_t cx = x0; cx <= x1; ++cx)
+      for (std::int64_t cy = y0; cy <= y1; ++cy) {
+        if (x1 - x0 > 2 && y1 - y0 > 2) {
+          const Vec2 c{(static_cast<double>(cx) + 0.5) * cell_, (static_cast<double>(cy) + 0.5) * cell_};
+          const double dist = std::fabs((c.x - a.x) * dy - (c.y - a.y) * dx) / len;
+          if (dist > cell_) continue;
+        }
+        auto it = grid_.find(key(cx, cy));
+        if (it == grid_.end()) continue;
+        for (const int i : it->second) {
+          const Vec2 p = points_[static_cast<std::size_t>(i)];
+          if (p == a || p == b) continue;
+          const double t = ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2;
+          if (t <= 0.0 || t >= 1.0) continue;
+          const double dist = std::fabs((p.x - a.x) * dy - (p.y - a.y) * dx) / len;
+          if (dist <= kSnap) hits.push_back({t, i});
+        }
+      }
+    // Order along the segment; ties (points a grid step apart across it) by index, and each
+    // point once (hash buckets of two cells may coincide).
+    std::sort(hits.begin(), hits.end());
+    hits.erase(std::unique(hits.begin(), hits.end(), [](const auto& u, const auto& v) { return u.second == v.second; }),
+               hits.end());
+    std::vector<Vec2> out;
+    std::vector<int> used;
+    for (const auto& h : hits) {
+      if (std::find(used.begin(), used.end(), h.second) != used.end()) continue;
+      used.push_back(h.second);
+      out.push_back(points_[static_cast<std::size_t>(h.second)]);
+    }
+    return out;
+  }
+
+ private:
+  std::pair<std::int64_t, std::int64_t> cell_of(Vec2 p) const {
+    return {static_cast<std::int64_t>(std::floor(p.x / cell_)), static_cast<std::int64_t>(std::floor(p.y / cell_))};
+  }
+  static std::uint64_t key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(y);
+  }
+  double cell_;
+  std::vector<Vec2> points_;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid_;
+};
+
+// A loop refined at one interface: the points, and where each original vertex landed.
+struct Ring {
+  std::vector<Vec2> points;
+  std::vector<std::size_t> at;  // at[k]: index in `points` of original vertex k
+};
+
+Ring refine(const Loop& loop, const PointSet& ps, const std::vector<Vec2>& snapped) {
+  Ring r;
+  const std::size_t n = loop.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    r.at.push_back(r.points.size());
+    r.points.push_back(snapped[k]);
+    for (const Vec2& p : ps.on_segment(snapped[k], snapped[(k + 1) % n])) r.points.push_back(p);
+  }
+  return r;
+}
+
+class VertexPool {
+ public:
+  int id(Vec2 p, double z) {
+    const std::array<double, 3> k{p.x, p.y, z};
+    auto [it, fresh] = index_.try_emplace(k, static_cast<int>(mesh_.vertices.size()));
+    if (fresh) mesh_.vertices.push_back({p.x, p.y, z});
+    return it->second;
+  }
+  void tri(int a, int b, int c) {
+    if (a != b && b != c && a != c) mesh_.triangles.push_back({a, b, c});
+  }
+  Mesh take() { return std::move(mesh_); }
+
+ private:
+  Mesh mesh_;
+  std::map<std::array<double, 3>, int> index_;
+};
+
+double region_extent(const std::vector<Slab>& slabs) {
+  double e = 1.0;
+  for (const Slab& s : slabs)
+    for (const Region* r : {&s.bottom, &s.top})
+      for (const Loop& l : *r)
+        for (const Vec2& p : l) e = std::max({e, std::fabs(p.x), std::fabs(p.y)});
+  return e;
+}
+
+struct Interface {
+  const Region* below = nullptr;  // top of the slab under it
+  const Region* above = nullptr;  // bottom of the slab over it
+  double z = 0.0;
+  std::vector<Ring> below_rings, above_rings;
+};
+
+}  // namespace
+
+Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
+  // Near-spikes (a boundary that turns back within a grid step) are zero-width slivers the
+  // region kernel can leave; cleaning within kClean removes them. Tapered slabs keep their
+  // loops as given (their vertex correspondence matters; they are plain circles).
+  constexpr double kClean = 3e-8;
+  std::vector<Slab> slabs = input;
+  for (Slab& s : slabs)
+    if (s.bottom == s.top) s.top = s.bottom = cleaned(s.bottom, kClean, true);
+  slabs.erase(std::remove_if(slabs.begin(), slabs.end(), [](const Slab& s) { return s.bottom.empty(); }), slabs.end());
+  for (std::size_t k = 0; k < slabs.size(); ++k) {
+    const Slab& s = slabs[k];
+    if (!(s.z1_mm > s.z0_mm) || s.bottom.size() != s.top.size())
+      return make_error(ErrorCode::Internal, fmt::format("slab {}: empty z range or bottom/top loop mismatch", k));
+    for (std::size_t l = 0; l < s.bottom.size(); ++l)
+      if (s.bottom[l].size() != s.top[l].size() || s.bottom[l].size() < 3)
+        return make_error(ErrorCode::Internal, fmt::format("slab {} loop {}: bottom and top vertex counts differ", k, l));
+    if (k > 0 && s.z0_mm < slabs[k - 1].z1_mm) return make_error(ErrorCode::Internal, fmt::format("slab {} overlaps the one below", k));
+  }
+  // Interfaces: where a slab starts or ends; two slabs that touch share one.
+  std::vector<Interface> faces;
+  std::vector<std::size_t> bottom_of(slabs.size()), top_of(slabs.size());
+  static const Region kEmpty;
+  for (std::size_t k = 0; k < slabs.size(); ++k) {
+    if (k > 0 && slabs[k].z0_mm == slabs[k - 1].z1_mm) {
+      faces.back().above = &slabs[k].bottom;
+    } else {
+      faces.push_back({&kEmpty, &slabs[k].bottom, slabs[k].z0_mm, {}, {}});
+    }
+    bottom_of[k] = faces.size() - 1;
+    faces.push_back({&slabs[k].top, &kEmpty, slabs[k].z1_mm, {}, {}});
+    top_of[k] = faces.size() - 1;
+  }
+  const double cell = std::max(1e-3, region_extent(slabs) / 512.0);
+  VertexPool pool;
+  for (Interface& f : faces) {
+    const Region up = cleaned(difference(*f.below, *f.above), kClean, true);    // faces +z
+    const Region down = cleaned(difference(*f.above, *f.below), kClean, true);  // faces -z
+    PointSet ps(cell);
+    auto snap_all = [&](const Region& r) {
+      std::vector<std::vector<Vec2>> out;
+      for (const Loop& l : r) {
+        std::vector<Vec2> s;
+        s.reserve(l.size());
+        for (const Vec2& p : l) s.push_back(ps.add(p));
+        out.push_back(std::move(s));
+      }
+      return out;
+    };
+    const auto sb = snap_all(*f.below), sa = snap_all(*f.above), su = snap_all(up), sd = snap_all(down);
+    for (std::size_t l = 0; l < f.below->size(); ++l) f.below_rings.push_back(refine((*f.below)[l], ps, sb[l]));
+    for (std::size_t l = 0; l < f.above->size(); ++l) f.above_rings.push_back(refine((*f.above)[l], ps, sa[l]));
+    for (const auto& [cap, snapped, facing_up] : {std::tuple{&up, &su, true}, std::tuple{&down, &sd, false}}) {
+      std::vector<std::vector<cgal::IdPoint>> loops;
+      for (std::size_t l = 0; l < cap->size(); ++l) {
+        Ring r = refine((*cap)[l], ps, (*snapped)[l]);
+        // Snapping can fold a cap loop onto itself (p, p or p, q, p, also across the
+        // loop's start): drop those zero-width pieces until none is left.
+        std::vector<Vec2> pts = std::move(r.points);
+        for (bool changed = true; changed && pts.size() >= 3;) {
+          changed = false;
+          const std::size_t n = pts.size();
+          for (std::size_t i = 0; i < n; ++i) {
+            const Vec2 &prev = pts[(i + n - 1) % n], &cur = pts[i], &next = pts[(i + 1) % n];
+            if (cur == next) {
+              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(i));
+              changed = true;
+              break;
+            }
+            if (prev == next) {  // spike at cur: remove cur and the repeated next
+              const std::size_t j = (i + 1) % n;
+              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(std::max(i, j)));
+              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)));
+              changed = true;
+              break;
+            }
+          }
+        }
+        if (pts.size() < 3) continue;
+        std::vector<cgal::IdPoint> lp;
+        for (const Vec2& p : pts) lp.push_back({p, pool.id(p, f.z)});
+        loops.push_back(std::move(lp));
+      }
+      if (loops.empty()) continue;
+      auto tris = cgal::triangulate(loops);
+      if (!tris) return make_error(ErrorCode::Internal, fmt::format("cap at z = {:.3f} mm: its loops cross", f.z));
+      for (const auto& t : *tris) {
+        if (facing_up) pool.tri(t[0], t[1], t[2]);
+        else pool.tri(t[0], t[2], t[1]);
+      }
+    }
+  }
+  // Walls: zip the bottom chain of each edge to its top chain.
+  for (std::size_t k = 0; k < slabs.size(); ++k) {
+    const Interface& fb = faces[bottom_of[k]];
+    const Interface& ft = faces[top_of[k]];
+    for (std::size_t l = 0; l < slabs[k].bottom.size(); ++l) {
+      const Ring& rb = fb.above_rings[l];
+      const Ring& rt = ft.below_rings[l];
+      const std::size_t n = slabs[k].bottom[l].size();
+      for (std::size_t e = 0; e < n; ++e) {
+        auto chain = [&](const Ring& r) {
+          std::vector<Vec2> c;
+          const std::size_t from = r.at[e], to = e + 1 < n ? r.at[e + 1] : r.points.size();
+          for (std::size_t i = from; i < to; ++i) c.push_back(r.points[i]);
+          c.push_back(e + 1 < n ? r.points[r.at[e + 1]] : r.points[0]);
+          return c;
+        };
+        const std::vector<Vec2> p = chain(rb), q = chain(rt);
+        auto param = [](const std::vector<Vec2>& c, std::size_t i) {
+          const double dx = c.back().x - c.front().x, dy = c.back().y - c.front().y, l2 = dx * dx + dy * dy;
+          if (l2 <= 0.0) return 0.0;
+          return ((c[i].x - c.front().x) * dx + (c[i].y - c.front().y) * dy) / l2;
+        };
+        std::size_t i = 0, j = 0;
+        while (i + 1 < p.size() || j + 1 < q.size()) {
+          const bool advance_bottom =
+              j + 1 >= q.size() || (i + 1 < p.size() && param(p, i + 1) <= param(q, j + 1));
+          if (advance_bottom) {
+            pool.tri(pool.id(p[i], fb.z), pool.id(p[i + 1], fb.z), pool.id(q[j], ft.z));
+            ++i;
+          } else {
+            pool.tri(pool.id(p[i], fb.z), pool.id(q[j + 1], ft.z), pool.id(q[j], ft.z));
+            ++j;
+          }
+        }
+      }
+    }
+  }
+  return pool.take();
+}
+
+bool is_closed_manifold(const Mesh& mesh) {
+  if (mesh.triangles.empty()) return false;
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const Vec3 u{b.x - a.x, b.y - a.y, b.z - a.z}, v{c.x - a.x, c.y - a.y, c.z - a.z};
+    const double area2 = std::hypot(u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x);
+    if (!(area2 > 1e-14)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (++directed[{t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]}] > 1) return false;
+  }
+  for (const auto& [e, n] : directed) {
+    auto it = directed.find({e.second, e.first});
+    if (it == directed.end() || it->second != 1) return false;
+  }
+  return true;
+}
+
+double mesh_volume(const Mesh& mesh) {
+  double v6 = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    v6 += a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
+  }
+  return v6 / 6.0;
+}
+
+int mesh_components(const Mesh& mesh) {
+  // Shells with positive volume: an inner cavity is a shell of the same solid.
+  std::vector<int> parent(mesh.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x)
+      x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  for (const auto& t : mesh.triangles) {
+    parent[static_cast<std::size_t>(find(t[1]))] = find(t[0]);
+    parent[static_cast<std::size_t>(find(t[2]))] = find(t[0]);
+  }
+  std::map<int, Mesh> shells;
+  for (const auto& t : mesh.triangles) {
+    Mesh& m = shells[find(t[0])];
+    if (m.vertices.empty()) m.vertices = mesh.vertices;
+    m.triangles.push_back(t);
+  }
+  int n = 0;
+  for (const auto& [root, m] : shells)
+    if (mesh_volume(m) > 0.0) ++n;
+  return n;
+}
+
+bool mesh_self_intersects(const Mesh& mesh) { return cgal::self_intersects(mesh); }
+
+Mesh posed(const Mesh& mesh, const Pose2& pose) {
+  Mesh out = mesh;
+  for (Vec3& v : out.vertices) {
+    const Vec2 p = apply(pose, {v.x, v.y});
+    v.x = p.x;
+    v.y = p.y;
+  }
+  return out;
+}
+
+}  // namespace mechfab
