@@ -1,13 +1,17 @@
-// Mesh files: binary STL bytes parsed back, 3MF packages read back through lib3mf, and
-// output sets that write into subfolders.
+// Mesh files: binary STL bytes parsed back, 3MF packages read back through lib3mf and
+// sliced by a real slicer (PrusaSlicer), and output sets that write into subfolders.
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -128,9 +132,9 @@ TEST(Stl, ObjectsGoIntoOneFileInOrder) {
   EXPECT_EQ(stl.substr(84 + 50 * 12), stl_binary(objects[1].mesh, "").substr(84));
 }
 
-TEST(ThreeMf, ObjectsRoundTripWithNamesColoursAndCounts) {
+TEST(ThreeMf, ObjectsArePartsOfOneObjectWithNamesColoursAndCounts) {
   const std::vector<MeshObject> objects = {
-      {"gear A & <B>", {0.8, 0.2, 0.1, 1.0}, box({5, 5, 0}, {3, 4, 2})},
+      {"gear A & <B> \"'", {0.8, 0.2, 0.1, 1.0}, box({5, 5, 0}, {3, 4, 2})},
       {"bras \xc3\xa9tir\xc3\xa9", {0.05, 0.5, 0.9, 0.4}, tetrahedron()},
   };
   auto bytes = threemf_bytes(objects);
@@ -139,13 +143,23 @@ TEST(ThreeMf, ObjectsRoundTripWithNamesColoursAndCounts) {
 
   auto info = read_threemf_info(*bytes);
   ASSERT_TRUE(info.has_value()) << to_string(info.error());
-  ASSERT_EQ(info->size(), 2u);
+  ASSERT_EQ(info->size(), 1u) << "one object, so that slicers keep the parts where they are";
+  const ThreeMfObjectInfo& mechanism = info->front();
+  EXPECT_EQ(mechanism.name, "mechanism");
+  EXPECT_EQ(mechanism.vertices, 8u + 4u);
+  EXPECT_EQ(mechanism.triangles, 12u + 4u);
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_NEAR(mechanism.color[k], objects[0].color[k], 1.0 / 255.0) << "default material: the first part's";
+  ASSERT_EQ(mechanism.parts.size(), 2u);
+  std::size_t first = 0;
   for (std::size_t i = 0; i < 2; ++i) {
-    const ThreeMfObjectInfo& o = (*info)[i];
-    EXPECT_EQ(o.name, objects[i].name);
-    EXPECT_EQ(o.vertices, objects[i].mesh.vertices.size());
-    EXPECT_EQ(o.triangles, objects[i].mesh.triangles.size());
-    for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(o.color[k], objects[i].color[k], 1.0 / 255.0) << o.name << " channel " << k;
+    const ThreeMfPartInfo& part = mechanism.parts[i];
+    EXPECT_EQ(part.name, objects[i].name);
+    EXPECT_EQ(part.first_triangle, first);
+    EXPECT_EQ(part.triangles, objects[i].mesh.triangles.size());
+    first += part.triangles;
+    for (std::size_t k = 0; k < 4; ++k)
+      EXPECT_NEAR(part.color[k], objects[i].color[k], 1.0 / 255.0) << part.name << " channel " << k;
   }
 
   auto again = threemf_bytes(objects);
@@ -156,6 +170,43 @@ TEST(ThreeMf, ObjectsRoundTripWithNamesColoursAndCounts) {
   auto other = threemf_bytes(moved);
   ASSERT_TRUE(other.has_value());
   EXPECT_NE(*other, *bytes);
+}
+
+TEST(ThreeMf, TheBuildIsOneUntransformedItem) {
+  const std::vector<MeshObject> objects = {
+      {"base", {0.5, 0.5, 0.5, 1.0}, box({0, 0, 0}, {10, 10, 10})},
+      {"arm", {0.9, 0.1, 0.1, 1.0}, box({0, 0, 30}, {10, 10, 10})},
+      {"pin", {0.1, 0.9, 0.1, 1.0}, tetrahedron()},
+  };
+  auto bytes = threemf_bytes(objects, "four-bar");
+  ASSERT_TRUE(bytes.has_value()) << to_string(bytes.error());
+  auto build = read_threemf_build(*bytes);
+  ASSERT_TRUE(build.has_value()) << to_string(build.error());
+  ASSERT_EQ(build->size(), 1u) << "a slicer would lay each build item on the bed by itself";
+  EXPECT_EQ(build->front().object, "four-bar");
+  EXPECT_FALSE(build->front().transformed) << "the parts stay where they were placed";
+
+  auto info = read_threemf_info(*bytes);
+  ASSERT_TRUE(info.has_value()) << to_string(info.error());
+  ASSERT_EQ(info->size(), 1u);
+  EXPECT_EQ(info->front().name, "four-bar");
+  ASSERT_EQ(info->front().parts.size(), objects.size());
+  for (std::size_t i = 0; i < objects.size(); ++i) EXPECT_EQ(info->front().parts[i].name, objects[i].name);
+
+  auto default_name = threemf_bytes(objects);
+  ASSERT_TRUE(default_name.has_value());
+  EXPECT_NE(*default_name, *bytes) << "the assembly name is part of the content";
+}
+
+TEST(ThreeMf, NoObjectsIsAnEmptyBuild) {
+  auto bytes = threemf_bytes({});
+  ASSERT_TRUE(bytes.has_value()) << to_string(bytes.error());
+  auto build = read_threemf_build(*bytes);
+  ASSERT_TRUE(build.has_value()) << to_string(build.error());
+  EXPECT_TRUE(build->empty());
+  auto info = read_threemf_info(*bytes);
+  ASSERT_TRUE(info.has_value()) << to_string(info.error());
+  EXPECT_TRUE(info->empty());
 }
 
 TEST(ThreeMf, MeshesThatCannotBeWrittenAreErrorsNamingTheObject) {
@@ -172,19 +223,36 @@ TEST(ThreeMf, MeshesThatCannotBeWrittenAreErrorsNamingTheObject) {
   ASSERT_FALSE(r.has_value());
   EXPECT_NE(r.error().message.find("'pin'"), std::string::npos) << r.error().message;
 
-  // lib3mf's own refusal (a triangle using one vertex twice) names the call and the object.
+  // lib3mf would refuse the whole mesh for this one triangle; the part is named instead.
   const Mesh sliver{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 1}}};
   r = threemf_bytes({{"good", {1, 1, 1, 1}, tetrahedron()}, {"sliver", {1, 1, 1, 1}, sliver}});
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, ErrorCode::Internal);
-  EXPECT_NE(r.error().message.find("lib3mf_meshobject_setgeometry failed for object 'sliver'"), std::string::npos)
-      << r.error().message;
+  EXPECT_NE(r.error().message.find("'sliver'"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("uses a vertex twice"), std::string::npos) << r.error().message;
 
-  Mesh far = tetrahedron();
-  far.vertices[1].x = std::numeric_limits<double>::quiet_NaN();
-  r = threemf_bytes({{"nan", {1, 1, 1, 1}, far}});
-  ASSERT_FALSE(r.has_value());
-  EXPECT_NE(r.error().message.find("'nan'"), std::string::npos) << r.error().message;
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), 2.0e9}) {
+    Mesh far = tetrahedron();
+    far.vertices[1].x = bad;
+    r = threemf_bytes({{"far", {1, 1, 1, 1}, far}});
+    ASSERT_FALSE(r.has_value()) << bad;
+    EXPECT_NE(r.error().message.find("'far'"), std::string::npos) << r.error().message;
+  }
+
+  // lib3mf 1.8.1 would write these bytes as they are, into XML no reader accepts.
+  for (const std::string& bad : {std::string("bad \xff name"), std::string("over\xc0\xaflong"),
+                                std::string("bell\x07"), std::string("cut \xe2\x82")}) {
+    r = threemf_bytes({{"good", {1, 1, 1, 1}, tetrahedron()}, {bad, {1, 1, 1, 1}, tetrahedron()}});
+    ASSERT_FALSE(r.has_value()) << bad;
+    EXPECT_EQ(r.error().code, ErrorCode::Internal);
+    EXPECT_NE(r.error().message.find("not UTF-8 text"), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.find(bad), std::string::npos) << "the message itself stays UTF-8";
+    r = threemf_bytes({{"good", {1, 1, 1, 1}, tetrahedron()}}, bad);
+    ASSERT_FALSE(r.has_value()) << "assembly name " << bad;
+    EXPECT_NE(r.error().message.find("assembly"), std::string::npos) << r.error().message;
+  }
+  r = threemf_bytes({{"\xe6\xad\xaf\xe8\xbd\xae \xf0\x9f\x94\xa7\ttab", {1, 1, 1, 1}, tetrahedron()}});
+  EXPECT_TRUE(r.has_value()) << "any UTF-8 text is a name";
 }
 
 TEST(ThreeMf, ReadingSomethingElseIsBadInput) {
@@ -193,20 +261,103 @@ TEST(ThreeMf, ReadingSomethingElseIsBadInput) {
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().code, ErrorCode::BadInput);
     EXPECT_NE(r.error().message.find("lib3mf_reader_readfrombuffer"), std::string::npos) << r.error().message;
+    auto b = read_threemf_build(junk);
+    ASSERT_FALSE(b.has_value());
+    EXPECT_EQ(b.error().code, ErrorCode::BadInput);
   }
 }
 
-class OutputSets : public ::testing::Test {
+// A fresh folder per test, removed afterwards.
+class TempDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("mechfab-mesh-io-") + info->name() + "-" + std::to_string(::getpid()));
+    dir_ = fs::temp_directory_path() / (std::string("mechfab-mesh-io-") + info->test_suite_name() + "-" +
+                                        info->name() + "-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
+
+// --- a real slicer ---------------------------------------------------------------------
+
+// A shell word: single quotes, with any single quote inside closed, escaped and reopened.
+std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+int exit_code(int status) {
+  if (status == -1) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+class PrusaSlicer : public TempDir {
+ protected:
+  struct Run {
+    int code = -1;
+    std::string output;  // stdout and stderr
+  };
+  // PrusaSlicer with its own empty configuration folder (not the user's), all output to a file.
+  Run slicer(const std::string& args) {
+    const fs::path log = dir_ / "slicer.log";
+    const std::string cmd = "prusa-slicer --datadir " + shell_quoted((dir_ / "config").string()) + " " + args + " >" +
+                            shell_quoted(log.string()) + " 2>&1";
+    Run r;
+    r.code = exit_code(std::system(cmd.c_str()));
+    r.output = test::read_text(log);
+    return r;
+  }
+};
+
+TEST_F(PrusaSlicer, SlicesThePartsAtTheirOwnHeights) {
+  ASSERT_EQ(exit_code(std::system("command -v prusa-slicer >/dev/null 2>&1")), 0)
+      << "prusa-slicer is required on PATH for this test (scripts/test installs it: MECHFAB_TEST_PACKAGES in "
+         "scripts/deps.sh)";
+
+  // Two cubes, the second 20 mm above the first: dropped onto the bed one by one, both
+  // would end at z = 10.
+  const std::vector<MeshObject> objects = {{"low", {0.8, 0.2, 0.1, 1.0}, box({0, 0, 0}, {10, 10, 10})},
+                                           {"high", {0.1, 0.2, 0.8, 1.0}, box({0, 0, 30}, {10, 10, 10})}};
+  auto bytes = threemf_bytes(objects);
+  ASSERT_TRUE(bytes.has_value()) << to_string(bytes.error());
+  const fs::path file = dir_ / "cubes.3mf";
+  std::ofstream(file, std::ios::binary).write(bytes->data(), static_cast<std::streamsize>(bytes->size()));
+  ASSERT_EQ(fs::file_size(file), bytes->size());
+
+  const Run info = slicer("--info " + shell_quoted(file.string()));
+  ASSERT_EQ(info.code, 0) << info.output;
+  EXPECT_NE(info.output.find("manifold = yes"), std::string::npos) << info.output;
+  EXPECT_EQ(info.output.find("manifold = no"), std::string::npos) << info.output;
+  std::size_t objects_seen = 0;
+  for (std::size_t at = info.output.find("manifold = "); at != std::string::npos;
+       at = info.output.find("manifold = ", at + 1))
+    ++objects_seen;
+  EXPECT_EQ(objects_seen, 1u) << "PrusaSlicer sees one object (it places each object by itself):\n" << info.output;
+
+  const fs::path gcode = dir_ / "cubes.gcode";
+  const Run slice =
+      slicer("--export-gcode " + shell_quoted(file.string()) + " --output " + shell_quoted(gcode.string()));
+  ASSERT_EQ(slice.code, 0) << slice.output;
+  std::istringstream lines(test::read_text(gcode));
+  double top = -1.0;
+  std::size_t layers = 0;
+  for (std::string line; std::getline(lines, line);)
+    if (line.starts_with(";Z:")) {
+      top = std::max(top, std::stod(line.substr(3)));
+      ++layers;
+    }
+  ASSERT_GT(layers, 0u) << "no ;Z: layer markers in " << gcode;
+  EXPECT_GE(top, 39.0) << "the high cube was moved down: the parts were not sliced as one object";
+  EXPECT_LE(top, 40.0 + 1e-6);
+}
+
+// --- output sets -----------------------------------------------------------------------
+
+class OutputSets : public TempDir {};
 
 TEST_F(OutputSets, SubfolderFilesAppearOnCommit) {
   const fs::path out = dir_ / "out";
