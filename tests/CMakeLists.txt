@@ -10,6 +10,7 @@ add_executable(mechfab_tests
   unit/io/mesh_io_test.cpp
   unit/pipeline/cli_test.cpp
   unit/polygon/convex_decomposition_test.cpp
+  unit/geometry/stack_mesher_test.cpp
 )
 target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_tests)
@@ -26,6 +27,7 @@ add_executable(mechfab_scene_tests
   unit/sim/simulate_test.cpp
   unit/analysis/observe_test.cpp
   unit/layout/layout_test.cpp
+  unit/geometry/geometry_test.cpp
 )
 target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main)
 mechfab_warnings(mechfab_scene_tests)

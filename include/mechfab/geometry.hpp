@@ -94,6 +94,8 @@ struct PartSolid {
   int components = 0;
   double min_wall_mm = 0.0;   ///< thinnest wall found (0 when not measured)
   bool has_fins = false;
+  Region fin;                 ///< part frame: the fin band (the chassis cuts its groove)
+  double fin_z0_mm = 0.0, fin_z1_mm = 0.0;
   NodeId absorbed_into = 0;  ///< wholly inside a rigid partner that includes it: no mesh of its own
   std::vector<std::string> problems;  ///< why this part cannot be printed as is
 };

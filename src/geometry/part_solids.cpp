@@ -115,6 +115,7 @@ class Builder {
     auto t0 = Clock::now();
     if (auto r = collect_parts(); !r) return std::unexpected(r.error());
     joints();
+    fins();
     auto t1 = Clock::now();
     plan_cuts();
     auto t2 = Clock::now();
@@ -293,6 +294,61 @@ class Builder {
 
   Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
 
+  // Free assemblies (parts held by no joint, that only slide): a fin along the sliding part
+  // where it bears on the background, at mid-depth of the part, so that the grooves cut
+  // for it in what it slides in keep it at its depth (paper Fig. 7). The fin is the band
+  // of width kFin outside the part that stays inside the background's material in every
+  // frame; the chassis cuts the groove (see `PartSolid::fin`).
+  void fins() {
+    constexpr double kFin = 1.0;  // mm the fin stands out of the part
+    Region background;
+    for (const Geom& g : scene_.geoms)
+      if (g.body == 0) {
+        Region r = scaled(local_outline(g, 96), o_.scale_mm_per_m);
+        background = union_of({background, transformed(r, Pose2{g.pos_m.x * o_.scale_mm_per_m,
+                                                                 g.pos_m.y * o_.scale_mm_per_m, g.angle_rad})});
+      }
+    if (background.empty()) return;
+    for (const auto& members : obs_.free_assemblies)
+      for (const NodeId n : members) {
+        Part* p = const_cast<Part*>(part(n));
+        if (!p || !contacts_.count(key(kChassisNode, n))) continue;
+        // Where the background ever lies under the band around the part (in the part's
+        // frame, subsampled like a sweep): the fin rides in the groove cut there, and stays
+        // clear of everything else the part meets (its other contacts' sweeps).
+        std::vector<Region> under;
+        Pose2 last;
+        bool have = false;
+        const double rp = std::max(1.0, radius_of(p->outline));
+        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+          const Pose2 pose = pose_mm(f, *p);
+          if (have && f + 1 < traj_.frames.size() &&
+              std::hypot(pose.x_m - last.x_m, pose.y_m - last.y_m) + std::fabs(pose.angle_rad - last.angle_rad) * rp <
+                  o_.sweep_step_mm)
+            continue;
+          under.push_back(transformed(background, inverse(pose)));
+          last = pose;
+          have = true;
+        }
+        const Region band = difference(offset(p->outline, kFin, kArcTol), p->outline);
+        // The whole band wherever the background comes within the fin's reach of it: a
+        // guide need not touch the part (the simulation keeps a gap, designs leave play).
+        Region fin = intersection(band, offset(union_of(under), kFin, kArcTol));
+        for (const Part& q : parts_) {
+          if (q.node == n || !(contacts_.count(key(q.node, n)) || overlaps_.count(key(q.node, n)))) continue;
+          fin = difference(fin, offset(sweep(*p, q), o_.clearance_mm, kArcTol));
+        }
+        // Pieces too small to print are left out.
+        fin = intersection(fin, offset(offset(fin, -0.25, kArcTol), 0.25, kArcTol));
+        if (region_area(fin) < 1.0) continue;
+        // Reach 0.5 mm into the part too: fin and part then overlap and make one solid.
+        fin = union_of({fin, intersection(offset(fin, 0.5, kArcTol), p->outline)});
+        const double zc = 0.5 * (z_lo(*p) + z_hi(*p));
+        const double half = 0.5 * std::max(o_.min_wall_mm, (z_hi(*p) - z_lo(*p)) / 3.0);
+        fins_[n] = {zc - half, zc + half, fin};
+      }
+  }
+
   // Which parts cut which, over which z-range; the sweeps they cut with.
   void plan_cuts() {
     const double s = o_.spacing_mm;
@@ -440,6 +496,13 @@ class Builder {
     for (int k = p.iv.l; k <= p.iv.h; ++k) zs.insert({level_bottom_mm(k, o_), level_top_mm(k, o_)});
     for (const Disc& d : discs_[p.node]) zs.insert({d.z0, d.z1});
     for (const Fuse& f : fuses_[p.node]) zs.insert({f.z0, f.z1});
+    if (auto it = fins_.find(p.node); it != fins_.end()) {
+      zs.insert({it->second.z0, it->second.z1});
+      out.has_fins = true;
+      out.fin = it->second.region;
+      out.fin_z0_mm = it->second.z0;
+      out.fin_z1_mm = it->second.z1;
+    }
     for (const Hole& h : holes_[p.node])
       for (const double z : {h.z0, h.z1})
         if (z > z_lo(p) && z < z_hi(p)) zs.insert(z);
@@ -468,6 +531,8 @@ class Builder {
       }
       for (const Fuse& f : fuses_[p.node])
         if (zm > f.z0 && zm < f.z1) extra.push_back(f.region);
+      if (auto it = fins_.find(p.node); it != fins_.end() && zm > it->second.z0 && zm < it->second.z1)
+        extra.push_back(it->second.region);
       if (!extra.empty()) {
         extra.push_back(prism);
         prism = union_of(extra);
@@ -547,6 +612,7 @@ class Builder {
   std::map<NodeId, std::vector<Hole>> holes_;
   std::map<NodeId, std::vector<Disc>> discs_;
   std::map<NodeId, std::vector<Fuse>> fuses_;
+  std::map<NodeId, Fuse> fins_;
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
   std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
   std::map<NodeId, std::vector<std::string>> problems_;

@@ -122,6 +122,8 @@ std::string summary_to_json(const BuildReport& report) {
       q["components"] = p.components;
       q["levels"] = ordered::array({p.lo, p.hi});
       q["triangles"] = p.mesh.triangles.size();
+      q["fins"] = p.has_fins;
+      if (p.absorbed_into != 0) q["absorbed_into"] = node_name(p.absorbed_into);
       q["problems"] = p.problems;
       parts[p.name] = std::move(q);
     }
@@ -136,7 +138,9 @@ std::string summary_to_json(const BuildReport& report) {
     geo["interlocking_axles"] = layered;
     geo["joints_with_bulge"] = bulges;
     geo["clearance_mm"] = report.clearance_mm;
-    geo["fins"] = "not_implemented";
+    int fins = 0;
+    for (const PartSolid& p : g->parts) fins += p.has_fins;
+    geo["parts_with_fins"] = fins;
     doc["geometry"] = std::move(geo);
   }
   ordered stages = ordered::array();

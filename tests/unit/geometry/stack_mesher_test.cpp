@@ -1,0 +1,116 @@
+// Slab stacks to meshes: closed, oriented, the right volume; broken stacks are caught.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "mechfab/geometry.hpp"
+
+namespace mechfab {
+namespace {
+
+Loop rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
+
+Loop ngon(Vec2 c, double r, int n, bool cw = false) {
+  Loop l;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / n * (cw ? -1.0 : 1.0);
+    l.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return on_grid(l);
+}
+
+Slab prism(double z0, double z1, Region r) { return {z0, z1, r, r}; }
+
+struct Checked {
+  Mesh mesh;
+  bool manifold = false;
+  double volume = 0.0;
+  int components = 0;
+};
+
+Checked check(const std::vector<Slab>& slabs) {
+  auto m = mesh_stack(slabs);
+  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message);
+  Checked c;
+  if (!m) return c;
+  c.mesh = *m;
+  c.manifold = is_closed_manifold(*m);
+  c.volume = mesh_volume(*m);
+  c.components = mesh_components(*m);
+  return c;
+}
+
+TEST(StackMesher, BoxIsTwelveTrianglesWithItsVolume) {
+  const Checked c = check({prism(0, 2, {rect(0, 0, 10, 5)})});
+  EXPECT_EQ(c.mesh.triangles.size(), 12u);
+  EXPECT_TRUE(c.manifold);
+  EXPECT_NEAR(c.volume, 100.0, 1e-9);
+  EXPECT_EQ(c.components, 1);
+  EXPECT_FALSE(mesh_self_intersects(c.mesh));
+}
+
+TEST(StackMesher, OffsetSlabsShareTheirInterface) {
+  const Checked c = check({prism(0, 2, {rect(0, 0, 10, 10)}), prism(2, 4, {rect(5, 5, 15, 15)})});
+  EXPECT_TRUE(c.manifold);
+  EXPECT_NEAR(c.volume, 400.0, 1e-9);
+  EXPECT_EQ(c.components, 1);
+  EXPECT_FALSE(mesh_self_intersects(c.mesh));
+}
+
+TEST(StackMesher, EnclosedCavityIsOneSolid) {
+  const Region holed{rect(0, 0, 10, 10), {{3, 3}, {3, 7}, {7, 7}, {7, 3}}};
+  const Checked c = check({prism(0, 2, {rect(0, 0, 10, 10)}), prism(2, 4, holed), prism(4, 6, {rect(0, 0, 10, 10)})});
+  EXPECT_TRUE(c.manifold);
+  EXPECT_NEAR(c.volume, 600.0 - 32.0, 1e-9);
+  EXPECT_EQ(c.components, 1) << "the cavity's shell is inside the solid, not a second piece";
+}
+
+TEST(StackMesher, SlabsApartAreTwoPieces) {
+  const Checked c = check({prism(0, 2, {rect(0, 0, 10, 10)}), prism(2.4, 4, {rect(0, 0, 10, 10)})});
+  EXPECT_TRUE(c.manifold);
+  EXPECT_EQ(c.components, 2);
+}
+
+TEST(StackMesher, TaperedSlabIsAFrustum) {
+  const int n = 64;
+  const double r0 = 5.0, r1 = 3.0, h = 2.0;
+  const Checked c = check({{0, h, {ngon({0, 0}, r0, n)}, {ngon({0, 0}, r1, n)}}});
+  EXPECT_TRUE(c.manifold);
+  // Frustum of regular n-gons: h/3 (A0 + A1 + sqrt(A0 A1)).
+  const double k = 0.5 * n * std::sin(2.0 * std::numbers::pi / n);
+  const double a0 = k * r0 * r0, a1 = k * r1 * r1;
+  EXPECT_NEAR(c.volume, h / 3.0 * (a0 + a1 + std::sqrt(a0 * a1)), 1e-6);
+  EXPECT_FALSE(mesh_self_intersects(c.mesh));
+}
+
+TEST(StackMesher, ConicalHoleInsideAPlate) {
+  const Region wide{rect(-10, -10, 10, 10), ngon({0, 0}, 4, 48, true)};
+  const Region narrow{rect(-10, -10, 10, 10), ngon({0, 0}, 3, 48, true)};
+  const Checked c = check({{0, 1, wide, narrow}, prism(1, 2, narrow)});
+  EXPECT_TRUE(c.manifold);
+  EXPECT_EQ(c.components, 1);
+  EXPECT_GT(c.volume, 0.0);
+  EXPECT_FALSE(mesh_self_intersects(c.mesh));
+}
+
+TEST(StackMesher, SolidsTouchingAlongAnEdgeAreNotAManifold) {
+  const Checked c = check({prism(0, 2, {rect(0, 0, 10, 10)}), prism(2, 4, {rect(10, 0, 20, 10)})});
+  EXPECT_FALSE(c.manifold);
+}
+
+TEST(StackMesher, MismatchedTaperIsAnError) {
+  auto m = mesh_stack({{0, 1, {rect(0, 0, 1, 1)}, {ngon({0, 0}, 1, 5)}}});
+  EXPECT_FALSE(m.has_value());
+}
+
+TEST(StackMesher, ManifoldCheckRejectsAnOpenMesh) {
+  auto m = mesh_stack({prism(0, 2, {rect(0, 0, 10, 5)})});
+  ASSERT_TRUE(m.has_value());
+  Mesh open = *m;
+  open.triangles.pop_back();
+  EXPECT_FALSE(is_closed_manifold(open));
+}
+
+}  // namespace
+}  // namespace mechfab
