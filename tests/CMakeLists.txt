@@ -28,10 +28,13 @@ add_executable(mechfab_scene_tests
   unit/analysis/observe_test.cpp
   unit/layout/layout_test.cpp
   unit/geometry/geometry_test.cpp
+  unit/pipeline/slicer_test.cpp
 )
-target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main)
+target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_scene_tests)
 target_compile_definitions(mechfab_scene_tests PRIVATE
   MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  MECHFAB_CLI="$<TARGET_FILE:mechfab>")
+add_dependencies(mechfab_scene_tests mechfab)
 gtest_discover_tests(mechfab_scene_tests PROPERTIES LABELS "scene" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
