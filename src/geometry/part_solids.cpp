@@ -118,6 +118,7 @@ class Builder {
     fins();
     auto t1 = Clock::now();
     plan_cuts();
+    check_bulges();
     auto t2 = Clock::now();
     geo_.sweeps_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
     for (std::size_t i = 0; i < parts_.size(); ++i) geo_.parts.push_back(solid(i));
@@ -218,11 +219,29 @@ class Builder {
   // Where a scene anchor (in a geom's local frame, metres) lies in that part's frame, mm.
   Vec2 local_mm(Vec2 anchor_m) const { return {anchor_m.x * o_.scale_mm_per_m, anchor_m.y * o_.scale_mm_per_m}; }
 
-  void add_bulge(Part& p, Vec2 c, double r) {
+  void add_bulge(Part& p, Vec2 c, double r, NodeId partner) {
     const Region disc{circle(c, r)};
-    if (region_area(difference(disc, p.outline)) <= 1e-6) return;
+    Region added = difference(disc, p.outline);
+    if (region_area(added) <= 1e-6) return;
     p.outline = union_of({p.outline, disc});
     bulged_[p.node].push_back({c, r});
+    bulge_added_[p.node].push_back({partner, std::move(added)});
+  }
+
+  // A bulge that another part's path crosses (not the part turning on that hinge, whose
+  // sweep surrounds its own axle) is cut back by that part's sweep: say so.
+  void check_bulges() {
+    for (const auto& [n, added] : bulge_added_)
+      for (const Cut& c : cuts_[n]) {
+        const Region& sw = sweeps_.at({n, c.by});
+        for (const auto& [partner, a] : added)
+          if (partner != c.by && region_area(intersection(a, sw)) > 0.01) {
+            geo_.warnings.push_back(fmt::format("the bulge added around a hinge of {} (it is narrower than the axle "
+                                                "needs there) meets the path of {}, which cuts it back",
+                                                node_name(n), node_name(c.by)));
+            break;
+          }
+      }
   }
 
   // Hinges: ownership, holes, axles and bulges.
@@ -244,7 +263,7 @@ class Builder {
       if (!p0) continue;  // excluded
       if (bg0 || bg1) {
         // The chassis owns the axle; the part turns on it through a clearance hole.
-        add_bulge(*p0, a0, r + c + w);
+        add_bulge(*p0, a0, r + c + w, kChassisNode);
         holes_[p0->node].push_back({a0, z_lo(*p0) - 1.0, z_hi(*p0) + 1.0, r + c, r + c});
         geo_.joints.push_back({JointKind::Background, kChassisNode, p0->node, world_rest(*p0, a0), z_lo(*p0),
                                z_hi(*p0), false});
@@ -262,8 +281,8 @@ class Builder {
         owner = p1, other = p0, ao = a1, at = a0;
       }
       if (owner) {
-        add_bulge(*owner, ao, r + w);
-        add_bulge(*other, at, r + c + w);
+        add_bulge(*owner, ao, r + w, other->node);
+        add_bulge(*other, at, r + c + w, owner->node);
         discs_[owner->node].push_back({ao, z_lo(*other) - o_.spacing_mm, z_hi(*other) + o_.spacing_mm, r, r});
         holes_[other->node].push_back({at, z_lo(*other) - 1.0, z_hi(*other) + 1.0, r + c, r + c});
         geo_.joints.push_back({JointKind::IncludedHinge, owner->node, other->node, world_rest(*owner, ao),
@@ -276,8 +295,8 @@ class Builder {
         owner = upper0 ? p0 : p1, other = upper0 ? p1 : p0;
         ao = upper0 ? a0 : a1, at = upper0 ? a1 : a0;
         const double zb = z_lo(*other), zt = z_lo(*owner);
-        add_bulge(*owner, ao, r + w);
-        add_bulge(*other, at, r + head_ + cl + w);
+        add_bulge(*owner, ao, r + w, other->node);
+        add_bulge(*other, at, r + head_ + cl + w, owner->node);
         discs_[owner->node].push_back({ao, zb, zb + head_, r + head_, r});
         discs_[owner->node].push_back({ao, zb + head_, zt, r, r});
         holes_[other->node].push_back({at, zb, zb + head_, r + head_ + cl, r + cl});
@@ -615,6 +634,7 @@ class Builder {
   std::map<NodeId, Fuse> fins_;
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
   std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
+  std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)
   std::map<NodeId, std::vector<std::string>> problems_;
   std::map<std::pair<NodeId, NodeId>, Region> sweeps_;
   std::map<NodeId, std::map<std::vector<NodeId>, Region>> carved_;
