@@ -63,9 +63,11 @@ add_library(mechfab_core STATIC
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
   src/geometry/cgal_adapter.cpp
+  src/chassis/topopt.cpp
+  src/chassis/cholmod_adapter.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL mechfab_cholmod)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

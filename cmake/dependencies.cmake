@@ -14,3 +14,12 @@ find_package(CGAL REQUIRED)
 if(NOT MECHFAB_FUZZ)
   find_package(CLI11 REQUIRED)
 endif()
+# Chassis FEM: Eigen and CHOLMOD, only in src/chassis/cholmod_adapter.cpp. SuiteSparse 5.12 has
+# no CMake config: find the libraries by name (headers in /usr/include/suitesparse).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+add_library(mechfab_cholmod INTERFACE)
+target_include_directories(mechfab_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(mechfab_cholmod INTERFACE Eigen3::Eigen ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})

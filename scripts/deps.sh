@@ -3,6 +3,7 @@ MECHFAB_APT_PACKAGES=(
   cmake ninja-build g++ pkg-config ccache python3
   libfmt-dev nlohmann-json3-dev libcli11-dev libzip-dev libpolyclipping-dev libbox2d-dev libz3-dev coinor-libcbc-dev lib3mf-dev
   libcgal-dev libgmp-dev libmpfr-dev
+  libeigen3-dev libsuitesparse-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 # The real slicer the tests hand the meshes to.

@@ -11,6 +11,7 @@ add_executable(mechfab_tests
   unit/pipeline/cli_test.cpp
   unit/polygon/convex_decomposition_test.cpp
   unit/geometry/stack_mesher_test.cpp
+  unit/chassis/topopt_test.cpp
 )
 target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_tests)
