@@ -24,6 +24,7 @@ endif()
 
 include(cmake/warnings.cmake)
 include(cmake/dependencies.cmake)
+include(cmake/report_js.cmake)
 
 if(MECHFAB_SANITIZE OR MECHFAB_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -65,6 +66,7 @@ add_library(mechfab_core STATIC
   src/geometry/cgal_adapter.cpp
   src/chassis/topopt.cpp
   src/chassis/cholmod_adapter.cpp
+  src/report/report_html.cpp ${MECHFAB_REPORT_JS_CPP}
 )
 target_include_directories(mechfab_core PUBLIC include)
 target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL mechfab_cholmod)

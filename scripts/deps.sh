@@ -6,8 +6,11 @@ MECHFAB_APT_PACKAGES=(
   libeigen3-dev libsuitesparse-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
-# The real slicer the tests hand the meshes to.
-MECHFAB_TEST_PACKAGES=(prusa-slicer)
+# npm: `npm ci --prefix report` fetches three.js (embedded into the binary) at build time.
+# Only when no npm is there: NodeSource's nodejs brings its own and conflicts with Debian's.
+command -v npm >/dev/null || MECHFAB_APT_PACKAGES+=(npm)
+# The real slicer the tests hand the meshes to; the browser the report is tested in.
+MECHFAB_TEST_PACKAGES=(prusa-slicer chromium)
 MECHFAB_FUZZ_PACKAGES=(clang-16 libclang-rt-16-dev)
 
 mechfab_install() {

@@ -12,6 +12,7 @@ add_executable(mechfab_tests
   unit/polygon/convex_decomposition_test.cpp
   unit/geometry/stack_mesher_test.cpp
   unit/chassis/topopt_test.cpp
+  unit/report/report_html_test.cpp
 )
 target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_tests)
@@ -39,3 +40,13 @@ target_compile_definitions(mechfab_scene_tests PRIVATE
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_scene_tests mechfab)
 gtest_discover_tests(mechfab_scene_tests PROPERTIES LABELS "scene" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+
+# The HTML report opened from disk in headless Chromium (Debian's chromium, driven by
+# playwright-core from report/node_modules): labelled "browser", run by default.
+add_executable(mechfab_browser_tests unit/report/report_browser_test.cpp)
+target_link_libraries(mechfab_browser_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+mechfab_warnings(mechfab_browser_tests)
+target_compile_definitions(mechfab_browser_tests PRIVATE
+  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+gtest_discover_tests(mechfab_browser_tests PROPERTIES LABELS "browser" TIMEOUT 300 DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,56 @@
+#pragma once
+/// The HTML report (`OUTDIR/report.html`): one self-contained file that opens from disk with
+/// no network — the 2D scene, the mechanism graph, the depth chart, the chassis, an
+/// interactive 3D view of the assembled mechanism moving through the frames (three.js,
+/// embedded into the binary at build time), the stages with their statuses and timings, and
+/// every warning and verification line. Plain data in, HTML text out
+/// (`src/report/report_html.cpp`).
+#include <string>
+#include <vector>
+
+#include "mechfab/geometry.hpp"
+
+namespace mechfab {
+
+/// One part of the 3D view.
+struct ReportPart {
+  std::string name;                  ///< shown as is (any UTF-8; escaped by the report)
+  Color color{1.0, 1.0, 1.0, 1.0};   ///< RGBA in [0, 1]; alpha < 1 draws it translucent
+  Mesh mesh;                         ///< in the part's own frame, mm
+  /// Per report frame (index-aligned with `ReportData::frame_times_s`): world = pose(part
+  /// frame), translation in mm (the fields' `_m` names notwithstanding), angle in rad about
+  /// z. Fewer poses than frames: the last one holds for the remaining frames; none: the
+  /// identity.
+  std::vector<Pose2> poses;
+  bool fixed = false;                ///< the chassis: does not move, `poses` may be empty
+};
+
+/// Everything the report shows. Every field may be empty: a missing picture is shown as
+/// "not produced", a missing frame list as a still view.
+struct ReportData {
+  std::string title;                 ///< e.g. the scene's file name "three-leg.phn"
+  /// The `summary.json` text (`mechfab.summary/1`): the stage table comes from
+  /// `stages[{name,status,message}]` and `timings_ms{...}`, the overall `status`, the
+  /// `not_fabricable` reason and every `warnings` list in it. Text that is not JSON is
+  /// reported as unreadable.
+  std::string summary_json;
+  std::string scene_svg;             ///< the 2D scene
+  std::string graph_svg;             ///< the mechanism graph (`graph.svg`)
+  std::string depth_svg;             ///< the depth chart (`depth.svg`)
+  std::string chassis_svg;           ///< the chassis outline
+  std::string chassis_density_png;   ///< raw PNG bytes of the chassis' density field
+  std::vector<double> frame_times_s; ///< one per report frame, non-decreasing
+  std::vector<ReportPart> parts;
+  std::vector<std::string> warnings;      ///< plain words (merged with summary.json's, without repeats)
+  std::vector<std::string> verification;  ///< plain-words lines of the verification results
+};
+
+/// The report as one HTML5 document (UTF-8). Everything embedded is escaped: text as HTML
+/// text, SVG and PNG as base64 `data:` images (so an SVG cannot reach into the page),
+/// meshes and poses as base64 little-endian Float32/Uint16/Uint32 arrays inside a JSON
+/// block whose `<`, `>` and `&` are `\u` escapes; invalid UTF-8 is shown as U+FFFD.
+/// Size: about 16 bytes per vertex, 8 or 16 per triangle and 16 per pose, plus 640 kB of
+/// three.js. Triangles with an index outside the mesh are left out.
+[[nodiscard]] std::string report_html(const ReportData& data);
+
+}  // namespace mechfab

@@ -1,0 +1,662 @@
+// The HTML report: one file, no network. Design choices:
+//  - Pictures (SVG, PNG) are <img> elements with base64 data: URIs instead of inline <svg>:
+//    an SVG written from a user's scene can then neither break the page's markup nor run
+//    script, whatever it holds, and needs no escaping of its own.
+//  - The 3D data is one JSON block (<script type="application/json">) read by JSON.parse;
+//    meshes and poses inside it are base64 little-endian typed arrays (Float32 positions,
+//    Uint16 indices where the vertex count allows, else Uint32; Float32 x, y, angle per
+//    frame), about a third of the size of JSON number arrays and decoded without parsing.
+//    Every '<', '>' and '&' in that JSON is a \u escape (they occur only inside JSON
+//    strings), so no "</script" or "<!--" can appear in the block.
+//  - The tables, lists and part check boxes are written here as HTML, so the report reads
+//    without JavaScript; the viewer script only wires them to the 3D view.
+//  - three.js r147 is the last release with both build/three.min.js and the classic
+//    examples/js/OrbitControls.js: two plain scripts over the THREE global that can be
+//    inlined as they are. Later releases ship ES modules only, which import each other by
+//    URL and would need an import map or blob: URLs to inline.
+#include "mechfab/report.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <optional>
+#include <set>
+#include <string_view>
+#include <utility>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "report_js.hpp"
+
+namespace mechfab {
+namespace {
+
+using json = nlohmann::json;
+
+// Valid UTF-8 with the C0 controls other than tab, line feed and carriage return removed:
+// each invalid byte (or control) becomes U+FFFD, so names from a scene file cannot make the
+// page or its JSON invalid.
+std::string clean_utf8(std::string_view s) {
+  static constexpr std::string_view kReplacement = "\xEF\xBF\xBD";
+  std::string out;
+  out.reserve(s.size());
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
+        out += kReplacement;
+      else
+        out += static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    std::uint32_t cp = 0;
+    if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1Fu; }
+    else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0Fu; }
+    else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07u; }
+    bool ok = len > 0 && i + len <= s.size();
+    for (std::size_t k = 1; ok && k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      ok = (d & 0xC0u) == 0x80u;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    // Overlong forms, surrogates and code points past U+10FFFF are invalid too.
+    ok = ok && !(len == 3 && cp < 0x800) && !(len == 4 && (cp < 0x10000 || cp > 0x10FFFF)) &&
+         !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (ok) {
+      out.append(s.substr(i, len));
+      i += len;
+    } else {
+      out += kReplacement;
+      ++i;
+    }
+  }
+  return out;
+}
+
+// HTML text and attribute values (always double-quoted here).
+std::string esc(std::string_view s) {
+  const std::string clean = clean_utf8(s);
+  std::string out;
+  out.reserve(clean.size() + clean.size() / 8);
+  for (const char c : clean) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string base64(std::string_view bytes) {
+  static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const std::uint32_t v = static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i])) << 16 |
+                            static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i + 1])) << 8 |
+                            static_cast<unsigned char>(bytes[i + 2]);
+    out += kDigits[(v >> 18) & 63];
+    out += kDigits[(v >> 12) & 63];
+    out += kDigits[(v >> 6) & 63];
+    out += kDigits[v & 63];
+  }
+  if (const std::size_t rest = bytes.size() - i; rest > 0) {
+    std::uint32_t v = static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i])) << 16;
+    if (rest == 2) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[i + 1])) << 8;
+    out += kDigits[(v >> 18) & 63];
+    out += kDigits[(v >> 12) & 63];
+    out += rest == 2 ? kDigits[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+// Little-endian bytes whatever the host: typed arrays in every browser in use are
+// little-endian.
+void put_u32(std::string& out, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) out += static_cast<char>((v >> (8 * k)) & 0xFFu);
+}
+void put_u16(std::string& out, std::uint16_t v) {
+  out += static_cast<char>(v & 0xFFu);
+  out += static_cast<char>(v >> 8);
+}
+void put_f32(std::string& out, double v) { put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+
+std::string css_hex(const Color& c) {
+  const auto byte = [](double v) {
+    return static_cast<int>(std::lround(std::clamp(std::isfinite(v) ? v : 1.0, 0.0, 1.0) * 255.0));
+  };
+  return fmt::format("#{:02x}{:02x}{:02x}", byte(c[0]), byte(c[1]), byte(c[2]));
+}
+
+// JSON safe to embed in a <script> element: see the note at the top of the file.
+std::string script_json(const json& j) {
+  const std::string text = j.dump(-1, ' ', false, json::error_handler_t::replace);
+  std::string out;
+  out.reserve(text.size() + 64);
+  for (const char c : text) {
+    switch (c) {
+      case '<': out += "\\u003c"; break;
+      case '>': out += "\\u003e"; break;
+      case '&': out += "\\u0026"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+json part_json(const ReportPart& p, std::size_t frames) {
+  const std::size_t nv = p.mesh.vertices.size();
+  std::string positions;
+  positions.reserve(nv * 12);
+  for (const Vec3& v : p.mesh.vertices) {
+    put_f32(positions, v.x);
+    put_f32(positions, v.y);
+    put_f32(positions, v.z);
+  }
+  const bool small = nv <= 65536;
+  std::string indices;
+  indices.reserve(p.mesh.triangles.size() * (small ? 6 : 12));
+  std::size_t triangles = 0;
+  for (const auto& t : p.mesh.triangles) {
+    if (std::ranges::any_of(t, [nv](int i) { return i < 0 || static_cast<std::size_t>(i) >= nv; })) continue;
+    for (const int i : t) {
+      if (small)
+        put_u16(indices, static_cast<std::uint16_t>(i));
+      else
+        put_u32(indices, static_cast<std::uint32_t>(i));
+    }
+    ++triangles;
+  }
+  // The viewer holds the last pose past the end of the list, so more than one per frame
+  // (or than one for a still view) would be dead weight.
+  const std::size_t pose_count = std::min(p.poses.size(), std::max<std::size_t>(frames, 1));
+  std::string poses;
+  poses.reserve(pose_count * 12);
+  for (std::size_t k = 0; k < pose_count; ++k) {
+    put_f32(poses, p.poses[k].x_m);
+    put_f32(poses, p.poses[k].y_m);
+    put_f32(poses, p.poses[k].angle_rad);
+  }
+  const double alpha = std::isfinite(p.color[3]) ? std::clamp(p.color[3], 0.05, 1.0) : 1.0;
+  return json{{"name", clean_utf8(p.name)},
+              {"color", css_hex(p.color)},
+              {"opacity", alpha},
+              {"fixed", p.fixed},
+              {"vertices", nv},
+              {"triangles", triangles},
+              {"index_bytes", small ? 2 : 4},
+              {"positions", base64(positions)},
+              {"indices", base64(indices)},
+              {"poses", base64(poses)}};
+}
+
+// --- summary.json ----------------------------------------------------------------------
+
+struct StageRow {
+  std::string name, status, message;
+  std::optional<double> ms;
+};
+
+struct SummaryView {
+  bool present = false;
+  bool readable = false;
+  std::string status;
+  std::string not_fabricable;
+  std::vector<StageRow> rows;
+  std::vector<std::string> warnings;
+  std::vector<std::string> problems;  // "where: what"
+};
+
+std::string json_text(const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+// Every "warnings" list anywhere in the document, and the lists that name what went wrong
+// (a part's or the chassis' "problems", the layout's "conflict", invariant violations) with
+// where they were found.
+void collect_lists(const json& j, const std::string& where, SummaryView& v) {
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      const std::string here = where.empty() ? key : where + "." + key;
+      if (value.is_array() && key == "warnings") {
+        for (const json& w : value) v.warnings.push_back(json_text(w));
+      } else if (value.is_array() && (key == "problems" || key == "conflict" || key == "invariant_violations")) {
+        for (const json& w : value) v.problems.push_back(fmt::format("{}: {}", here, json_text(w)));
+      } else {
+        collect_lists(value, here, v);
+      }
+    }
+  } else if (j.is_array()) {
+    for (const json& e : j) collect_lists(e, where, v);
+  }
+}
+
+SummaryView read_summary(const std::string& text) {
+  SummaryView v;
+  v.present = !text.empty();
+  if (!v.present) return v;
+  const json doc = json::parse(text, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return v;
+  v.readable = true;
+  if (auto it = doc.find("status"); it != doc.end()) v.status = json_text(*it);
+  if (auto it = doc.find("not_fabricable"); it != doc.end()) v.not_fabricable = json_text(*it);
+  const json timings = doc.contains("timings_ms") && doc["timings_ms"].is_object() ? doc["timings_ms"] : json::object();
+  std::set<std::string> seen;
+  if (auto it = doc.find("stages"); it != doc.end() && it->is_array()) {
+    for (const json& s : *it) {
+      if (!s.is_object()) continue;
+      StageRow r;
+      r.name = s.contains("name") ? json_text(s["name"]) : "";
+      r.status = s.contains("status") ? json_text(s["status"]) : "";
+      r.message = s.contains("message") ? json_text(s["message"]) : "";
+      if (auto t = timings.find(r.name); t != timings.end() && t->is_number()) r.ms = t->get<double>();
+      seen.insert(r.name);
+      v.rows.push_back(std::move(r));
+    }
+  }
+  // Timed steps that are not stages of their own (orient, solve, export, total).
+  for (const auto& [key, value] : timings.items())
+    if (!seen.contains(key) && value.is_number()) v.rows.push_back({key, "", "", value.get<double>()});
+  collect_lists(doc, "", v);
+  return v;
+}
+
+// --- HTML pieces -----------------------------------------------------------------------
+
+void image_section(std::string& out, std::string_view id, std::string_view heading, std::string_view what,
+                   const std::string& svg) {
+  fmt::format_to(std::back_inserter(out), "<section id=\"{}\">\n<h2>{}</h2>\n", id, heading);
+  if (svg.empty())
+    fmt::format_to(std::back_inserter(out), "<p class=\"missing\">{}: not produced.</p>\n", what);
+  else
+    fmt::format_to(std::back_inserter(out), "<img class=\"figure\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">\n",
+                   esc(what), base64(svg));
+  out += "</section>\n";
+}
+
+void list_items(std::string& out, const std::vector<std::string>& lines) {
+  out += "<ul>\n";
+  for (const std::string& l : lines) fmt::format_to(std::back_inserter(out), "<li>{}</li>\n", esc(l));
+  out += "</ul>\n";
+}
+
+std::string_view status_class(std::string_view status) {
+  if (status == "done") return "ok";
+  if (status == "failed" || status == "not_fabricable") return "bad";
+  if (status.empty()) return "none";
+  return "todo";
+}
+
+std::string status_words(std::string_view status) {
+  std::string s(status);
+  std::ranges::replace(s, '_', ' ');
+  return s;
+}
+
+constexpr std::string_view kStyle = R"css(
+:root { color-scheme: light; --ink: #1f2933; --muted: #616e7c; --line: #d9dee4; --card: #ffffff; }
+* { box-sizing: border-box; }
+body { margin: 0; font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; color: var(--ink); background: #eef1f4; }
+header { padding: 18px 24px 8px; background: #22303c; color: #fff; }
+header h1 { margin: 0 0 4px; font-size: 22px; overflow-wrap: anywhere; }
+header nav a { color: #cfe3ff; margin-right: 14px; text-decoration: none; }
+header p { margin: 4px 0 10px; }
+main { max-width: 1240px; margin: 0 auto; padding: 16px; }
+section { background: var(--card); border: 1px solid var(--line); border-radius: 8px; padding: 12px 18px 16px; margin: 0 0 16px; }
+h2 { font-size: 18px; margin: 4px 0 10px; }
+h3 { font-size: 15px; margin: 12px 0 6px; }
+.missing, .note { color: var(--muted); font-style: italic; }
+.figure { max-width: 100%; height: auto; border: 1px solid var(--line); background: #fff; }
+.density { image-rendering: pixelated; width: 100%; max-width: 640px; height: auto; border: 1px solid var(--line); }
+table { border-collapse: collapse; width: 100%; }
+th, td { text-align: left; padding: 4px 10px; border-bottom: 1px solid var(--line); vertical-align: top; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
+.badge { display: inline-block; padding: 0 8px; border-radius: 10px; font-size: 13px; }
+.badge.ok { background: #d7f5dd; color: #11602b; }
+.badge.bad { background: #fde0e0; color: #8a1c1c; }
+.badge.todo { background: #eceff3; color: #4a5561; }
+.badge.none { display: none; }
+ul { margin: 4px 0; padding-left: 22px; }
+li { overflow-wrap: anywhere; }
+.viewer { display: flex; gap: 14px; flex-wrap: wrap; }
+.stage3d { flex: 1 1 640px; min-width: 320px; }
+#view3d-canvas { display: block; width: 100%; height: 60vh; min-height: 360px; border: 1px solid var(--line); border-radius: 6px; background: #f3f4f6; touch-action: none; }
+.controls { display: flex; align-items: center; gap: 10px; margin-top: 8px; flex-wrap: wrap; }
+.controls input[type=range] { flex: 1 1 240px; }
+#view3d-frame { font-variant-numeric: tabular-nums; color: var(--muted); min-width: 15em; }
+fieldset.parts { flex: 0 1 260px; border: 1px solid var(--line); border-radius: 6px; margin: 0; max-height: 60vh; overflow: auto; }
+fieldset.parts label { display: flex; align-items: center; gap: 6px; overflow-wrap: anywhere; }
+.swatch { flex: none; width: 14px; height: 14px; border-radius: 3px; border: 1px solid rgba(0,0,0,.35); }
+pre { white-space: pre-wrap; overflow-wrap: anywhere; font-size: 12px; background: #f6f8fa; padding: 8px; border-radius: 6px; max-height: 480px; overflow: auto; }
+footer { max-width: 1240px; margin: 0 auto; padding: 0 16px 24px; color: var(--muted); font-size: 13px; }
+)css";
+
+// The viewer: reads #mechfab-data, builds one group per part, moves them through the frames.
+constexpr std::string_view kViewer = R"js(
+(function () {
+  'use strict';
+  var data = JSON.parse(document.getElementById('mechfab-data').textContent);
+  var canvas = document.getElementById('view3d-canvas');
+  var note = document.getElementById('view3d-note');
+  var probe = document.createElement('canvas');
+  if (!(probe.getContext('webgl2') || probe.getContext('webgl'))) {
+    note.textContent = 'The 3D view needs WebGL, which this browser does not offer; the rest of the report does not need it.';
+    return;
+  }
+  function bytes(b64) {
+    var bin = atob(b64), out = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; ++i) out[i] = bin.charCodeAt(i);
+    return out.buffer;
+  }
+  var renderer = new THREE.WebGLRenderer({ canvas: canvas, antialias: true });
+  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+  var scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xf3f4f6);
+  var camera = new THREE.PerspectiveCamera(35, 1, 0.1, 1e6);
+  camera.up.set(0, 0, 1);  // mechfab's z is up, from the build plate
+  scene.add(camera);
+  var hemi = new THREE.HemisphereLight(0xffffff, 0x6b7785, 0.85);
+  hemi.position.set(0, 0, 1);
+  scene.add(hemi);
+  var sun = new THREE.DirectionalLight(0xffffff, 0.65);
+  sun.position.set(0.4, 0.8, 1.0);
+  camera.add(sun);  // a light that follows the camera keeps every side readable
+
+  var times = data.frames;
+  var nFrames = times.length;
+  var parts = data.parts.map(function (p) {
+    var g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(bytes(p.positions)), 3));
+    var ib = bytes(p.indices);
+    g.setIndex(new THREE.BufferAttribute(p.index_bytes === 2 ? new Uint16Array(ib) : new Uint32Array(ib), 1));
+    g.computeBoundingBox();
+    var m = new THREE.MeshStandardMaterial({ color: p.color, flatShading: true, roughness: 0.8, metalness: 0.0,
+                                             transparent: p.opacity < 1, opacity: p.opacity });
+    var group = new THREE.Group();
+    group.add(new THREE.Mesh(g, m));
+    scene.add(group);
+    return { group: group, box: g.boundingBox, poses: new Float32Array(bytes(p.poses)) };
+  });
+
+  function place(part, f) {
+    var n = part.poses.length / 3;
+    if (n === 0) return;
+    var k = 3 * Math.min(f, n - 1);
+    part.group.position.set(part.poses[k], part.poses[k + 1], 0);
+    part.group.rotation.z = part.poses[k + 2];
+  }
+
+  // The box the mechanism sweeps over the whole motion, to aim the camera and lay the grid.
+  var world = new THREE.Box3();
+  var corner = new THREE.Vector3();
+  parts.forEach(function (part) {
+    if (part.box.isEmpty()) return;
+    var n = Math.max(1, part.poses.length / 3);
+    for (var f = 0; f < n; ++f) {
+      place(part, f);
+      part.group.updateMatrixWorld(true);
+      for (var c = 0; c < 8; ++c) {
+        corner.set(c & 1 ? part.box.max.x : part.box.min.x, c & 2 ? part.box.max.y : part.box.min.y,
+                   c & 4 ? part.box.max.z : part.box.min.z);
+        world.expandByPoint(corner.applyMatrix4(part.group.matrixWorld));
+      }
+    }
+  });
+  if (world.isEmpty()) world.set(new THREE.Vector3(-50, -50, 0), new THREE.Vector3(50, 50, 10));
+  var center = world.getCenter(new THREE.Vector3());
+  var radius = Math.max(world.getSize(new THREE.Vector3()).length() / 2, 1);
+  var extent = Math.max(world.max.x - world.min.x, world.max.y - world.min.y);
+  var cell = Math.pow(10, Math.floor(Math.log10(Math.max(extent, 1) / 4)));
+  var cells = Math.min(200, Math.ceil(1.4 * extent / cell / 2) * 2);
+  var grid = new THREE.GridHelper(cells * cell, cells, 0xaab2bd, 0xd5dae0);
+  grid.rotation.x = Math.PI / 2;  // GridHelper lies in xz; mechfab's floor is xy
+  grid.position.set(center.x, center.y, world.min.z - 0.01 * radius);
+  scene.add(grid);
+
+  var controls = new THREE.OrbitControls(camera, canvas);
+  controls.enableDamping = false;
+  function resetView() {
+    var dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
+    camera.position.copy(center).add(new THREE.Vector3(0.55, -1.0, 0.75).normalize().multiplyScalar(dist));
+    camera.near = dist / 100;
+    camera.far = dist * 20;
+    camera.updateProjectionMatrix();
+    controls.target.copy(center);
+    controls.update();
+  }
+
+  function resize() {
+    var w = canvas.clientWidth, h = canvas.clientHeight;
+    if (w === 0 || h === 0) return;
+    renderer.setSize(w, h, false);
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+  }
+  resize();
+  resetView();
+  new ResizeObserver(resize).observe(canvas);
+
+  var play = document.getElementById('view3d-play');
+  var scrub = document.getElementById('view3d-scrub');
+  var label = document.getElementById('view3d-frame');
+  var speedBox = document.getElementById('view3d-speed');
+  var t0 = nFrames ? times[0] : 0;
+  var duration = nFrames ? times[nFrames - 1] - t0 : 0;
+  var timed = duration > 0;
+  for (var i = 1; i < nFrames && timed; ++i) timed = times[i] >= times[i - 1];
+  var frame = 0, clock = 0, playing = nFrames > 1;
+  scrub.max = String(Math.max(0, nFrames - 1));
+
+  function frameAt(t) {  // the last frame at or before time t
+    var lo = 0, hi = nFrames - 1;
+    while (lo < hi) {
+      var mid = (lo + hi + 1) >> 1;
+      if (times[mid] - t0 <= t) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+  }
+  function show(f) {
+    frame = f;
+    parts.forEach(function (part) { place(part, f); });
+    scrub.value = String(f);
+    label.textContent = nFrames ? 'frame ' + (f + 1) + ' / ' + nFrames + ', t = ' + times[f].toFixed(3) + ' s'
+                                : 'no motion recorded: parts at rest';
+  }
+  function setPlaying(on) {
+    playing = on && nFrames > 1;
+    play.textContent = playing ? 'Pause' : 'Play';
+  }
+  play.disabled = nFrames < 2;
+  scrub.disabled = nFrames < 2;
+  play.addEventListener('click', function () { setPlaying(!playing); });
+  scrub.addEventListener('input', function () {
+    setPlaying(false);
+    show(Number(scrub.value));
+    clock = nFrames ? times[frame] - t0 : 0;
+  });
+  document.getElementById('view3d-reset').addEventListener('click', resetView);
+  Array.prototype.forEach.call(document.querySelectorAll('input.part-toggle'), function (box) {
+    var part = parts[Number(box.dataset.part)];
+    if (!part) return;
+    box.addEventListener('change', function () { part.group.visible = box.checked; });
+    part.group.visible = box.checked;
+  });
+
+  show(0);
+  setPlaying(playing);
+  var last = performance.now();
+  function tick(now) {
+    var dt = Math.min(0.1, Math.max(0, (now - last) / 1000));  // no leap after a hidden tab
+    last = now;
+    if (playing) {
+      var speed = Number(speedBox.value) || 1;
+      if (timed) {
+        clock = (clock + dt * speed) % duration;
+        show(frameAt(clock));
+      } else {
+        clock += dt * speed * 30;  // untimed frames: 30 per second
+        show(Math.floor(clock) % nFrames);
+      }
+    }
+    renderer.render(scene, camera);
+    canvas.dataset.ready = '1';
+    requestAnimationFrame(tick);
+  }
+  requestAnimationFrame(tick);
+})();
+)js";
+
+void append_pieces(std::string& out, std::span<const std::string_view> pieces) {
+  for (const std::string_view p : pieces) out += p;
+}
+
+}  // namespace
+
+std::string report_html(const ReportData& data) {
+  const SummaryView summary = read_summary(data.summary_json);
+  std::vector<std::string> warnings;
+  std::set<std::string> seen;
+  for (const auto* list : {&data.warnings, &summary.warnings})
+    for (const std::string& w : *list)
+      if (seen.insert(w).second) warnings.push_back(w);
+
+  std::string out;
+  auto it = std::back_inserter(out);
+  const std::string title = esc(data.title.empty() ? std::string("mechanism") : data.title);
+  fmt::format_to(it,
+                 "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+                 "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+                 "<title>mechfab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n<header>\n"
+                 "<h1>mechfab report: {}</h1>\n",
+                 title, kStyle, title);
+  if (!summary.status.empty())
+    fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> {}</p>\n", status_class(summary.status),
+                   esc(status_words(summary.status)), esc(summary.not_fabricable));
+  out += "<nav><a href=\"#warnings\">Warnings</a><a href=\"#view3d\">3D view</a><a href=\"#stages\">Stages</a>"
+         "<a href=\"#scene\">Scene</a><a href=\"#graph\">Graph</a><a href=\"#depth\">Depth</a>"
+         "<a href=\"#chassis\">Chassis</a><a href=\"#verification\">Verification</a>"
+         "<a href=\"#summary\">summary.json</a></nav>\n</header>\n<main>\n";
+
+  // Warnings and problems first: they are what a user must read.
+  out += "<section id=\"warnings\">\n<h2>Warnings</h2>\n";
+  if (warnings.empty())
+    out += "<p class=\"note\">No warnings.</p>\n";
+  else
+    list_items(out, warnings);
+  if (!summary.problems.empty()) {
+    out += "<h3>Problems</h3>\n";
+    list_items(out, summary.problems);
+  }
+  out += "</section>\n";
+
+  std::size_t triangles = 0;
+  for (const ReportPart& p : data.parts) triangles += p.mesh.triangles.size();
+  fmt::format_to(it,
+                 "<section id=\"view3d\">\n<h2>3D view of the assembled mechanism</h2>\n"
+                 "<p class=\"note\" id=\"view3d-note\">{} parts, {} triangles, {} frames; millimetres, z up. "
+                 "Drag to orbit, right-drag to pan, scroll to zoom.</p>\n"
+                 "<noscript><p class=\"missing\">The 3D view needs JavaScript.</p></noscript>\n"
+                 "<div class=\"viewer\">\n<div class=\"stage3d\">\n<canvas id=\"view3d-canvas\"></canvas>\n"
+                 "<div class=\"controls\"><button type=\"button\" id=\"view3d-play\">Play</button>"
+                 "<input type=\"range\" id=\"view3d-scrub\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" "
+                 "aria-label=\"frame\"><span id=\"view3d-frame\"></span>"
+                 "<label>speed <select id=\"view3d-speed\"><option value=\"0.25\">0.25×</option>"
+                 "<option value=\"0.5\">0.5×</option><option value=\"1\" selected>1×</option>"
+                 "<option value=\"2\">2×</option><option value=\"4\">4×</option></select></label>"
+                 "<button type=\"button\" id=\"view3d-reset\">Reset view</button></div>\n</div>\n"
+                 "<fieldset class=\"parts\"><legend>Parts</legend>\n",
+                 data.parts.size(), triangles, data.frame_times_s.size());
+  for (std::size_t i = 0; i < data.parts.size(); ++i) {
+    const ReportPart& p = data.parts[i];
+    fmt::format_to(it,
+                   "<label><input type=\"checkbox\" class=\"part-toggle\" id=\"part-{0}\" data-part=\"{0}\" checked>"
+                   "<span class=\"swatch\" style=\"background:{1}\"></span><span class=\"part-name\">{2}</span>{3}"
+                   "</label>\n",
+                   i, css_hex(p.color), esc(p.name), p.fixed ? " (fixed)" : "");
+  }
+  if (data.parts.empty()) out += "<p class=\"missing\">No parts.</p>\n";
+  out += "</fieldset>\n</div>\n</section>\n";
+
+  out += "<section id=\"stages\">\n<h2>Stages and timings</h2>\n";
+  if (!summary.present) {
+    out += "<p class=\"missing\">summary.json: not produced.</p>\n";
+  } else if (!summary.readable) {
+    out += "<p class=\"missing\">summary.json could not be read (it is not a JSON object).</p>\n";
+  } else {
+    out += "<table>\n<thead><tr><th>stage</th><th>status</th><th>message</th><th class=\"num\">time (ms)</th></tr>"
+           "</thead>\n<tbody>\n";
+    for (const StageRow& r : summary.rows)
+      fmt::format_to(it,
+                     "<tr><td>{}</td><td><span class=\"badge {}\">{}</span></td><td>{}</td><td class=\"num\">{}</td>"
+                     "</tr>\n",
+                     esc(r.name), status_class(r.status), esc(status_words(r.status)), esc(r.message),
+                     r.ms ? fmt::format("{:.1f}", *r.ms) : std::string("–"));
+    out += "</tbody>\n</table>\n";
+  }
+  out += "</section>\n";
+
+  image_section(out, "scene", "2D scene", "The 2D scene", data.scene_svg);
+  image_section(out, "graph", "Mechanism graph", "The mechanism graph", data.graph_svg);
+  image_section(out, "depth", "Depth chart", "The depth chart", data.depth_svg);
+
+  out += "<section id=\"chassis\">\n<h2>Chassis</h2>\n";
+  if (data.chassis_svg.empty())
+    out += "<p class=\"missing\">The chassis outline: not produced.</p>\n";
+  else
+    fmt::format_to(it, "<img class=\"figure\" alt=\"The chassis outline\" src=\"data:image/svg+xml;base64,{}\">\n",
+                   base64(data.chassis_svg));
+  out += "<h3>Density field</h3>\n";
+  if (data.chassis_density_png.empty())
+    out += "<p class=\"missing\">The chassis density field: not produced.</p>\n";
+  else
+    fmt::format_to(it, "<img class=\"density\" alt=\"The chassis density field\" src=\"data:image/png;base64,{}\">\n",
+                   base64(data.chassis_density_png));
+  out += "</section>\n";
+
+  out += "<section id=\"verification\">\n<h2>Verification</h2>\n";
+  if (data.verification.empty())
+    out += "<p class=\"missing\">Verification results: not produced.</p>\n";
+  else
+    list_items(out, data.verification);
+  out += "</section>\n";
+
+  out += "<section id=\"summary\">\n<h2>summary.json</h2>\n";
+  if (data.summary_json.empty())
+    out += "<p class=\"missing\">summary.json: not produced.</p>\n";
+  else
+    fmt::format_to(it, "<details><summary>The whole file</summary><pre>{}</pre></details>\n", esc(data.summary_json));
+  out += "</section>\n</main>\n";
+  fmt::format_to(it,
+                 "<footer>Written by mechfab. The 3D view uses three.js {} (MIT licence, © three.js authors), "
+                 "embedded in this file.</footer>\n",
+                 esc(report_js::three_version()));
+
+  json payload;
+  payload["title"] = clean_utf8(data.title);
+  payload["frames"] = json::array();
+  for (const double t : data.frame_times_s) payload["frames"].push_back(std::isfinite(t) ? t : 0.0);
+  payload["parts"] = json::array();
+  for (const ReportPart& p : data.parts) payload["parts"].push_back(part_json(p, data.frame_times_s.size()));
+  out += "<script type=\"application/json\" id=\"mechfab-data\">";
+  out += script_json(payload);
+  out += "</script>\n<script>\n";
+  append_pieces(out, report_js::three_js());
+  out += "\n</script>\n<script>\n";
+  append_pieces(out, report_js::orbit_controls_js());
+  out += "\n</script>\n<script>";
+  out += kViewer;
+  out += "</script>\n</body>\n</html>\n";
+  return out;
+}
+
+}  // namespace mechfab
