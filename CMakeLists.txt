@@ -67,9 +67,13 @@ add_library(mechfab_core STATIC
   src/chassis/topopt.cpp
   src/chassis/cholmod_adapter.cpp
   src/report/report_html.cpp ${MECHFAB_REPORT_JS_CPP}
+  src/chassis/chassis.cpp
+  src/io/chassis_io.cpp
+  src/io/png_io.cpp
+  src/verify/verify.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL mechfab_cholmod)
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL mechfab_cholmod ZLIB::ZLIB)
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

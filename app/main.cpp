@@ -204,7 +204,7 @@ int run(int argc, char** argv) {
                     "Record frames so no part moves more than this relative to another between frames (print mm)")
       ->check(CLI::Range(0.01, 10.0));
   build->add_option("--axle-mm", axle_mm, "Axle diameter at print scale (mm)")->check(CLI::Range(0.5, 50.0));
-  double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4, clearance_mm = 0.4, min_wall_mm = 0.8;
+  double solver_time_s = 30.0, thickness_mm = 2.0, spacing_mm = 0.4, clearance_mm = 0.4, min_wall_mm = 0.8, chassis_res_mm = 2.0;
   std::string layout_mode = "inclusion", constraints, solver = "z3";
   build->add_option("--solver", solver, "Depth solver: z3 (default) or cbc")->check(CLI::IsMember({"z3", "cbc"}));
   build->add_option("--constraints", constraints,
@@ -218,6 +218,10 @@ int run(int argc, char** argv) {
   build->add_option("--clearance-mm", clearance_mm, "In-plane gap kept between moving parts (mm)")
       ->check(CLI::Range(0.05, 5.0));
   build->add_option("--min-wall-mm", min_wall_mm, "Thinnest printable wall (mm)")->check(CLI::Range(0.0, 10.0));
+  build->add_option("--chassis-res-mm", chassis_res_mm, "Chassis optimisation grid: mm per element")
+      ->check(CLI::Range(0.25, 50.0));
+  std::string bed_mm = "200";
+  build->add_option("--bed-mm", bed_mm, "Printer bed: X or XxY in mm (default 200)");
 
   std::string conv_in, conv_out;
   CLI::App* convert = app.add_subcommand("convert", "Convert between .phz/.phn and mechfab's JSON scene format");
@@ -251,6 +255,21 @@ int run(int argc, char** argv) {
     extra.spacing_mm = spacing_mm;
     extra.clearance_mm = clearance_mm;
     extra.min_wall_mm = min_wall_mm;
+    extra.chassis_res_mm = chassis_res_mm;
+    {
+      // "200" or "250x210"
+      const auto x = bed_mm.find_first_of("xX");
+      try {
+        extra.bed_x_mm = std::stod(bed_mm.substr(0, x));
+        extra.bed_y_mm = x == std::string::npos ? extra.bed_x_mm : std::stod(bed_mm.substr(x + 1));
+      } catch (const std::exception&) {
+        extra.bed_x_mm = -1.0;
+      }
+      if (!(extra.bed_x_mm > 0.0 && extra.bed_y_mm > 0.0 && extra.bed_x_mm < 1e5 && extra.bed_y_mm < 1e5)) {
+        fmt::print(stderr, "mechfab: --bed-mm: expected X or XxY in millimetres, got '{}'\n", bed_mm);
+        return 2;
+      }
+    }
     return run_build_verb(build_args, out_dir, stop_after, extra);
   }
   if (convert->parsed()) return run_convert(conv_in, conv_out);

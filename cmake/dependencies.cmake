@@ -11,6 +11,8 @@ pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF)  # capital MF
 # Header-only and heavy: only src/geometry/cgal_adapter.cpp includes it.
 find_package(CGAL REQUIRED)
+# zlib (a dependency of libzip) deflates the PNG figures: src/io/png_io.cpp only.
+find_package(ZLIB REQUIRED)
 if(NOT MECHFAB_FUZZ)
   find_package(CLI11 REQUIRED)
 endif()

@@ -31,6 +31,8 @@ add_executable(mechfab_scene_tests
   unit/layout/layout_test.cpp
   unit/geometry/geometry_test.cpp
   unit/pipeline/slicer_test.cpp
+  unit/chassis/chassis_test.cpp
+  unit/verify/verify_test.cpp
 )
 target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_scene_tests)
@@ -48,5 +50,7 @@ target_link_libraries(mechfab_browser_tests PRIVATE mechfab_core GTest::gtest_ma
 mechfab_warnings(mechfab_browser_tests)
 target_compile_definitions(mechfab_browser_tests PRIVATE
   MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  MECHFAB_CLI="$<TARGET_FILE:mechfab>")
+add_dependencies(mechfab_browser_tests mechfab)
 gtest_discover_tests(mechfab_browser_tests PROPERTIES LABELS "browser" TIMEOUT 300 DISCOVERY_TIMEOUT 60)

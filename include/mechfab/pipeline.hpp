@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mechfab/chassis.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/geometry.hpp"
 #include "mechfab/layout.hpp"
@@ -15,6 +16,7 @@
 #include "mechfab/scene.hpp"
 #include "mechfab/scene_json.hpp"
 #include "mechfab/trajectory.hpp"
+#include "mechfab/verify.hpp"
 
 namespace mechfab {
 
@@ -90,6 +92,9 @@ struct BuildOptions {
   double spacing_mm = 0.4;          ///< `--spacing-mm`: gap s between consecutive levels
   double clearance_mm = 0.4;        ///< `--clearance-mm`: in-plane gap kept from every carving sweep
   double min_wall_mm = 0.8;         ///< `--min-wall-mm`: thinnest printable wall
+  double chassis_res_mm = 2.0;      ///< `--chassis-res-mm`: topology optimisation grid
+  double bed_x_mm = 200.0;          ///< `--bed-mm X[xY]`: the printer's bed
+  double bed_y_mm = 200.0;
 };
 
 /// The simulate and analyze options of a build, converted from print millimetres to scene
@@ -115,6 +120,8 @@ struct BuildReport {
   std::optional<Orientation> orientation;    ///< layout (graph orientation)
   std::optional<Layout> layout;              ///< layout (depth intervals)
   std::optional<Geometry> geometry;          ///< geometry (part solids and meshes)
+  std::optional<Chassis> chassis;            ///< chassis (present or not, and why)
+  std::optional<Verification> verification;  ///< verify
   HingeSupport hinges;
   double orient_ms = 0.0;
   int layout_retries = 0;

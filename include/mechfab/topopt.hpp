@@ -127,7 +127,13 @@ struct AreaSearchOptions {
   int start_max_iterations = 80;
   int warm_max_iterations = 30;    ///< iteration limit of the warm-started optimisations
   int max_optimizations = 16;      ///< hard cap on full optimisations
+  /// Judge connectivity on the 3x3 box-smoothed densities (`box_smoothed`), the field the
+  /// chassis is contoured from, rather than on the physical densities.
+  bool smoothed = false;
 };
+
+/// The densities averaged over each element's 3x3 neighbourhood (within the grid).
+[[nodiscard]] std::vector<double> box_smoothed(int nx, int ny, const std::vector<double>& density);
 
 /// Output of `search_area`.
 struct AreaSearchResult {

@@ -799,6 +799,24 @@ Result<TopOptResult> optimize_topology(const TopOptProblem& problem, const std::
   return run_optimisation(problem, *prep, warm_start, system);
 }
 
+std::vector<double> box_smoothed(int nx, int ny, const std::vector<double>& density) {
+  std::vector<double> out(density.size(), 0.0);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      double sum = 0.0;
+      int n = 0;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int a = i + di, b = j + dj;
+          if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
+          sum += density[static_cast<std::size_t>(b * nx + a)];
+          ++n;
+        }
+      out[static_cast<std::size_t>(j * nx + i)] = sum / n;
+    }
+  return out;
+}
+
 Result<bool> groups_connected(int nx, int ny, const std::vector<double>& density,
                               const std::vector<std::vector<int>>& must_connect, double iso) {
   if (nx < 1 || ny < 1 || density.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny))
@@ -877,7 +895,9 @@ Result<AreaSearchResult> search_area(TopOptProblem base, const std::vector<std::
     if (!r) return std::unexpected(r.error());
     ++out.optimizations;
     out.iterations += r->iterations;
-    auto connected = groups_connected(base.nx, base.ny, r->density, must_connect, iso);
+    auto connected = groups_connected(base.nx, base.ny,
+                                      options.smoothed ? box_smoothed(base.nx, base.ny, r->density) : r->density,
+                                      must_connect, iso);
     if (!connected) return std::unexpected(connected.error());
     if (*connected || !warm) {  // the first result is kept even when it is disconnected
       out.density = std::move(r->density);

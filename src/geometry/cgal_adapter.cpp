@@ -82,6 +82,31 @@ std::optional<std::vector<std::array<int, 3>>> triangulate(const std::vector<std
   return out;
 }
 
+std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vector<IdPoint>& points,
+                                                                const std::vector<std::pair<int, int>>& edges) {
+  Cdt cdt;
+  try {
+    std::vector<Cdt::Vertex_handle> vh;
+    vh.reserve(points.size());
+    for (const IdPoint& q : points) {
+      Cdt::Vertex_handle v = cdt.insert(K::Point_2(q.p.x, q.p.y));
+      v->info() = q.id;
+      vh.push_back(v);
+    }
+    for (const auto& [a, b] : edges) {
+      const auto va = vh[static_cast<std::size_t>(a)], vb = vh[static_cast<std::size_t>(b)];
+      if (va != vb) cdt.insert_constraint(va, vb);
+    }
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  mark_depths(cdt);
+  std::vector<std::array<int, 3>> out;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+    if (f->info() % 2 == 1) out.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
+  return out;
+}
+
 bool self_intersects(const Mesh& mesh) {
   using SM = CGAL::Surface_mesh<K::Point_3>;
   SM sm;

@@ -19,6 +19,11 @@ struct IdPoint {
 /// optional when the loops cross (the triangulation would need new points).
 [[nodiscard]] std::optional<std::vector<std::array<int, 3>>> triangulate(const std::vector<std::vector<IdPoint>>& loops);
 
+/// The same for a region given as its boundary edges (pairs of indices into `points`; a
+/// point set may repeat a position, equal positions are one vertex).
+[[nodiscard]] std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vector<IdPoint>& points,
+                                                                              const std::vector<std::pair<int, int>>& edges);
+
 /// Whether two triangles that share no vertex intersect, or two that do share one meet
 /// elsewhere (CGAL's polygon mesh processing, exact predicates).
 [[nodiscard]] bool self_intersects(const Mesh& mesh);

@@ -22,9 +22,14 @@
 namespace mechfab {
 namespace {
 
-// mm: two grid steps of the region kernel (1e-8, clipper_adapter.cpp), which is how far a
-// rounded intersection point can be from the edges it lies on.
-constexpr double kSnap = 2e-8;
+// mm: 50 grid steps of the region kernel (1e-8, clipper_adapter.cpp). A rounded
+// intersection point can be a grid step or two off the edges it lies on, and the same
+// intersection computed in two operations can land a few steps apart; snapping them
+// together (and cancelling the zero-width pieces that folds into caps) keeps every edge
+// shared.
+// mesh_stack tries the smallest first and grows it only when the result is not closed.
+constexpr double kSnaps[] = {2e-8, 5e-7, 5e-6};
+thread_local double kSnap = kSnaps[0];
 
 // Points of one interface, snapped together, with a uniform grid for edge queries.
 class PointSet {
@@ -154,9 +159,24 @@ struct Interface {
   std::vector<Ring> below_rings, above_rings;
 };
 
+Result<Mesh> mesh_stack_once(const std::vector<Slab>& input);
+
 }  // namespace
 
 Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
+  Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");
+  for (const double snap : kSnaps) {
+    kSnap = snap;
+    last = mesh_stack_once(input);
+    if (last && is_closed_manifold(*last)) break;
+  }
+  kSnap = kSnaps[0];
+  return last;
+}
+
+namespace {
+
+Result<Mesh> mesh_stack_once(const std::vector<Slab>& input) {
   // Near-spikes (a boundary that turns back within a grid step) are zero-width slivers the
   // region kernel can leave; cleaning within kClean removes them. Tapered slabs keep their
   // loops as given (their vertex correspondence matters; they are plain circles).
@@ -208,38 +228,37 @@ Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
     for (std::size_t l = 0; l < f.below->size(); ++l) f.below_rings.push_back(refine((*f.below)[l], ps, sb[l]));
     for (std::size_t l = 0; l < f.above->size(); ++l) f.above_rings.push_back(refine((*f.above)[l], ps, sa[l]));
     for (const auto& [cap, snapped, facing_up] : {std::tuple{&up, &su, true}, std::tuple{&down, &sd, false}}) {
-      std::vector<std::vector<cgal::IdPoint>> loops;
+      // The cap's boundary as directed edges between pool vertices. Snapping and refining
+      // can make a loop run back along itself (a zero-width spike or channel): an edge and
+      // its reverse then cancel, which leaves the region as it is.
+      std::map<std::pair<int, int>, int> count;
+      std::vector<cgal::IdPoint> points;
+      std::map<int, int> slot;  // pool id -> index in points
+      auto point = [&](Vec2 p) {
+        const int id = pool.id(p, f.z);
+        auto [it, fresh] = slot.try_emplace(id, static_cast<int>(points.size()));
+        if (fresh) points.push_back({p, id});
+        return it->second;
+      };
       for (std::size_t l = 0; l < cap->size(); ++l) {
-        Ring r = refine((*cap)[l], ps, (*snapped)[l]);
-        // Snapping can fold a cap loop onto itself (p, p or p, q, p, also across the
-        // loop's start): drop those zero-width pieces until none is left.
-        std::vector<Vec2> pts = std::move(r.points);
-        for (bool changed = true; changed && pts.size() >= 3;) {
-          changed = false;
-          const std::size_t n = pts.size();
-          for (std::size_t i = 0; i < n; ++i) {
-            const Vec2 &prev = pts[(i + n - 1) % n], &cur = pts[i], &next = pts[(i + 1) % n];
-            if (cur == next) {
-              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(i));
-              changed = true;
-              break;
-            }
-            if (prev == next) {  // spike at cur: remove cur and the repeated next
-              const std::size_t j = (i + 1) % n;
-              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(std::max(i, j)));
-              pts.erase(pts.begin() + static_cast<std::ptrdiff_t>(std::min(i, j)));
-              changed = true;
-              break;
-            }
+        const Ring r = refine((*cap)[l], ps, (*snapped)[l]);
+        const std::size_t n = r.points.size();
+        for (std::size_t k = 0; k < n; ++k) {
+          const int a0 = point(r.points[k]), b0 = point(r.points[(k + 1) % n]);
+          if (a0 == b0) continue;
+          auto rev = count.find({b0, a0});
+          if (rev != count.end() && rev->second > 0) {
+            if (--rev->second == 0) count.erase(rev);
+          } else {
+            ++count[{a0, b0}];
           }
         }
-        if (pts.size() < 3) continue;
-        std::vector<cgal::IdPoint> lp;
-        for (const Vec2& p : pts) lp.push_back({p, pool.id(p, f.z)});
-        loops.push_back(std::move(lp));
       }
-      if (loops.empty()) continue;
-      auto tris = cgal::triangulate(loops);
+      if (count.empty()) continue;
+      std::vector<std::pair<int, int>> edges;
+      for (const auto& [e, n] : count)
+        for (int k = 0; k < n; ++k) edges.push_back(e);
+      auto tris = cgal::triangulate_edges(points, edges);
       if (!tris) return make_error(ErrorCode::Internal, fmt::format("cap at z = {:.3f} mm: its loops cross", f.z));
       for (const auto& t : *tris) {
         if (facing_up) pool.tri(t[0], t[1], t[2]);
@@ -286,6 +305,8 @@ Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
   }
   return pool.take();
 }
+
+}  // namespace
 
 bool is_closed_manifold(const Mesh& mesh) {
   if (mesh.triangles.empty()) return false;

@@ -1,5 +1,6 @@
 // summary.json and `inspect --json` (schema mechfab.summary/1): keys are a contract.
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -142,6 +143,59 @@ std::string summary_to_json(const BuildReport& report) {
     for (const PartSolid& p : g->parts) fins += p.has_fins;
     geo["parts_with_fins"] = fins;
     doc["geometry"] = std::move(geo);
+  }
+  if (const auto& c = report.chassis) {
+    ordered ch;
+    ch["present"] = c->present;
+    if (!c->present) {
+      ch["reason"] = c->absent_reason;
+    } else {
+      ch["area_fraction"] = c->area_fraction;
+      ch["connected"] = c->connected && c->components == 1;
+      ch["optimizations"] = c->optimizations;
+      ch["grid"] = ordered::array({c->nx, c->ny});
+      ch["res_mm"] = c->res_mm;
+      ch["load_frames"] = c->load_frames;
+      ch["compliance_nmm"] = c->compliance;
+      ch["supports"] = c->base_from_scene ? "base" : "bottom_edge";
+      ch["axles"] = c->axles.size();
+      ch["levels"] = ordered::array({c->lo, c->hi});
+      ch["volume_mm3"] = c->volume_mm3;
+      ch["closed_manifold"] = c->closed_manifold;
+      ch["components"] = c->components;
+      ch["optimize_ms"] = c->optimize_ms;
+      ch["problems"] = c->problems;
+    }
+    doc["chassis"] = std::move(ch);
+  }
+  if (const auto& v = report.verification) {
+    ordered ve;
+    ve["ok"] = v->ok();
+    ve["collisions"] = v->collisions;
+    ve["lost_contacts"] = v->lost_contacts;
+    ve["bad_hinges"] = v->bad_hinges;
+    ve["min_clearance_mm"] = v->min_clearance_mm;
+    ve["min_depth_gap_mm"] = v->min_depth_gap_mm;
+    ve["footprint_mm"] = ordered::array({v->footprint_mm.x, v->footprint_mm.y});
+    ve["fits_bed"] = v->fits_bed;
+    ordered pairs = ordered::array();
+    for (const PairClearance& p : v->pairs)
+      pairs.push_back(ordered{{"a", node_name(p.a)}, {"b", node_name(p.b)}, {"min_mm", p.min_mm}, {"frame", p.frame},
+                              {"z_mm", p.z_mm}, {"level", p.level}, {"collision", p.collision},
+                              {"frames_checked", p.frames_checked}});
+    ve["pairs"] = std::move(pairs);
+    ordered contacts = ordered::array();
+    for (const ContactCheck& c : v->contacts)
+      contacts.push_back(ordered{{"a", node_name(c.a)}, {"b", node_name(c.b)}, {"ok", c.ok},
+                                 {"gap_mm", std::isfinite(c.gap_mm) ? c.gap_mm : -1.0}});
+    ve["contacts"] = std::move(contacts);
+    ordered hinges = ordered::array();
+    for (const HingeCheck& h : v->hinges)
+      hinges.push_back(ordered{{"owner", node_name(h.owner)}, {"part", node_name(h.other)}, {"axle", h.axle},
+                               {"attached", h.attached}, {"hole_clear", h.hole_clear}});
+    ve["hinges"] = std::move(hinges);
+    ve["failures"] = v->failures;
+    doc["verification"] = std::move(ve);
   }
   ordered stages = ordered::array();
   bool complete = true;

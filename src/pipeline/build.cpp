@@ -2,14 +2,18 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include <fmt/format.h>
 
+#include "mechfab/chassis.hpp"
 #include "mechfab/mesh_io.hpp"
 #include "mechfab/pipeline.hpp"
+#include "mechfab/report.hpp"
 #include "mechfab/stage_io.hpp"
+#include "mechfab/verify.hpp"
 
 namespace mechfab {
 namespace {
@@ -153,6 +157,85 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   return out;
 }
 
+namespace {
+
+// The scene at rest as SVG (the fabricated geoms in their colours), mm at print scale.
+std::string scene_svg(const Scene& scene, double scale) {
+  Box2 box;
+  std::string paths;
+  for (const Geom& g : scene.geoms) {
+    if (std::find(scene.excluded.begin(), scene.excluded.end(), g.id) != scene.excluded.end()) continue;
+    const Pose2 pose{g.pos_m.x * scale, g.pos_m.y * scale, g.angle_rad};
+    std::string d;
+    for (const Loop& l : local_outline(g, 64)) {
+      for (std::size_t i = 0; i < l.size(); ++i) {
+        const Vec2 p = apply(pose, {l[i].x * scale, l[i].y * scale});
+        box.min = {std::min(box.min.x, p.x), std::min(box.min.y, p.y)};
+        box.max = {std::max(box.max.x, p.x), std::max(box.max.y, p.y)};
+        d += fmt::format("{}{:.2f} {:.2f} ", i ? "L" : "M", p.x, -p.y);
+      }
+      d += "Z ";
+    }
+    const auto ch = [&](int k) { return static_cast<int>(std::lround(255.0 * std::clamp(g.color[static_cast<std::size_t>(k)], 0.0, 1.0))); };
+    paths += fmt::format("<path d=\"{}\" fill=\"#{:02x}{:02x}{:02x}\" fill-opacity=\"0.8\" stroke=\"#333\" "
+                         "stroke-width=\"0.3\"><title>{}</title></path>\n",
+                         d, ch(0), ch(1), ch(2), g.body == 0 ? "background" : node_name(g.id));
+  }
+  if (box.empty()) return "";
+  return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.2f} {:.2f} {:.2f} {:.2f}\">\n{}</svg>\n",
+                     box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, paths);
+}
+
+// What the report shows: the solids moving through (at most 600 of) the frames.
+ReportData report_data(const BuildReport& report, const std::string& summary) {
+  ReportData d;
+  d.title = report.input.filename().string();
+  d.summary_json = summary;
+  const double scale = report.summary.scale_mm_per_m;
+  d.scene_svg = scene_svg(report.scene, scale);
+  if (report.observations)
+    d.graph_svg = graph_to_svg(*report.observations, report.scene, report.orientation ? &*report.orientation : nullptr);
+  if (report.orientation && report.layout) d.depth_svg = depth_to_svg(*report.orientation, *report.layout, report.scene);
+  if (report.chassis && report.chassis->present) {
+    d.chassis_svg = chassis_to_svg(*report.chassis);
+    d.chassis_density_png = chassis_density_png(*report.chassis);
+  }
+  d.warnings = report.warnings;
+  if (report.not_fabricable) d.warnings.insert(d.warnings.begin(), report.not_fabricable->message);
+  if (const auto& v = report.verification) {
+    d.verification.push_back(v->ok() ? "Verified over every recorded frame: no collision, every contact kept, every "
+                                       "hinge holds."
+                                     : "The verification failed:");
+    for (const std::string& f : v->failures) d.verification.push_back(f);
+    d.verification.push_back(fmt::format("Smallest clearance between solids: {:.2f} mm; smallest gap in depth: {:.2f} mm; "
+                                         "footprint {:.0f} x {:.0f} mm ({} the bed).",
+                                         v->min_clearance_mm, v->min_depth_gap_mm, v->footprint_mm.x, v->footprint_mm.y,
+                                         v->fits_bed ? "fits" : "does not fit"));
+  }
+  if (!report.trajectory || !report.geometry) return d;
+  const Trajectory& t = *report.trajectory;
+  const std::size_t n = t.frames.size(), stride = std::max<std::size_t>(1, (n + 599) / 600);
+  std::map<GeomId, std::size_t> at;
+  for (std::size_t k = 0; k < t.geoms.size(); ++k) at[t.geoms[k]] = k;
+  for (std::size_t f = 0; f < n; f += stride) d.frame_times_s.push_back(t.frames[f].time_s);
+  for (const PartSolid& p : report.geometry->parts) {
+    if (p.mesh.triangles.empty()) continue;
+    ReportPart rp{p.name, p.color, p.mesh, {}, false};
+    for (std::size_t f = 0; f < n; f += stride) {
+      Pose2 q = t.frames[f].poses[at.at(p.node)];
+      q.x_m *= scale;
+      q.y_m *= scale;
+      rp.poses.push_back(q);
+    }
+    d.parts.push_back(std::move(rp));
+  }
+  if (report.chassis && report.chassis->present)
+    d.parts.push_back({"chassis", Color{0.55, 0.36, 0.17, 0.6}, report.chassis->mesh, {}, true});
+  return d;
+}
+
+}  // namespace
+
 Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
   const auto t_total = Clock::now();
   BuildReport report;
@@ -264,34 +347,99 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
                                     SourceLocation{options.load.input.string(), 0, 0}};
       report.stages.push_back({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
     } else {
-      std::vector<MeshObject> objects;
-      for (const PartSolid& p : report.geometry->parts) {
-        if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
-        objects.push_back({p.name, p.color, posed(p.mesh, p.rest_mm)});
-        if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
-          return std::unexpected(r.error());
-      }
-      auto threemf = threemf_bytes(objects);
-      if (!threemf) return std::unexpected(threemf.error());
-      if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
-      if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
-        return std::unexpected(r.error());
       report.stages.push_back({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
     }
   }
-  // The later stages are not written yet: each is reported as such, never faked.
-  for (const Stage s : kAllStages)
-    if (static_cast<int>(s) > static_cast<int>(Stage::Geometry) && wanted(s))
-      report.stages.push_back({s, StageStatus::NotImplemented, "this stage is not written yet", 0.0});
+  if (wanted(Stage::Chassis)) {
+    const auto t0 = Clock::now();
+    ChassisOptions co;
+    co.geometry.scale_mm_per_m = scale;
+    co.geometry.thickness_mm = options.thickness_mm;
+    co.geometry.spacing_mm = options.spacing_mm;
+    co.geometry.clearance_mm = options.clearance_mm;
+    co.geometry.axle_mm = options.axle_mm;
+    co.geometry.min_wall_mm = options.min_wall_mm;
+    co.res_mm = options.chassis_res_mm;
+    auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
+                            co, diagnostics);
+    if (!ch) return std::unexpected(ch.error());
+    report.chassis = std::move(*ch);
+    const Chassis& c = *report.chassis;
+    if (!c.problems.empty()) {
+      std::string why = "the chassis cannot be printed as built:";
+      for (const std::string& p : c.problems) why += "\n  - " + p;
+      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+      report.stages.push_back({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
+    } else {
+      report.stages.push_back({Stage::Chassis, StageStatus::Done, c.present ? "" : c.absent_reason, ms_since(t0)});
+    }
+    if (c.present) {
+      if (auto r = out.add("chassis.svg", chassis_to_svg(c)); !r) return std::unexpected(r.error());
+      if (auto r = out.add("chassis-density.png", chassis_density_png(c)); !r) return std::unexpected(r.error());
+    }
+  }
+  // Every solid is known and printable (a failed verification below still writes them).
+  const bool solids_ok = report.geometry && !report.not_fabricable;
+  if (wanted(Stage::Verify) && solids_ok) {
+    const auto t0 = Clock::now();
+    VerifyOptions vo;
+    vo.geometry.scale_mm_per_m = scale;
+    vo.geometry.thickness_mm = options.thickness_mm;
+    vo.geometry.spacing_mm = options.spacing_mm;
+    vo.geometry.clearance_mm = options.clearance_mm;
+    vo.geometry.axle_mm = options.axle_mm;
+    vo.geometry.min_wall_mm = options.min_wall_mm;
+    vo.bed_x_mm = options.bed_x_mm;
+    vo.bed_y_mm = options.bed_y_mm;
+    auto v = verify(report.scene, *report.trajectory, *report.observations, *report.geometry,
+                    report.chassis ? &*report.chassis : nullptr, vo);
+    if (!v) return std::unexpected(v.error());
+    report.verification = std::move(*v);
+    if (!report.verification->ok()) {
+      std::string why = "the verification over the motion failed:";
+      for (const std::string& f : report.verification->failures) why += "\n  - " + f;
+      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+      report.stages.push_back({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
+    } else {
+      report.stages.push_back({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
+    }
+  }
+  // The meshes, once every solid is known and printable: never a partial mechanism.
+  if (solids_ok) {
+    std::vector<MeshObject> objects;
+    for (const PartSolid& p : report.geometry->parts) {
+      if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
+      objects.push_back({p.name, p.color, posed(p.mesh, p.rest_mm)});
+      if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
+        return std::unexpected(r.error());
+    }
+    if (report.chassis && report.chassis->present) {
+      objects.push_back({"chassis", Color{0.55, 0.36, 0.17, 1.0}, report.chassis->mesh});
+      if (auto r = out.add("parts/chassis.stl", stl_binary(report.chassis->mesh, "mechfab chassis")); !r)
+        return std::unexpected(r.error());
+    }
+    auto threemf = threemf_bytes(objects);
+    if (!threemf) return std::unexpected(threemf.error());
+    if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
+    if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
+      return std::unexpected(r.error());
+  }
   report.warnings = warning_lines(diagnostics);
 
   const auto t_export = Clock::now();
   if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
+  const bool with_report = report.trajectory.has_value();
   report.outputs = out.names();
+  if (with_report) report.outputs.push_back("report.html");
   report.outputs.push_back("summary.json");
   report.export_ms = ms_since(t_export);
   report.total_ms = ms_since(t_total);
-  if (auto r = out.add("summary.json", summary_to_json(report)); !r) return std::unexpected(r.error());
+  const std::string summary = summary_to_json(report);
+  if (with_report) {
+    if (auto r = out.add("report.html", report_html(report_data(report, summary))); !r)
+      return std::unexpected(r.error());
+  }
+  if (auto r = out.add("summary.json", summary); !r) return std::unexpected(r.error());
   if (auto r = out.commit(); !r) return std::unexpected(r.error());
   return report;
 }

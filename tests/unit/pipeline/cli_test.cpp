@@ -90,13 +90,17 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
     EXPECT_EQ(g.at("components"), 1) << part;
     EXPECT_TRUE(fs::exists(out / "parts" / (std::string(part) + ".stl"))) << part;
   }
-  // Stages not written yet are reported as such, and leave their keys out.
-  EXPECT_FALSE(summary.contains("chassis"));
-  EXPECT_FALSE(summary.contains("verification"));
   EXPECT_EQ(summary.at("stages").at(5).at("name"), "chassis");
-  EXPECT_EQ(summary.at("stages").at(5).at("status"), "not_implemented");
+  EXPECT_EQ(summary.at("stages").at(5).at("status"), "done");
+  for (const char* key : {"present", "area_fraction", "connected"}) EXPECT_TRUE(summary.at("chassis").contains(key)) << key;
+  EXPECT_TRUE(summary.at("chassis").at("present").get<bool>());
+  EXPECT_TRUE(summary.at("chassis").at("connected").get<bool>());
+  EXPECT_EQ(summary.at("stages").at(6).at("name"), "verify");
+  EXPECT_EQ(summary.at("stages").at(6).at("status"), "done");
+  EXPECT_TRUE(summary.at("verification").at("ok").get<bool>());
+  EXPECT_EQ(summary.at("verification").at("collisions"), 0);
   for (const char* key : {"orient", "solve"}) EXPECT_TRUE(summary.at("timings_ms").contains(key)) << key;
-  EXPECT_EQ(summary.at("status"), "incomplete");
+  EXPECT_EQ(summary.at("status"), "done");
   for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json",
                         "mechanism.3mf", "mechanism.stl"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -58,7 +58,9 @@ TEST_P(Slicer, ExampleMeshesAreManifoldAndSlice) {
   ASSERT_EQ(exit_code(std::system("command -v prusa-slicer >/dev/null 2>&1")), 0)
       << "prusa-slicer is required (scripts/test installs it: MECHFAB_TEST_PACKAGES in scripts/deps.sh)";
   const fs::path out = dir_ / "out";
-  const Outcome build = sh(fmt::format("'{}' build {} -o {}", MECHFAB_CLI, q(test::source_dir() / "examples" / GetParam()),
+  // Up to the chassis: what is printed (the verification has its own tests).
+  const Outcome build = sh(fmt::format("'{}' build {} -o {} --stop-after chassis", MECHFAB_CLI,
+                                       q(test::source_dir() / "examples" / GetParam()),
                                    q(out)),
                        dir_ / "build.log");
   ASSERT_EQ(build.code, 0) << build.output;
@@ -94,6 +96,11 @@ TEST_P(Slicer, ExampleMeshesAreManifoldAndSlice) {
     if (g.contains("absorbed_into")) continue;
     lowest = std::min(lowest, (t + s) * g.at("levels").at(0).get<int>());
     highest = std::max(highest, (t + s) * (g.at("levels").at(1).get<int>() + 1) - s);
+  }
+  if (summary.contains("chassis") && summary.at("chassis").at("present").get<bool>()) {
+    lowest = std::min(lowest, (t + s) * summary.at("chassis").at("levels").at(0).get<int>());
+    highest = std::max(highest, (t + s) * (summary.at("chassis").at("levels").at(1).get<int>() + 1) - s);
+    EXPECT_TRUE(fs::exists(out / "parts" / "chassis.stl"));
   }
   EXPECT_GT(top_layer, highest - lowest - 0.5) << "the parts were not sliced at their own heights";
   EXPECT_LT(top_layer, highest - lowest + 0.5);

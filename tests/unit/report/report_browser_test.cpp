@@ -46,9 +46,14 @@ std::string quoted(const fs::path& p) {
   return out + "'";
 }
 
+json open_file_in_browser(const fs::path& given, const std::string& name, const ReportData* data);
+
 // Writes `data` as report.html into a fresh folder, runs the driver on it and returns its
 // result.json; fails the test (with the driver's stderr) when the browser run fails.
-json open_in_browser(const ReportData& data, const std::string& name) {
+json open_in_browser(const ReportData& data, const std::string& name) { return open_file_in_browser({}, name, &data); }
+
+// The same for a report already on disk (`given`), or for `data` written out.
+json open_file_in_browser(const fs::path& given, const std::string& name, const ReportData* data) {
   const fs::path chromium = on_path("chromium");
   const fs::path node = on_path("node");
   const fs::path modules = test::source_dir() / "report" / "node_modules";
@@ -69,10 +74,10 @@ json open_in_browser(const ReportData& data, const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / fmt::format("mechfab-browser-{}-{}", name, getpid());
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path html = dir / "report.html";
-  {
+  const fs::path html = data ? dir / "report.html" : given;
+  if (data) {
     std::ofstream out(html, std::ios::binary);
-    out << report_html(data);
+    out << report_html(*data);
   }
   const fs::path log = dir / "driver.log";
   const std::string cmd = fmt::format("{} {} {} {} {} {} >{} 2>&1", quoted(node), quoted(driver), quoted(html),
@@ -152,6 +157,32 @@ TEST(ReportBrowser, HostileNamesStayText) {
   // The 3D view still works after all that.
   EXPECT_GT(r["stats"]["paused-1"]["red"].get<double>(), 0.003);
   EXPECT_GT(r["diff"]["playing"].get<double>(), 0.002);
+}
+
+}  // namespace
+}  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// The report `mechfab build` writes for a real example, in the real browser.
+TEST(ReportBrowser, ABuiltExampleReportShowsItsMotion) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-browser-build-{}", getpid());
+  fs::remove_all(out);
+  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' >'{}.log' 2>&1", MECHFAB_CLI,
+                                      (test::source_dir() / "examples" / "three-leg.phn").string(), out.string(),
+                                      out.string());
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_text(out.string() + ".log");
+  ASSERT_TRUE(fs::exists(out / "report.html"));
+  const json r = open_file_in_browser(out / "report.html", "built", nullptr);
+  if (r.is_null()) return;
+  expect_clean_console(r);
+  EXPECT_EQ(r["title"], "mechfab report: three-leg.phn");
+  EXPECT_EQ(r["part_names"].size(), 8u) << "seven parts and the chassis";
+  EXPECT_GT(r["stats"]["playing-1"]["off_background"].get<double>(), 0.05) << "the 3D view draws the mechanism";
+  EXPECT_GT(r["diff"]["playing"].get<double>(), 0.001) << "the mechanism moves";
+  EXPECT_LT(r["diff"]["paused"].get<double>(), 1e-4);
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -1,0 +1,80 @@
+#pragma once
+/// The `chassis` stage (paper §6): a 2D outline found by topology optimisation over every
+/// simulated frame's background joint forces, made into two walls that sandwich the
+/// mechanism, joined by the base block, posts where no part passes, and the background
+/// axles. Millimetres, world frame (the chassis does not move), z as in the geometry stage.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mechfab/error.hpp"
+#include "mechfab/geometry.hpp"
+#include "mechfab/layout.hpp"
+#include "mechfab/observations.hpp"
+#include "mechfab/scene.hpp"
+#include "mechfab/trajectory.hpp"
+
+namespace mechfab {
+
+struct ChassisOptions {
+  GeometryOptions geometry;  ///< scale, levels, clearance, axle, walls (as for the parts)
+  double res_mm = 2.0;       ///< `--chassis-res-mm`: one grid element
+  double margin_mm = 6.0;    ///< design domain beyond everything the mechanism reaches
+  double ring_mm = 2.0;      ///< solid ring around each background axle hole, beyond the axle
+  double iso = 0.25;         ///< contour level of the smoothed densities
+  double start_fraction = 0.10;
+  int max_elements = 40000;  ///< a finer grid is coarsened (with a warning)
+};
+
+struct ChassisAxle {
+  NodeId part = 0;      ///< the part turning on it
+  Vec2 world_mm;
+  Vec2 max_force_n;     ///< the largest reaction over the motion (for the figure)
+  std::vector<std::pair<double, double>> z_mm;  ///< pieces of the axle along z (cut by parts crossing it)
+};
+
+struct Chassis {
+  bool present = false;
+  std::string absent_reason;  ///< when not present
+  // The optimisation (for the report and chassis-density.png).
+  int nx = 0, ny = 0;
+  double res_mm = 0.0;
+  Vec2 origin_mm;
+  std::vector<double> density;        ///< per element, j * nx + i
+  std::vector<std::uint8_t> passive;  ///< 0 design, 1 solid
+  double area_fraction = 0.0;
+  bool connected = false;
+  int optimizations = 0;
+  double compliance = 0.0;
+  int load_frames = 0;
+  bool base_from_scene = false;       ///< supports on the scene's base geoms (else the bottom edge)
+  // The shape.
+  Region outline_mm;                  ///< the wall outline (holes kept)
+  Region base_mm;                     ///< background geoms (the base block, guides)
+  Region posts_mm;                    ///< where no part ever passes: columns joining the walls
+  std::vector<ChassisAxle> axles;
+  int lo = 0, hi = 0;                 ///< wall levels
+  std::vector<Slab> slabs;
+  Mesh mesh;
+  double volume_mm3 = 0.0;
+  bool closed_manifold = false;
+  int components = 0;
+  std::vector<std::string> problems;
+  std::vector<std::string> warnings;
+  double optimize_ms = 0.0;
+};
+
+/// Builds the chassis. Not present (and not an error) when nothing is joined to the
+/// background. Problems (a chassis in pieces, an axle held by nothing) are in `problems`.
+[[nodiscard]] Result<Chassis> build_chassis(const Scene& scene, const Trajectory& trajectory,
+                                            const Observations& observations, const Layout& layout,
+                                            const Geometry& geometry, const ChassisOptions& options,
+                                            Diagnostics& diagnostics);
+
+/// `chassis.svg`: outline, axles (with their largest force) and base, in mm.
+[[nodiscard]] std::string chassis_to_svg(const Chassis& chassis);
+/// `chassis-density.png` (paper Fig. 8): densities in grey, solid passive elements brown,
+/// the final outline in blue, axles red with their largest force.
+[[nodiscard]] std::string chassis_density_png(const Chassis& chassis);
+
+}  // namespace mechfab

@@ -1,0 +1,74 @@
+#pragma once
+/// The `verify` stage (beyond the paper): the printed solids replayed through every
+/// recorded frame. Clearances between solids that must not touch, contacts that must still
+/// happen, hinges that must hold and turn, and printability. Millimetres.
+#include <string>
+#include <vector>
+
+#include "mechfab/chassis.hpp"
+#include "mechfab/error.hpp"
+#include "mechfab/geometry.hpp"
+#include "mechfab/layout.hpp"
+#include "mechfab/observations.hpp"
+#include "mechfab/scene.hpp"
+#include "mechfab/trajectory.hpp"
+
+namespace mechfab {
+
+struct VerifyOptions {
+  GeometryOptions geometry;
+  double bed_x_mm = 200.0;  ///< `--bed-mm`
+  double bed_y_mm = 200.0;
+};
+
+/// The smallest distance between two solids over the motion, at a height both occupy.
+struct PairClearance {
+  NodeId a = 0, b = 0;    ///< kChassisNode for the chassis
+  double min_mm = 0.0;    ///< in the plane (0 and `collision` when they interpenetrate)
+  int frame = 0;          ///< where the minimum is
+  double z_mm = 0.0;      ///< at which height
+  int level = 0;          ///< the depth level of that height
+  bool collision = false;
+  int frames_checked = 0; ///< frames evaluated exactly (the others are bounded by motion)
+};
+
+struct ContactCheck {
+  NodeId a = 0, b = 0;
+  bool ok = false;
+  double gap_mm = 0.0;    ///< smallest in-plane distance at a common height over the motion
+  double z_mm = 0.0;
+};
+
+struct HingeCheck {
+  NodeId owner = 0, other = 0;
+  JointKind kind = JointKind::IncludedHinge;
+  bool axle = false;        ///< the axle is there over the other part's depth
+  bool attached = false;    ///< joined to its owner (on both sides for an inclusion)
+  bool hole_clear = false;  ///< the other part leaves the clearance around it
+  bool ok() const { return axle && attached && hole_clear; }
+};
+
+struct Verification {
+  std::vector<PairClearance> pairs;  ///< pairs that share a height and come near each other
+  std::vector<ContactCheck> contacts;
+  std::vector<HingeCheck> hinges;
+  double min_clearance_mm = 0.0;     ///< over all pairs
+  double min_depth_gap_mm = 0.0;     ///< between solids above one another that overlap in plane
+  Vec2 footprint_mm;                 ///< the assembly's bounding box in the plane
+  bool fits_bed = false;
+  int collisions = 0;
+  int lost_contacts = 0;
+  int bad_hinges = 0;
+  std::vector<std::string> failures;  ///< in words: what failed, where
+  bool ok() const { return failures.empty(); }
+};
+
+[[nodiscard]] Result<Verification> verify(const Scene& scene, const Trajectory& trajectory,
+                                          const Observations& observations, const Geometry& geometry,
+                                          const Chassis* chassis, const VerifyOptions& options);
+
+/// Smallest distance between two regions (0 when they overlap), in their unit; search
+/// stops early once below `stop_below` (then the result is some distance below it).
+[[nodiscard]] double region_distance(const Region& a, const Region& b, double stop_below = 0.0);
+
+}  // namespace mechfab

@@ -1,0 +1,508 @@
+// The chassis stage (paper §6). Steps:
+//  1. the world sweep of every part (its footprint over all frames, dilated by the
+//     clearance plus the sampling step, as in the geometry stage) with its depth range;
+//  2. the design domain: everything the mechanism reaches plus a margin, as a grid;
+//  3. supports on the base (background geoms not joined to moving parts) or, without one,
+//     the bottom edge; solid rings around the background axles and on the base;
+//  4. loads: the reaction of every background joint at every recorded frame, reversed
+//     (what the mechanism does to the chassis), spread on the element's nodes;
+//  5. topology optimisation with the area search (src/chassis/topopt.cpp);
+//  6. the shape: 3x3 box smoothing, marching squares at iso, union with the passive solids;
+//  7. the solid: that outline as a wall below the lowest and above the highest level,
+//     joined through the levels by the base block and by posts where no part ever passes,
+//     and by the background axles, which stop where another part's path crosses them.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "mechfab/chassis.hpp"
+#include "mechfab/polygon.hpp"
+#include "mechfab/topopt.hpp"
+
+namespace mechfab {
+namespace {
+
+constexpr double kArcTol = 0.01;
+
+Loop circle(Vec2 c, double r, int n = 48) {
+  Loop l;
+  const double rr = r / std::cos(std::numbers::pi / n);
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / n;
+    l.push_back({c.x + rr * std::cos(a), c.y + rr * std::sin(a)});
+  }
+  return on_grid(l);
+}
+
+Region scaled_outline(const Geom& g, double k) {
+  Region out;
+  for (const Loop& l : local_outline(g, 96)) {
+    Loop m;
+    for (const Vec2& p : l) m.push_back({p.x * k, p.y * k});
+    out.push_back(std::move(m));
+  }
+  return union_of({out});
+}
+
+Pose2 scaled(Pose2 p, double k) {
+  p.x_m *= k;
+  p.y_m *= k;
+  return p;
+}
+
+struct PartSweep {
+  NodeId node = 0;
+  double z0 = 0.0, z1 = 0.0;  // depth range grown by the spacing
+  Region sweep;               // world, dilated
+};
+
+double radius_of(const Region& r) {
+  double m = 0.0;
+  for (const Loop& l : r)
+    for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
+  return m;
+}
+
+// The union of `shape` (in the part frame) over the motion, world frame, dilated so that it
+// covers the continuous motion with the clearance (see part_solids.cpp).
+Region world_sweep(const Region& shape, const Trajectory& traj, std::size_t index, const GeometryOptions& o) {
+  const double step = o.sweep_step_mm, near = 0.5 * step;
+  const double rm = std::max(1.0, radius_of(shape));
+  std::vector<Region> placed;
+  std::vector<Pose2> kept;
+  Pose2 last;
+  bool have = false;
+  for (std::size_t f = 0; f < traj.frames.size(); ++f) {
+    const Pose2 p = scaled(traj.frames[f].poses[index], o.scale_mm_per_m);
+    auto metric = [&](const Pose2& a, const Pose2& b) {
+      return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) +
+             std::fabs(std::remainder(a.angle_rad - b.angle_rad, 2.0 * std::numbers::pi)) * rm;
+    };
+    if (have && f + 1 < traj.frames.size() && metric(p, last) < step) continue;
+    last = p;
+    have = true;
+    if (std::any_of(kept.begin(), kept.end(), [&](const Pose2& q) { return metric(p, q) < near; })) continue;
+    kept.push_back(p);
+    placed.push_back(transformed(shape, p));
+  }
+  return cleaned(offset(cleaned(union_of(placed), 1e-3), o.clearance_mm + step + 2e-3, kArcTol), 1e-3);
+}
+
+// Marching squares on node values (the inside is value >= iso), as the union of each
+// cell's inside polygon: corners inside and the crossings on its edges, in order.
+Region iso_region(const std::vector<double>& node_value, int nx, int ny, double h, Vec2 origin, double iso) {
+  std::vector<Region> cells;
+  auto at = [&](int i, int j) { return node_value[static_cast<std::size_t>(j * (nx + 1) + i)]; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int ci[4] = {i, i + 1, i + 1, i}, cj[4] = {j, j, j + 1, j + 1};
+      double v[4];
+      int inside = 0;
+      for (int k = 0; k < 4; ++k) inside += (v[k] = at(ci[k], cj[k])) >= iso;
+      if (inside == 0) continue;
+      Loop l;
+      for (int k = 0; k < 4; ++k) {
+        const int n = (k + 1) % 4;
+        const Vec2 a{origin.x + ci[k] * h, origin.y + cj[k] * h}, b{origin.x + ci[n] * h, origin.y + cj[n] * h};
+        if (v[k] >= iso) l.push_back(a);
+        if ((v[k] >= iso) != (v[n] >= iso)) {
+          const double t = (iso - v[k]) / (v[n] - v[k]);
+          l.push_back({a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)});
+        }
+      }
+      if (l.size() >= 3) cells.push_back({l});
+    }
+  return cleaned(union_of(cells), 0.02);
+}
+
+class Builder {
+ public:
+  Builder(const Scene& scene, const Trajectory& traj, const Observations& obs, const Layout& layout,
+          const Geometry& geo, const ChassisOptions& opt)
+      : scene_(scene), traj_(traj), obs_(obs), layout_(layout), geo_(geo), o_(opt), g_(opt.geometry) {}
+
+  Result<Chassis> run() {
+    Chassis c;
+    auto civ = layout_.intervals.find(kChassisNode);
+    std::map<GeomId, std::size_t> at;
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) at[traj_.geoms[k]] = k;
+    // Background axles: hinges between a part and the background.
+    auto is_background = [&](GeomId id) {
+      if (id == 0) return true;
+      auto it = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == id; });
+      return it == scene_.geoms.end() || it->body == 0;
+    };
+    std::set<NodeId> parts(obs_.parts.begin(), obs_.parts.end());
+    for (std::size_t h = 0; h < scene_.hinges.size(); ++h) {
+      const Hinge& hg = scene_.hinges[h];
+      const bool b0 = is_background(hg.geom0), b1 = is_background(hg.geom1);
+      if (b0 == b1) continue;
+      const GeomId p = b0 ? hg.geom1 : hg.geom0;
+      if (!parts.count(p)) continue;
+      const Pose2 rest = scaled(traj_.frames[0].poses[at.at(p)], g_.scale_mm_per_m);
+      const Vec2 local = b0 ? hg.anchor1_m : hg.anchor0_m;
+      c.axles.push_back({p, apply(rest, {local.x * g_.scale_mm_per_m, local.y * g_.scale_mm_per_m}), {}, {}});
+    }
+    if (c.axles.empty() || civ == layout_.intervals.end()) {
+      c.absent_reason = "nothing is joined to the background: the mechanism has no chassis (it is a free assembly)";
+      return c;
+    }
+    c.present = true;
+    c.lo = civ->second.l;
+    c.hi = civ->second.h;
+    // 1. Sweeps of every part, world frame.
+    for (const PartSolid& p : geo_.parts) {
+      if (p.mesh.triangles.empty()) continue;
+      std::vector<Region> footprint;
+      double z0 = 1e300, z1 = -1e300;
+      for (const Slab& s : p.slabs) {
+        footprint.push_back(s.bottom);
+        footprint.push_back(s.top);
+        z0 = std::min(z0, s.z0_mm);
+        z1 = std::max(z1, s.z1_mm);
+      }
+      sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
+                         world_sweep(union_of(footprint), traj_, at.at(p.node), g_)});
+      if (p.has_fins)
+        fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm,
+                         world_sweep(p.fin, traj_, at.at(p.node), g_)});
+    }
+    // The base: background geoms (glued to the background, not turning on anything).
+    std::vector<Region> base;
+    for (const Geom& g : scene_.geoms)
+      if (g.body == 0 && !std::count(scene_.excluded.begin(), scene_.excluded.end(), g.id))
+        base.push_back(transformed(scaled_outline(g, g_.scale_mm_per_m),
+                                   Pose2{g.pos_m.x * g_.scale_mm_per_m, g.pos_m.y * g_.scale_mm_per_m, g.angle_rad}));
+    c.base_mm = union_of(base);
+    c.base_from_scene = !c.base_mm.empty();
+    // 2. Domain.
+    Box2 box = bounds(c.base_mm);
+    auto grow = [&](const Box2& b) {
+      if (b.empty()) return;
+      box.min = {std::min(box.min.x, b.min.x), std::min(box.min.y, b.min.y)};
+      box.max = {std::max(box.max.x, b.max.x), std::max(box.max.y, b.max.y)};
+    };
+    for (const PartSweep& s : sweeps_) grow(bounds(s.sweep));
+    for (const ChassisAxle& a : c.axles) grow({a.world_mm, a.world_mm});
+    const double m = o_.margin_mm;
+    box.min = {box.min.x - m, box.min.y - m};
+    box.max = {box.max.x + m, box.max.y + m};
+    c.res_mm = o_.res_mm;
+    while ((box.width() / c.res_mm) * (box.height() / c.res_mm) > o_.max_elements) c.res_mm *= 1.25;
+    if (c.res_mm != o_.res_mm)
+      c.warnings.push_back(fmt::format("the chassis grid was coarsened from {:.2f} to {:.2f} mm per element (at most "
+                                       "{} elements)",
+                                       o_.res_mm, c.res_mm, o_.max_elements));
+    c.nx = std::max(2, static_cast<int>(std::ceil(box.width() / c.res_mm)));
+    c.ny = std::max(2, static_cast<int>(std::ceil(box.height() / c.res_mm)));
+    c.origin_mm = box.min;
+    if (auto r = optimize(c); !r) return std::unexpected(r.error());
+    shape(c);
+    solid(c);
+    auto mesh = mesh_stack(c.slabs);
+    if (!mesh) return std::unexpected(mesh.error());
+    c.mesh = std::move(*mesh);
+    c.volume_mm3 = mesh_volume(c.mesh);
+    c.closed_manifold = is_closed_manifold(c.mesh);
+    c.components = mesh_components(c.mesh);
+    if (!c.closed_manifold) c.problems.push_back("the chassis mesh is not a closed 2-manifold");
+    if (c.components != 1) c.problems.push_back(fmt::format("the chassis is in {} pieces", c.components));
+    return c;
+  }
+
+ private:
+  Vec2 element_center(const Chassis& c, int i, int j) const {
+    return {c.origin_mm.x + (i + 0.5) * c.res_mm, c.origin_mm.y + (j + 0.5) * c.res_mm};
+  }
+
+  Result<void> optimize(Chassis& c) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int nx = c.nx, ny = c.ny;
+    TopOptProblem p;
+    p.nx = nx;
+    p.ny = ny;
+    p.h_mm = c.res_mm;
+    p.thickness_mm = g_.thickness_mm;
+    p.passive.assign(static_cast<std::size_t>(nx * ny), 0);
+    c.passive.assign(static_cast<std::size_t>(nx * ny), 0);
+    const double ring = g_.axle_mm / 2.0 + o_.ring_mm;
+    std::vector<std::vector<int>> groups(c.axles.size());
+    std::vector<int> base_elements;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const Vec2 q = element_center(c, i, j);
+        const int e = j * nx + i;
+        for (std::size_t a = 0; a < c.axles.size(); ++a)
+          if (std::hypot(q.x - c.axles[a].world_mm.x, q.y - c.axles[a].world_mm.y) <= ring + 0.5 * c.res_mm) {
+            p.passive[static_cast<std::size_t>(e)] = 1;
+            groups[a].push_back(e);
+          }
+        if (!c.base_mm.empty() && locate_in(q, c.base_mm)) {
+          p.passive[static_cast<std::size_t>(e)] = 1;
+          base_elements.push_back(e);
+        }
+      }
+    // Supports: the nodes of the base elements, else the bottom edge.
+    std::set<int> fixed_nodes;
+    for (const int e : base_elements) {
+      const int i = e % nx, j = e / nx;
+      for (const int n : {j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i, (j + 1) * (nx + 1) + i + 1})
+        fixed_nodes.insert(n);
+    }
+    if (fixed_nodes.empty()) {
+      for (int i = 0; i <= nx; ++i) fixed_nodes.insert(i);
+      c.warnings.push_back("the scene has no base (no geom glued to the background): the chassis is supported on "
+                           "the bottom edge of its domain");
+    }
+    for (const int n : fixed_nodes) p.fixed_dofs.insert(p.fixed_dofs.end(), {2 * n, 2 * n + 1});
+    // Loads: every frame, every background joint; the chassis receives the opposite force.
+    std::map<int, std::size_t> joint_axle;  // trajectory joint -> axle (nearest at rest)
+    for (const Frame& f : traj_.frames) {
+      std::vector<std::pair<int, double>> load;
+      for (const JointLoad& l : f.loads) {
+        const Vec2 w{l.point_m.x * g_.scale_mm_per_m, l.point_m.y * g_.scale_mm_per_m};
+        const double fx = -l.force_n.x, fy = -l.force_n.y;
+        if (!std::isfinite(fx) || !std::isfinite(fy) || (fx == 0.0 && fy == 0.0)) continue;
+        const double u = (w.x - c.origin_mm.x) / c.res_mm, v = (w.y - c.origin_mm.y) / c.res_mm;
+        const int i = std::clamp(static_cast<int>(std::floor(u)), 0, nx - 1);
+        const int j = std::clamp(static_cast<int>(std::floor(v)), 0, ny - 1);
+        const double s = std::clamp(u - i, 0.0, 1.0), t = std::clamp(v - j, 0.0, 1.0);
+        const int nodes[4] = {j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i};
+        const double wts[4] = {(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
+        for (int k = 0; k < 4; ++k) {
+          if (wts[k] == 0.0) continue;
+          load.push_back({2 * nodes[k], wts[k] * fx});
+          load.push_back({2 * nodes[k] + 1, wts[k] * fy});
+        }
+        // The largest force at each axle, for the figures.
+        std::size_t best = 0;
+        double bd = 1e300;
+        for (std::size_t a = 0; a < c.axles.size(); ++a) {
+          const double d = std::hypot(c.axles[a].world_mm.x - w.x, c.axles[a].world_mm.y - w.y);
+          if (d < bd) bd = d, best = a;
+        }
+        Vec2& mf = c.axles[best].max_force_n;
+        if (std::hypot(fx, fy) > std::hypot(mf.x, mf.y)) mf = {fx, fy};
+      }
+      if (!load.empty()) p.loads.push_back(std::move(load));
+    }
+    c.load_frames = static_cast<int>(p.loads.size());
+    if (p.loads.empty()) {
+      // A mechanism at rest with no weight still needs a chassis: load the axles evenly.
+      std::vector<std::pair<int, double>> load;
+      for (const auto& g : groups)
+        if (!g.empty()) load.push_back({2 * ((g[g.size() / 2] / nx) * (nx + 1) + g[g.size() / 2] % nx) + 1, -1.0});
+      p.loads.push_back(load);
+      c.warnings.push_back("no force reached the background in the simulation: the chassis is optimised for a unit "
+                           "weight on each axle");
+    }
+    std::vector<std::vector<int>> must;
+    for (auto& g : groups)
+      if (!g.empty()) must.push_back(g);
+    if (!base_elements.empty()) must.push_back(base_elements);
+    // Connectivity is judged on the field the outline is contoured from (3x3 smoothed): thin
+    // members that smoothing erases must not count.
+    AreaSearchOptions ao;
+    ao.smoothed = true;
+    auto r = search_area(p, must, o_.iso, o_.start_fraction, ao);
+    if (!r) return std::unexpected(r.error());
+    c.density = r->density;
+    c.area_fraction = r->volume_fraction;
+    c.connected = r->connected;
+    c.optimizations = r->optimizations;
+    c.compliance = r->compliance;
+    c.passive = p.passive;
+    c.optimize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!c.connected)
+      c.problems.push_back(fmt::format("even at {:.0f} % of the domain the optimised chassis does not join every "
+                                       "axle and the base",
+                                       100.0 * o_.start_fraction));
+    return {};
+  }
+
+  // A region's pieces: each outer loop with the holes inside it.
+  static std::vector<Region> pieces(const Region& r) {
+    std::vector<Region> out;
+    std::vector<const Loop*> holes;
+    for (const Loop& l : r) {
+      if (region_area({l}) > 0.0) out.push_back({l});
+      else holes.push_back(&l);
+    }
+    for (const Loop* h : holes) {
+      // The smallest outer loop around the hole owns it.
+      Region* owner = nullptr;
+      double best = 1e300;
+      for (Region& o : out)
+        if (locate_in(h->front(), {o.front()}) && region_area({o.front()}) < best) best = region_area({o.front()}), owner = &o;
+      if (owner) owner->push_back(*h);
+    }
+    return out;
+  }
+
+  static bool locate_in(Vec2 q, const Region& r) {
+    int winding = 0;
+    for (const Loop& l : r) {
+      const std::size_t n = l.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec2 a = l[k], b = l[(k + 1) % n];
+        if ((a.y <= q.y) != (b.y <= q.y)) {
+          const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
+          if (x > q.x) winding += b.y > a.y ? 1 : -1;
+        }
+      }
+    }
+    return winding != 0;
+  }
+
+  void shape(Chassis& c) {
+    const int nx = c.nx, ny = c.ny;
+    // 3x3 box smoothing of the element densities, then node values by averaging.
+    const std::vector<double> smooth = box_smoothed(nx, ny, c.density);
+    std::vector<double> node(static_cast<std::size_t>((nx + 1) * (ny + 1)), 0.0);
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        double s = 0.0;
+        int n = 0;
+        for (const auto& [a, b] : {std::pair{i - 1, j - 1}, {i, j - 1}, {i - 1, j}, {i, j}}) {
+          if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
+          s += smooth[static_cast<std::size_t>(b * nx + a)];
+          ++n;
+        }
+        node[static_cast<std::size_t>(j * (nx + 1) + i)] = n ? s / n : 0.0;
+      }
+    Region outline = iso_region(node, nx, ny, c.res_mm, c.origin_mm, o_.iso);
+    // The elements at or above iso themselves, as squares: the search found them joined
+    // (4-connected), and node averaging in the contour must not break a thin member.
+    std::vector<Region> squares{outline};
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (smooth[static_cast<std::size_t>(j * nx + i)] >= o_.iso) {
+          const double x0 = c.origin_mm.x + i * c.res_mm, y0 = c.origin_mm.y + j * c.res_mm;
+          squares.push_back({{{x0, y0}, {x0 + c.res_mm, y0}, {x0 + c.res_mm, y0 + c.res_mm}, {x0, y0 + c.res_mm}}});
+        }
+    // A morphological closing joins squares that only touch at a corner (an extruded pinch
+    // would share one edge between four faces) and rounds the steps.
+    const double close = 0.25 * c.res_mm;
+    outline = offset(offset(union_of(squares), close, kArcTol), -close, kArcTol);
+    // The passive solids exactly: rings around the axles and the base.
+    std::vector<Region> solid{outline, c.base_mm};
+    for (const ChassisAxle& a : c.axles) solid.push_back({circle(a.world_mm, g_.axle_mm / 2.0 + o_.ring_mm)});
+    // Islands of material that hold no axle and no base would print as loose pieces.
+    std::vector<Vec2> anchors;
+    for (const ChassisAxle& a : c.axles) anchors.push_back(a.world_mm);
+    for (const Loop& l : c.base_mm)
+      if (region_area({l}) > 0.0) anchors.push_back(l.front());
+    std::vector<Region> kept;
+    int dropped = 0;
+    for (const Region& piece : pieces(union_of(solid))) {
+      const bool holds = std::any_of(anchors.begin(), anchors.end(), [&](Vec2 q) {
+        return locate_in(q, piece) || region_area(intersection(piece, {circle(q, 0.05, 8)})) > 0.0;
+      });
+      if (holds) kept.push_back(piece);
+      else ++dropped;
+    }
+    if (dropped > 0)
+      c.warnings.push_back(fmt::format("{} island(s) of the optimised chassis that hold no axle and no base were left out",
+                                       dropped));
+    c.outline_mm = union_of(kept);
+    // Posts: inside the outline where no part ever passes, thick enough to print.
+    std::vector<Region> all;
+    for (const PartSweep& s : sweeps_) all.push_back(s.sweep);
+    const Region free = difference(c.outline_mm, union_of(all));
+    const double w = std::max(g_.min_wall_mm, 1.5);
+    c.posts_mm = intersection(free, offset(offset(free, -w, kArcTol), w, kArcTol));
+  }
+
+  void solid(Chassis& c) {
+    const double wall0_top = level_top_mm(c.lo, g_), wall1_bottom = level_bottom_mm(c.hi, g_);
+    // Axles: from wall to wall, except where another part's path crosses them.
+    const double r = g_.axle_mm / 2.0;
+    for (ChassisAxle& a : c.axles) {
+      std::vector<std::pair<double, double>> blocked;
+      const Region disc{circle(a.world_mm, r + g_.clearance_mm)};
+      for (const PartSweep& sw : sweeps_)
+        if (sw.node != a.part && region_area(intersection(disc, sw.sweep)) > 1e-6) blocked.push_back({sw.z0, sw.z1});
+      std::sort(blocked.begin(), blocked.end());
+      double z = wall0_top;
+      for (const auto& [b0, b1] : blocked) {
+        if (b0 > z) a.z_mm.push_back({z, b0});
+        z = std::max(z, b1);
+      }
+      if (z < wall1_bottom) a.z_mm.push_back({z, wall1_bottom});
+      // Pieces between two crossing parts touch no wall: they would be loose pins.
+      std::erase_if(a.z_mm, [&](const auto& piece) { return piece.first != wall0_top && piece.second != wall1_bottom; });
+      // A piece touching neither wall holds nothing.
+      if (a.z_mm.empty())
+        c.problems.push_back(fmt::format("the background axle of {} is cut by other parts on both sides: nothing "
+                                         "holds it",
+                                         node_name(a.part)));
+    }
+    std::set<double> zs{level_bottom_mm(c.lo, g_), wall0_top, wall1_bottom, level_top_mm(c.hi, g_)};
+    for (const PartSweep& sw : sweeps_) zs.insert({sw.z0, sw.z1});
+    for (const PartSweep& sw : fins_) zs.insert({sw.z0, sw.z1});
+    for (const ChassisAxle& a : c.axles)
+      for (const auto& [z0, z1] : a.z_mm) zs.insert({z0, z1});
+    std::set<double> snapped;
+    for (const double v : zs)
+      if (v >= level_bottom_mm(c.lo, g_) - 1e-9 && v <= level_top_mm(c.hi, g_) + 1e-9)
+        snapped.insert(std::round(v * 1e6) / 1e6);
+    const std::vector<double> z(snapped.begin(), snapped.end());
+    const Region columns = union_of({c.base_mm, c.posts_mm});
+    for (std::size_t k = 0; k + 1 < z.size(); ++k) {
+      const double z0 = z[k], z1 = z[k + 1], zm = 0.5 * (z0 + z1);
+      // Walls on the chassis' own levels, columns between; both give way to every part
+      // whose depth range reaches this height (a part interacting with the chassis shares
+      // a wall's level).
+      const bool wall = zm < wall0_top || zm > wall1_bottom;
+      Region region = wall ? c.outline_mm : columns;
+      {
+        std::vector<Region> cut;
+        for (const PartSweep& sw : sweeps_)
+          if (zm > sw.z0 && zm < sw.z1) cut.push_back(sw.sweep);
+        for (const PartSweep& sw : fins_)
+          if (zm > sw.z0 && zm < sw.z1) cut.push_back(sw.sweep);
+        if (!cut.empty()) region = difference(region, union_of(cut));
+        std::vector<Region> with{region};
+        for (const ChassisAxle& a : c.axles)
+          for (const auto& [a0, a1] : a.z_mm)
+            if (zm > a0 && zm < a1) with.push_back({circle(a.world_mm, r)});
+        if (with.size() > 1) region = union_of(with);
+      }
+      if (region.empty()) continue;
+      if (!c.slabs.empty() && c.slabs.back().z1_mm == z0 && c.slabs.back().bottom == region) {
+        c.slabs.back().z1_mm = z1;
+        continue;
+      }
+      c.slabs.push_back({z0, z1, region, region});
+    }
+  }
+
+  const Scene& scene_;
+  const Trajectory& traj_;
+  const Observations& obs_;
+  const Layout& layout_;
+  const Geometry& geo_;
+  const ChassisOptions& o_;
+  const GeometryOptions& g_;
+  std::vector<PartSweep> sweeps_, fins_;
+};
+
+}  // namespace
+
+Result<Chassis> build_chassis(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
+                              const Layout& layout, const Geometry& geometry, const ChassisOptions& options,
+                              Diagnostics& diagnostics) {
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
+  Builder b(scene, trajectory, observations, layout, geometry, options);
+  auto c = b.run();
+  if (!c) return c;
+  for (const std::string& w : c->warnings) diagnostics.warn("chassis", w);
+  return c;
+}
+
+}  // namespace mechfab

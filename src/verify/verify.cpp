@@ -1,0 +1,570 @@
+// The verify stage: the final solids replayed through every recorded frame.
+//
+// Clearance of a pair (A, B) at a height both occupy: in A's frame, B's cross-section is
+// placed by the relative pose of each frame and its distance to A's cross-section measured
+// exactly (edge grid, segment distances, containment). Frames are not skipped blindly:
+// after measuring d at frame f, frame g is skipped only while d minus the largest motion of
+// any point of B relative to A between f and g stays above the smallest clearance found
+// so far minus 0.1 mm — so the minimum over every recorded frame is exact to within
+// 0.1 mm, and a collision (distance 0) can never be skipped.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "mechfab/verify.hpp"
+
+namespace mechfab {
+namespace {
+
+double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+double point_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+  double t = l2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+}
+
+bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = cross(a, b, c), d2 = cross(a, b, d), d3 = cross(c, d, a), d4 = cross(c, d, b);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0;
+}
+
+double segment_segment(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  if (segments_cross(a, b, c, d)) return 0.0;
+  return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)});
+}
+
+bool inside(Vec2 q, const Region& r) {
+  int winding = 0;
+  for (const Loop& l : r)
+    for (std::size_t k = 0, n = l.size(); k < n; ++k) {
+      const Vec2 a = l[k], b = l[(k + 1) % n];
+      if ((a.y <= q.y) != (b.y <= q.y)) {
+        const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
+        if (x > q.x) winding += b.y > a.y ? 1 : -1;
+      }
+    }
+  return winding != 0;
+}
+
+// The edges of a static region in a uniform grid, for distance queries of moving ones.
+class EdgeGrid {
+ public:
+  explicit EdgeGrid(const Region& r) : region_(r) {
+    box_ = bounds(r);
+    for (const Loop& l : r)
+      for (std::size_t k = 0; k < l.size(); ++k) edges_.push_back({l[k], l[(k + 1) % l.size()]});
+    const double w = std::max(box_.width(), 1e-6), h = std::max(box_.height(), 1e-6);
+    const double cells = std::clamp(static_cast<double>(edges_.size()), 1.0, 4096.0);
+    cell_ = std::max(std::sqrt(w * h / cells), 1e-3);
+    nx_ = static_cast<int>(w / cell_) + 1;
+    ny_ = static_cast<int>(h / cell_) + 1;
+    grid_.resize(static_cast<std::size_t>(nx_ * ny_));
+    for (std::size_t e = 0; e < edges_.size(); ++e) {
+      const auto& [a, b] = edges_[e];
+      const auto [i0, j0] = cell(std::min(a.x, b.x), std::min(a.y, b.y));
+      const auto [i1, j1] = cell(std::max(a.x, b.x), std::max(a.y, b.y));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) grid_[static_cast<std::size_t>(j * nx_ + i)].push_back(static_cast<int>(e));
+    }
+    stamp_.assign(edges_.size(), 0);
+  }
+
+  const Box2& box() const { return box_; }
+  bool empty() const { return edges_.empty(); }
+
+  // Distance from `other` to the region, looking no farther than `cap` (returns cap then).
+  // With `near`, also the vertices (loop, index) of the edges of `other` that come within
+  // `near_radius` of the region.
+  double distance(const Region& other, double cap, std::vector<std::pair<std::size_t, std::size_t>>* near = nullptr,
+                  double near_radius = 0.0) {
+    double best = near ? std::max(cap, near_radius) : cap;
+    std::size_t loop_index = 0;
+    ++tick_;
+    double found = best;
+    for (const Loop& l : other) {
+      for (std::size_t k = 0; k < l.size() && (found > 0.0 || near); ++k) {
+        const double reach = near ? std::max(found, near_radius) : found;
+        const Vec2 a = l[k], b = l[(k + 1) % l.size()];
+        if (std::max(a.x, b.x) < box_.min.x - reach || std::min(a.x, b.x) > box_.max.x + reach ||
+            std::max(a.y, b.y) < box_.min.y - reach || std::min(a.y, b.y) > box_.max.y + reach)
+          continue;
+        const auto [i0, j0] = cell(std::min(a.x, b.x) - reach, std::min(a.y, b.y) - reach);
+        const auto [i1, j1] = cell(std::max(a.x, b.x) + reach, std::max(a.y, b.y) + reach);
+        ++tick_;
+        double edge_best = reach;
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i)
+            for (const int e : grid_[static_cast<std::size_t>(j * nx_ + i)]) {
+              if (stamp_[static_cast<std::size_t>(e)] == tick_) continue;
+              stamp_[static_cast<std::size_t>(e)] = tick_;
+              const auto& [c, d] = edges_[static_cast<std::size_t>(e)];
+              edge_best = std::min(edge_best, segment_segment(a, b, c, d));
+            }
+        found = std::min(found, edge_best);
+        if (near && edge_best < near_radius) {
+          near->push_back({loop_index, k});
+          near->push_back({loop_index, (k + 1) % l.size()});
+        }
+      }
+      ++loop_index;
+    }
+    best = std::min(found, cap);
+    if (best > 0.0) {  // no edge near: one may still lie wholly inside the other
+      for (const Loop& l : other)
+        if (!l.empty() && inside(l.front(), region_)) return 0.0;
+      for (const Loop& l : region_)
+        if (!l.empty() && inside(l.front(), other)) return 0.0;
+    }
+    return best;
+  }
+
+ private:
+  std::pair<int, int> cell(double x, double y) const {
+    return {std::clamp(static_cast<int>((x - box_.min.x) / cell_), 0, nx_ - 1),
+            std::clamp(static_cast<int>((y - box_.min.y) / cell_), 0, ny_ - 1)};
+  }
+  Region region_;
+  Box2 box_;
+  std::vector<std::pair<Vec2, Vec2>> edges_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::vector<int>> grid_;
+  std::vector<unsigned> stamp_;
+  unsigned tick_ = 0;
+};
+
+// A solid for the replay: its slabs, where it is at each frame (mm), and what it is.
+struct Body {
+  NodeId node = 0;
+  std::int64_t scene_body = -1;  // Algodoo body (rigid partners share it); -1 chassis
+  const std::vector<Slab>* slabs = nullptr;
+  std::vector<Pose2> poses;      // per frame; one entry for the chassis (identity)
+  double radius = 0.0;           // farthest material point from the frame origin
+  double z0 = 0.0, z1 = 0.0;
+  const Pose2& pose(std::size_t f) const { return poses.size() == 1 ? poses[0] : poses[f]; }
+};
+
+// The cross-section of a slab at height z (ruled walls: corresponding vertices interpolate).
+Region section(const Slab& s, double z) {
+  if (s.bottom == s.top) return s.bottom;
+  const double t = std::clamp((z - s.z0_mm) / (s.z1_mm - s.z0_mm), 0.0, 1.0);
+  Region out = s.bottom;
+  for (std::size_t l = 0; l < out.size(); ++l)
+    for (std::size_t k = 0; k < out[l].size(); ++k) {
+      out[l][k].x += t * (s.top[l][k].x - s.bottom[l][k].x);
+      out[l][k].y += t * (s.top[l][k].y - s.bottom[l][k].y);
+    }
+  return out;
+}
+
+const Slab* slab_at(const std::vector<Slab>& slabs, double z) {
+  for (const Slab& s : slabs)
+    if (z > s.z0_mm && z < s.z1_mm) return &s;
+  return nullptr;
+}
+
+double radius_of(const std::vector<Slab>& slabs) {
+  double m = 0.0;
+  for (const Slab& s : slabs)
+    for (const Region* r : {&s.bottom, &s.top})
+      for (const Loop& l : *r)
+        for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
+  return m;
+}
+
+double motion(const Pose2& a, const Pose2& b, double r) {
+  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) +
+         std::fabs(std::remainder(a.angle_rad - b.angle_rad, 2.0 * std::numbers::pi)) * r;
+}
+
+// Heights both bodies occupy: the ends (just inside) of each overlap of their slabs.
+std::vector<double> shared_heights(const Body& a, const Body& b) {
+  std::set<double> zs;
+  for (const Slab& s : *a.slabs)
+    for (const Slab& t : *b.slabs) {
+      const double lo = std::max(s.z0_mm, t.z0_mm), hi = std::min(s.z1_mm, t.z1_mm);
+      if (hi - lo <= 1e-6) continue;
+      const double e = std::min(1e-3, 0.25 * (hi - lo));
+      zs.insert({lo + e, hi - e});
+    }
+  return {zs.begin(), zs.end()};
+}
+
+class Verifier {
+ public:
+  Verifier(const Scene& scene, const Trajectory& traj, const Observations& obs, const Geometry& geo,
+           const Chassis* chassis, const VerifyOptions& opt)
+      : scene_(scene), traj_(traj), obs_(obs), geo_(geo), chassis_(chassis), o_(opt) {}
+
+  Verification run() {
+    bodies();
+    clearances();
+    contacts();
+    hinges();
+    printability();
+    v_.collisions = static_cast<int>(std::count_if(v_.pairs.begin(), v_.pairs.end(), [](const PairClearance& p) { return p.collision; }));
+    for (const PairClearance& p : v_.pairs)
+      if (p.collision)
+        v_.failures.push_back(fmt::format("{} and {} collide at frame {} (t = {:.3f} s), z = {:.2f} mm (level {})",
+                                          node_name(p.a), node_name(p.b), p.frame, traj_.frames[static_cast<std::size_t>(p.frame)].time_s,
+                                          p.z_mm, p.level));
+    return std::move(v_);
+  }
+
+ private:
+  void bodies() {
+    std::map<GeomId, std::size_t> at;
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) at[traj_.geoms[k]] = k;
+    const double k = o_.geometry.scale_mm_per_m;
+    for (const PartSolid& p : geo_.parts) {
+      if (p.mesh.triangles.empty()) continue;
+      Body b;
+      b.node = p.node;
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == p.node; });
+      b.scene_body = g == scene_.geoms.end() ? -2 : g->body;
+      b.slabs = &p.slabs;
+      for (const Frame& f : traj_.frames) {
+        Pose2 q = f.poses[at.at(p.node)];
+        q.x_m *= k;
+        q.y_m *= k;
+        b.poses.push_back(q);
+      }
+      b.radius = radius_of(p.slabs);
+      b.z0 = p.slabs.front().z0_mm;
+      b.z1 = p.slabs.back().z1_mm;
+      bodies_.push_back(std::move(b));
+    }
+    if (chassis_ && chassis_->present && !chassis_->slabs.empty()) {
+      Body b;
+      b.node = kChassisNode;
+      b.slabs = &chassis_->slabs;
+      b.poses = {Pose2{}};
+      b.radius = radius_of(chassis_->slabs);
+      b.z0 = chassis_->slabs.front().z0_mm;
+      b.z1 = chassis_->slabs.back().z1_mm;
+      bodies_.push_back(std::move(b));
+    }
+  }
+
+  bool must_not_touch(const Body& a, const Body& b) const {
+    return !(a.scene_body > 0 && a.scene_body == b.scene_body);  // rigid partners are fused
+  }
+
+  int level_of(double z) const {
+    return static_cast<int>(std::floor(z / (o_.geometry.thickness_mm + o_.geometry.spacing_mm)));
+  }
+
+  // Smallest clearance between b and a (in a's frame) at height z over every frame.
+  // After an exact measurement d at frame f, frame g is skipped while neither the edges of b
+  // near a (within d + kFar) nor the far ones can have closed the gap to below the best so
+  // far minus kTol: the near ones by their own largest displacement (a rigid motion moves a
+  // segment's points no more than its ends), the far ones by b's farthest point's.
+  PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
+    constexpr double kFar = 2.0, kTol = 0.1;
+    PairClearance out{a.node, b.node, report_cap, 0, z, level_of(z), false, 0};
+    const Slab* sa = slab_at(*a.slabs, z);
+    const Slab* sb = slab_at(*b.slabs, z);
+    if (!sa || !sb) return out;
+    EdgeGrid grid(section(*sa, z));
+    const Region rb = section(*sb, z);
+    if (grid.empty() || rb.empty()) return out;
+    const double rb_max = std::max(1.0, radius_of({*sb}));
+    const std::size_t n = traj_.frames.size();
+    double best = report_cap;
+    std::size_t f = 0;
+    std::vector<std::pair<std::size_t, std::size_t>> near;
+    while (f < n) {
+      const Pose2 rel = compose(inverse(a.pose(f)), b.pose(f));
+      const Box2& box = grid.box();
+      const double cx = std::clamp(rel.x_m, box.min.x, box.max.x), cy = std::clamp(rel.y_m, box.min.y, box.max.y);
+      double d;
+      near.clear();
+      bool measured = false;
+      if (std::hypot(rel.x_m - cx, rel.y_m - cy) > rb_max + report_cap) {
+        d = std::hypot(rel.x_m - cx, rel.y_m - cy) - rb_max;
+      } else {
+        d = grid.distance(transformed(rb, rel), report_cap, &near, report_cap + kFar);
+        measured = true;
+        ++out.frames_checked;
+      }
+      if (d < best) {
+        best = d;
+        out.frame = static_cast<int>(f);
+      }
+      if (best <= 0.0) break;
+      const double floor_ = std::max(best - kTol, 0.5 * best);  // never skip past a collision
+      std::sort(near.begin(), near.end());
+      near.erase(std::unique(near.begin(), near.end()), near.end());
+      std::size_t g = f + 1;
+      for (; g < n; ++g) {
+        const Pose2 rg = compose(inverse(a.pose(g)), b.pose(g));
+        const double all = motion(rg, rel, rb_max);
+        if (!measured) {
+          if (d - all <= floor_) break;
+          continue;
+        }
+        if (d + kFar - all <= floor_) break;  // a far edge may have come near
+        double moved = 0.0;
+        for (const auto& [li, vi] : near) {
+          const Vec2 p = rb[li][vi];
+          const Vec2 u = apply(rel, p), w = apply(rg, p);
+          moved = std::max(moved, std::hypot(u.x - w.x, u.y - w.y));
+        }
+        if (std::min(d, report_cap) - moved <= floor_) break;
+      }
+      f = g;
+    }
+    out.min_mm = std::max(0.0, best);
+    out.collision = best <= 0.0;
+    return out;
+  }
+
+  void clearances() {
+    const double cap = 3.0;  // clearances above this are not interesting
+    v_.min_clearance_mm = cap;
+    v_.min_depth_gap_mm = std::numeric_limits<double>::infinity();
+    // The work: every pair that can come near, each height both occupy — once per distinct
+    // pair of cross-sections (prisms give the same section all along a slab).
+    struct Job {
+      std::size_t i, j;
+      double z;
+    };
+    std::vector<Job> jobs;
+    for (std::size_t i = 0; i < bodies_.size(); ++i)
+      for (std::size_t j = i + 1; j < bodies_.size(); ++j) {
+        const Body &a = bodies_[i], &b = bodies_[j];
+        if (!must_not_touch(a, b)) continue;
+        bool near = false;
+        for (std::size_t f = 0; f < traj_.frames.size() && !near; f += 1) {
+          const Pose2 &pa = a.pose(f), &pb = b.pose(f);
+          near = std::hypot(pa.x_m - pb.x_m, pa.y_m - pb.y_m) <= a.radius + b.radius + cap;
+        }
+        if (!near) continue;
+        const std::vector<double> zs = shared_heights(a, b);
+        if (zs.empty()) {
+          double gap = std::numeric_limits<double>::infinity();
+          for (const Slab& s : *a.slabs)
+            for (const Slab& t : *b.slabs) gap = std::min({gap, std::fabs(s.z0_mm - t.z1_mm), std::fabs(t.z0_mm - s.z1_mm)});
+          v_.min_depth_gap_mm = std::min(v_.min_depth_gap_mm, gap);
+          continue;
+        }
+        std::set<std::pair<const Slab*, const Slab*>> seen;
+        for (const double z : zs) {
+          const Slab* sa = slab_at(*a.slabs, z);
+          const Slab* sb = slab_at(*b.slabs, z);
+          if (!sa || !sb) continue;
+          const bool prisms = sa->bottom == sa->top && sb->bottom == sb->top;
+          if (prisms && !seen.insert({sa, sb}).second) continue;
+          jobs.push_back({i, j, z});
+        }
+      }
+    // Two workers (the machine's cores); each job is independent.
+    std::vector<PairClearance> results(jobs.size());
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();)
+        results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].z, cap);
+    };
+    const unsigned n = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < n; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    std::map<std::pair<std::size_t, std::size_t>, PairClearance> worst;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      const PairClearance& c = results[k];
+      auto [it, fresh] = worst.try_emplace({jobs[k].i, jobs[k].j}, c);
+      if (!fresh) {
+        const int fc = it->second.frames_checked + c.frames_checked;
+        if (c.min_mm < it->second.min_mm || (c.collision && !it->second.collision)) it->second = c;
+        it->second.frames_checked = fc;
+      }
+    }
+    for (const auto& [key, w] : worst)
+      if (w.min_mm < cap) {
+        v_.min_clearance_mm = std::min(v_.min_clearance_mm, w.min_mm);
+        v_.pairs.push_back(w);
+      }
+    if (!std::isfinite(v_.min_depth_gap_mm)) v_.min_depth_gap_mm = 0.0;
+    else if (v_.min_depth_gap_mm < o_.geometry.spacing_mm - 1e-6)
+      v_.failures.push_back(fmt::format("two solids above one another are only {:.2f} mm apart in depth (spacing {:.2f} mm)",
+                                        v_.min_depth_gap_mm, o_.geometry.spacing_mm));
+  }
+
+  const Body* body(NodeId n) const {
+    for (const Body& b : bodies_)
+      if (b.node == n) return &b;
+    return nullptr;
+  }
+
+  // Contacts in C: at a frame where they touched in the simulation, both solids have
+  // material at a common height within reach of each other.
+  void contacts() {
+    const double reach = 2.0 * (o_.geometry.clearance_mm + o_.geometry.sweep_step_mm) + 0.3;
+    std::map<GeomId, NodeId> node_of;
+    for (const NodeId p : obs_.parts) node_of[p] = p;
+    for (const NodePair& c : obs_.contacts) {
+      const Body* a = body(c.a);
+      const Body* b = body(c.b);
+      if (!a || !b) continue;
+      ContactCheck out{c.a, c.b, false, std::numeric_limits<double>::infinity(), 0.0};
+      // Frames where these two touched (geoms of the chassis count as the chassis).
+      std::vector<std::size_t> frames;
+      auto node = [&](GeomId g) -> NodeId {
+        auto it = node_of.find(g);
+        return it == node_of.end() ? kChassisNode : it->second;
+      };
+      for (std::size_t f = 0; f < traj_.frames.size(); ++f)
+        for (const FrameContact& fc : traj_.frames[f].contacts) {
+          const NodeId x = node(fc.a), y = node(fc.b);
+          if ((x == c.a && y == c.b) || (x == c.b && y == c.a)) {
+            frames.push_back(f);
+            break;
+          }
+        }
+      if (frames.empty()) frames.push_back(static_cast<std::size_t>(std::max(0, c.first_frame)));
+      const std::size_t stride = std::max<std::size_t>(1, frames.size() / 24);
+      for (const double z : shared_heights(*a, *b)) {
+        const Slab* sa = slab_at(*a->slabs, z);
+        const Slab* sb = slab_at(*b->slabs, z);
+        if (!sa || !sb) continue;
+        EdgeGrid grid(section(*sa, z));
+        const Region rb = section(*sb, z);
+        for (std::size_t k = 0; k < frames.size(); k += stride) {
+          const Pose2 rel = compose(inverse(a->pose(frames[k])), b->pose(frames[k]));
+          const double d = grid.distance(transformed(rb, rel), 10.0);
+          if (d < out.gap_mm) out.gap_mm = d, out.z_mm = z;
+        }
+      }
+      out.ok = out.gap_mm <= reach;
+      if (!out.ok) {
+        ++v_.lost_contacts;
+        v_.failures.push_back(
+            std::isfinite(out.gap_mm)
+                ? fmt::format("{} and {} no longer meet: at the frames where they touched in the simulation they stay "
+                              "{:.2f} mm apart at every common height",
+                              node_name(c.a), node_name(c.b), out.gap_mm)
+                : fmt::format("{} and {} no longer meet: they have no height in common", node_name(c.a), node_name(c.b)));
+      }
+      v_.contacts.push_back(out);
+    }
+  }
+
+  static bool covers(const Region& r, Vec2 c, double radius) {
+    Loop disc;
+    for (int k = 0; k < 32; ++k)
+      disc.push_back({c.x + radius * std::cos(k * std::numbers::pi / 16), c.y + radius * std::sin(k * std::numbers::pi / 16)});
+    return region_area(difference({disc}, r)) < 1e-6 * radius * radius;
+  }
+  static bool clear_of(const Region& r, Vec2 c, double radius) {
+    Loop disc;
+    for (int k = 0; k < 32; ++k)
+      disc.push_back({c.x + radius * std::cos(k * std::numbers::pi / 16), c.y + radius * std::sin(k * std::numbers::pi / 16)});
+    return region_area(intersection({disc}, r)) < 1e-6 * radius * radius;
+  }
+
+  void hinges() {
+    const double r = o_.geometry.axle_mm / 2.0, c = o_.geometry.clearance_mm;
+    for (const BuiltJoint& j : geo_.joints) {
+      HingeCheck h{j.owner, j.other, j.kind, false, false, false};
+      const PartSolid* other = nullptr;
+      const PartSolid* owner = nullptr;
+      for (const PartSolid& p : geo_.parts) {
+        if (p.node == j.other) other = &p;
+        if (p.node == j.owner) owner = &p;
+      }
+      if (!other || other->slabs.empty()) continue;
+      const Vec2 at_other = apply(inverse(other->rest_mm), j.world_mm);
+      const double zo0 = other->slabs.front().z0_mm, zo1 = other->slabs.back().z1_mm, zm = 0.5 * (zo0 + zo1);
+      if (const Slab* s = slab_at(other->slabs, zm)) h.hole_clear = clear_of(section(*s, zm), at_other, r + 0.9 * c);
+      if (j.kind == JointKind::Background) {
+        // The chassis' axle: a piece of it through the part, attached to a wall.
+        if (chassis_ && chassis_->present) {
+          for (const ChassisAxle& a : chassis_->axles) {
+            if (a.part != j.other) continue;
+            // (It may stop where other parts cross it, then holds the part on both sides.)
+            for (const auto& [z0, z1] : a.z_mm) h.axle = h.axle || (z0 < zo1 && z1 > zo0);
+            const double w0 = level_top_mm(chassis_->lo, o_.geometry), w1 = level_bottom_mm(chassis_->hi, o_.geometry);
+            h.attached = !a.z_mm.empty() && (a.z_mm.front().first == w0 || a.z_mm.back().second == w1);
+          }
+        } else {
+          h.axle = h.attached = false;
+        }
+      } else if (owner) {
+        const Vec2 at_owner = apply(inverse(owner->rest_mm), j.world_mm);
+        if (const Slab* s = slab_at(owner->slabs, zm)) h.axle = covers(section(*s, zm), at_owner, 0.95 * r);
+        if (j.kind == JointKind::IncludedHinge) {
+          const Slab* below = slab_at(owner->slabs, zo0 - o_.geometry.spacing_mm - 1e-3);
+          const Slab* above = slab_at(owner->slabs, zo1 + o_.geometry.spacing_mm + 1e-3);
+          h.attached = below && above && covers(section(*below, zo0 - o_.geometry.spacing_mm - 1e-3), at_owner, 0.95 * r) &&
+                       covers(section(*above, zo1 + o_.geometry.spacing_mm + 1e-3), at_owner, 0.95 * r);
+        } else {
+          const double zb = owner->slabs.front().z0_mm;
+          const double z_own = level_bottom_mm(owner->lo, o_.geometry) + 1e-3;
+          const Slab* s = slab_at(owner->slabs, z_own);
+          h.attached = s && covers(section(*s, z_own), at_owner, 0.95 * r) && zb <= zo0 + 1e-6;
+        }
+      }
+      if (!h.ok()) {
+        ++v_.bad_hinges;
+        v_.failures.push_back(fmt::format("the hinge of {} on {}: {}{}{}", node_name(j.other), node_name(j.owner),
+                                          h.axle ? "" : "no axle through it; ", h.attached ? "" : "the axle is not attached to its owner; ",
+                                          h.hole_clear ? "" : "its hole does not leave the clearance"));
+      }
+      v_.hinges.push_back(h);
+    }
+  }
+
+  void printability() {
+    Box2 all;
+    auto grow = [&](const Box2& b) {
+      if (b.empty()) return;
+      all.min = {std::min(all.min.x, b.min.x), std::min(all.min.y, b.min.y)};
+      all.max = {std::max(all.max.x, b.max.x), std::max(all.max.y, b.max.y)};
+    };
+    for (const Body& b : bodies_)
+      for (const Slab& s : *b.slabs) grow(bounds(transformed(s.bottom, b.pose(0))));
+    v_.footprint_mm = {all.width(), all.height()};
+    v_.fits_bed = all.width() <= o_.bed_x_mm && all.height() <= o_.bed_y_mm;
+    if (!v_.fits_bed)
+      v_.failures.push_back(fmt::format("the assembly is {:.0f} x {:.0f} mm: it does not fit the {:.0f} x {:.0f} mm bed",
+                                        all.width(), all.height(), o_.bed_x_mm, o_.bed_y_mm));
+    for (const PartSolid& p : geo_.parts)
+      for (const std::string& why : p.problems) v_.failures.push_back(fmt::format("{}: {}", p.name, why));
+  }
+
+  const Scene& scene_;
+  const Trajectory& traj_;
+  const Observations& obs_;
+  const Geometry& geo_;
+  const Chassis* chassis_;
+  const VerifyOptions& o_;
+  std::vector<Body> bodies_;
+  Verification v_;
+};
+
+}  // namespace
+
+double region_distance(const Region& a, const Region& b, double stop_below) {
+  EdgeGrid g(a);
+  (void)stop_below;
+  return g.distance(b, std::numeric_limits<double>::infinity() / 4);
+}
+
+Result<Verification> verify(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
+                            const Geometry& geometry, const Chassis* chassis, const VerifyOptions& options) {
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
+  Verifier v(scene, trajectory, observations, geometry, chassis, options);
+  return v.run();
+}
+
+}  // namespace mechfab
