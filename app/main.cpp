@@ -2,6 +2,9 @@
 //
 // Exit codes (a contract): 0 done; 1 bad input; 2 bad usage; 3 read but cannot be
 // fabricated; 4 internal error.
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -127,8 +130,13 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
                                     stop_after),
                         {}});
   }
+  // A live line per stage on a terminal; nothing when stderr is a file or a pipe.
+  const bool tty = ::isatty(2) == 1;
+  if (tty)
+    options.progress = [](Stage stage) { fmt::print(stderr, "\r\x1b[K  {:<9} running...", to_string(stage)); };
   Diagnostics diag;
   auto report = run_build(options, diag);
+  if (tty) fmt::print(stderr, "\r\x1b[K");
   if (!report) return fail(report.error());
   print_warnings(report->warnings);
   for (const StageReport& s : report->stages)
@@ -142,13 +150,17 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
   const bool incomplete = std::any_of(report->stages.begin(), report->stages.end(),
                                       [](const StageReport& s) { return s.status != StageStatus::Done; });
   const bool meshes = std::find(report->outputs.begin(), report->outputs.end(), "mechanism.3mf") != report->outputs.end();
-  if (incomplete && meshes)
-    fmt::print(stderr,
-               "note: the stages marked not_implemented are not written yet: the parts' meshes are written, but "
-               "without the chassis that holds the background axles, and not verified over the motion\n");
-  else if (incomplete)
-    fmt::print(stderr,
-               "note: the stages marked not_implemented are not written yet; no printable mesh was produced\n");
+  if (incomplete)
+    fmt::print(stderr, "note: not every stage ran (--stop-after){}\n",
+               meshes ? "; the meshes are written but not verified" : "; no printable mesh was produced");
+  if (meshes) {
+    // What to do next, and what to look at.
+    fmt::print(stderr, "next: slice {} (one object: the parts print pre-assembled), open {} to see it move\n",
+               (options.out_dir / "mechanism.3mf").string(), (options.out_dir / "report.html").string());
+    if (const auto& v = report->verification)
+      fmt::print(stderr, "check: smallest clearance {:.2f} mm between moving solids, footprint {:.0f} x {:.0f} mm\n",
+                 v->min_clearance_mm, v->footprint_mm.x, v->footprint_mm.y);
+  }
   return 0;
 }
 

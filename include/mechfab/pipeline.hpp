@@ -2,6 +2,7 @@
 /// The pipeline: stages in order, what `build` runs and what it reports.
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -93,6 +94,8 @@ struct BuildOptions {
   double clearance_mm = 0.4;        ///< `--clearance-mm`: in-plane gap kept from every carving sweep
   double min_wall_mm = 0.8;         ///< `--min-wall-mm`: thinnest printable wall
   double chassis_res_mm = 2.0;      ///< `--chassis-res-mm`: topology optimisation grid
+  /// Called as each stage starts (the CLI draws a progress line on a terminal).
+  std::function<void(Stage)> progress;
   double bed_x_mm = 200.0;          ///< `--bed-mm X[xY]`: the printer's bed
   double bed_y_mm = 200.0;
 };

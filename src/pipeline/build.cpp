@@ -263,7 +263,11 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     report.forced = std::move(*forced);
   }
   const Stage last = options.stop_after.value_or(Stage::Verify);
-  auto wanted = [&](Stage s) { return !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last); };
+  auto wanted = [&](Stage s) {
+    const bool yes = !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last);
+    if (yes && options.progress) options.progress(s);
+    return yes;
+  };
   OutputSet out(options.out_dir);
   const double scale = report.summary.scale_mm_per_m;
   const StageOptions stage = stage_options(report.summary, options);
@@ -380,7 +384,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   }
   // Every solid is known and printable (a failed verification below still writes them).
   const bool solids_ok = report.geometry && !report.not_fabricable;
-  if (wanted(Stage::Verify) && solids_ok) {
+  if (solids_ok && wanted(Stage::Verify)) {
     const auto t0 = Clock::now();
     VerifyOptions vo;
     vo.geometry.scale_mm_per_m = scale;
