@@ -247,13 +247,13 @@ class Builder {
   // Hinges: ownership, holes, axles and bulges.
   void joints() {
     const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, w = o_.min_wall_mm;
-    const double cl = c * std::numbers::sqrt2;          // layered joints: normal clearance c on the cone
     head_ = std::min(1.0, 0.5 * o_.thickness_mm);        // 45° head: as high as it is wide
     auto is_background = [&](GeomId g) {
       if (g == 0) return true;
       auto it = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == g; });
       return it == scene_.geoms.end() || it->body == 0;
     };
+    std::vector<LayeredHinge> layered;
     for (const Hinge& h : scene_.hinges) {
       const bool bg0 = is_background(h.geom0), bg1 = is_background(h.geom1);
       if (bg0 && bg1) continue;
@@ -290,25 +290,76 @@ class Builder {
         continue;
       }
       if (layered_hinge_.count(key(p0->node, p1->node)) && (p0->iv.l == p1->iv.h + 1 || p1->iv.l == p0->iv.h + 1)) {
-        // The upper part owns the axle; it goes down through the lower one.
         const bool upper0 = p0->iv.l == p1->iv.h + 1;
-        owner = upper0 ? p0 : p1, other = upper0 ? p1 : p0;
-        ao = upper0 ? a0 : a1, at = upper0 ? a1 : a0;
-        const double zb = z_lo(*other), zt = z_lo(*owner);
-        add_bulge(*owner, ao, r + w, other->node);
-        add_bulge(*other, at, r + head_ + cl + w, owner->node);
-        discs_[owner->node].push_back({ao, zb, zb + head_, r + head_, r});
-        discs_[owner->node].push_back({ao, zb + head_, zt, r, r});
-        holes_[other->node].push_back({at, zb, zb + head_, r + head_ + cl, r + cl});
-        holes_[other->node].push_back({at, zb + head_, z_hi(*other) + 1.0, r + cl, r + cl});
-        geo_.joints.push_back({JointKind::LayeredHinge, owner->node, other->node, world_rest(*owner, ao), zb, zt, false});
+        layered.push_back({upper0 ? p0 : p1, upper0 ? p1 : p0, world_rest(*p0, a0)});
         continue;
       }
       problems_[p0->node].push_back(fmt::format("its hinge with {} has no axle: the two are neither nested nor on "
                                                 "adjacent levels",
                                                 node_name(p1->node)));
     }
+    layered_pins(layered);
     for (auto& j : geo_.joints) j.bulged = bulged_.count(j.other) > 0 || bulged_.count(j.owner) > 0;
+  }
+
+  struct LayeredHinge {
+    Part* upper = nullptr;
+    Part* lower = nullptr;
+    Vec2 world;  // at rest, mm
+  };
+
+  // Hinges between adjacent levels, grouped by pin: hinges at one place that share a part
+  // (a pin carrying three or more parts on consecutive levels) get one axle. The highest
+  // part owns it; it goes down through every other part of the pin and ends in a 45° cone
+  // (as high as it is wide) in a matching conical hole at the bottom of the lowest one, so
+  // the stack locks along z and prints without support; the others turn on it through holes.
+  void layered_pins(const std::vector<LayeredHinge>& hinges) {
+    const double r = o_.axle_mm / 2.0, cl = o_.clearance_mm * std::numbers::sqrt2, w = o_.min_wall_mm;
+    std::vector<int> group(hinges.size());
+    for (std::size_t i = 0; i < hinges.size(); ++i) group[i] = static_cast<int>(i);
+    auto find = [&](int x) {
+      while (group[static_cast<std::size_t>(x)] != x) x = group[static_cast<std::size_t>(x)];
+      return x;
+    };
+    for (std::size_t i = 0; i < hinges.size(); ++i)
+      for (std::size_t j = i + 1; j < hinges.size(); ++j) {
+        const auto &a = hinges[i], &b = hinges[j];
+        const bool share = a.upper == b.upper || a.upper == b.lower || a.lower == b.upper || a.lower == b.lower;
+        if (share && std::hypot(a.world.x - b.world.x, a.world.y - b.world.y) < 0.05)
+          group[static_cast<std::size_t>(find(static_cast<int>(j)))] = find(static_cast<int>(i));
+      }
+    std::map<int, std::vector<const LayeredHinge*>> pins;
+    for (std::size_t i = 0; i < hinges.size(); ++i) pins[find(static_cast<int>(i))].push_back(&hinges[i]);
+    for (const auto& [root, pin] : pins) {
+      std::vector<Part*> parts;
+      for (const LayeredHinge* h : pin)
+        for (Part* p : {h->upper, h->lower})
+          if (std::find(parts.begin(), parts.end(), p) == parts.end()) parts.push_back(p);
+      std::sort(parts.begin(), parts.end(), [](const Part* a, const Part* b) { return a->iv.l < b->iv.l; });
+      Part* top = parts.back();
+      Part* bottom = parts.front();
+      const Vec2 world = pin.front()->world;
+      const Vec2 at_top = apply(inverse(pose_mm(0, *top)), world);
+      const double zb = z_lo(*bottom), zt = z_lo(*top);
+      add_bulge(*top, at_top, r + w, parts[parts.size() - 2]->node);
+      discs_[top->node].push_back({at_top, zb, zb + head_, r + head_, r});
+      discs_[top->node].push_back({at_top, zb + head_, zt, r, r});
+      for (Part* p : parts) {
+        if (p == top) continue;
+        const Vec2 at = apply(inverse(pose_mm(0, *p)), world);
+        if (p == bottom) {
+          add_bulge(*p, at, r + head_ + cl + w, top->node);
+          holes_[p->node].push_back({at, zb, zb + head_, r + head_ + cl, r + cl});
+          holes_[p->node].push_back({at, zb + head_, z_hi(*p) + 1.0, r + cl, r + cl});
+        } else {
+          add_bulge(*p, at, r + cl + w, top->node);
+          holes_[p->node].push_back({at, z_lo(*p) - 1.0, z_hi(*p) + 1.0, r + cl, r + cl});
+        }
+      }
+      for (const LayeredHinge* h : pin)
+        geo_.joints.push_back({JointKind::LayeredHinge, top->node, h->lower == top ? h->upper->node : h->lower->node,
+                               world, zb, zt, false});
+    }
   }
 
   Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }

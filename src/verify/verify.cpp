@@ -484,7 +484,9 @@ class Verifier {
       }
       if (!other || other->slabs.empty()) continue;
       const Vec2 at_other = apply(inverse(other->rest_mm), j.world_mm);
-      const double zo0 = other->slabs.front().z0_mm, zo1 = other->slabs.back().z1_mm, zm = 0.5 * (zo0 + zo1);
+      // The other part's own levels (its slabs may reach lower: an axle of its own).
+      const double zo0 = level_bottom_mm(other->lo, o_.geometry), zo1 = level_top_mm(other->hi, o_.geometry);
+      const double zm = 0.5 * (zo0 + zo1) + 1e-3;  // off a slab boundary (slabs are >= 0.4 mm)
       if (const Slab* s = slab_at(other->slabs, zm)) h.hole_clear = clear_of(section(*s, zm), at_other, r + 0.9 * c);
       if (j.kind == JointKind::Background) {
         // The chassis' axle: a piece of it through the part, attached to a wall.
