@@ -31,6 +31,7 @@ struct ChassisAxle {
   Vec2 world_mm;
   Vec2 max_force_n;     ///< the largest reaction over the motion (for the figure)
   std::vector<std::pair<double, double>> z_mm;  ///< pieces of the axle along z (cut by parts crossing it)
+  std::vector<NodeId> crossed_by;               ///< the parts whose paths cut it
 };
 
 struct Chassis {

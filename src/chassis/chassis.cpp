@@ -146,7 +146,7 @@ class Builder {
       if (!parts.count(p)) continue;
       const Pose2 rest = scaled(traj_.frames[0].poses[at.at(p)], g_.scale_mm_per_m);
       const Vec2 local = b0 ? hg.anchor1_m : hg.anchor0_m;
-      c.axles.push_back({p, apply(rest, {local.x * g_.scale_mm_per_m, local.y * g_.scale_mm_per_m}), {}, {}});
+      c.axles.push_back({p, apply(rest, {local.x * g_.scale_mm_per_m, local.y * g_.scale_mm_per_m}), {}, {}, {}});
     }
     if (c.axles.empty() || civ == layout_.intervals.end()) {
       c.absent_reason = "nothing is joined to the background: the mechanism has no chassis (it is a free assembly)";
@@ -158,16 +158,24 @@ class Builder {
     // 1. Sweeps of every part, world frame.
     for (const PartSolid& p : geo_.parts) {
       if (p.mesh.triangles.empty()) continue;
-      std::vector<Region> footprint;
-      double z0 = 1e300, z1 = -1e300;
-      for (const Slab& s : p.slabs) {
-        footprint.push_back(s.bottom);
-        footprint.push_back(s.top);
-        z0 = std::min(z0, s.z0_mm);
-        z1 = std::max(z1, s.z1_mm);
+      // Its own levels and, apart, what reaches below them (an axle going down through the
+      // parts under it): a thin axle must not stand for the whole part at those heights.
+      const double own0 = level_bottom_mm(p.lo, g_), own1 = level_top_mm(p.hi, g_);
+      for (const bool own : {true, false}) {
+        std::vector<Region> footprint;
+        double z0 = 1e300, z1 = -1e300;
+        for (const Slab& s : p.slabs) {
+          const double zm = 0.5 * (s.z0_mm + s.z1_mm);
+          if ((zm > own0 && zm < own1) != own) continue;
+          footprint.push_back(s.bottom);
+          footprint.push_back(s.top);
+          z0 = std::min(z0, s.z0_mm);
+          z1 = std::max(z1, s.z1_mm);
+        }
+        if (footprint.empty()) continue;
+        sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
+                           world_sweep(union_of(footprint), traj_, at.at(p.node), g_)});
       }
-      sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
-                         world_sweep(union_of(footprint), traj_, at.at(p.node), g_)});
       if (p.has_fins)
         fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm,
                          world_sweep(p.fin, traj_, at.at(p.node), g_)});
@@ -426,7 +434,10 @@ class Builder {
       std::vector<std::pair<double, double>> blocked;
       const Region disc{circle(a.world_mm, r + g_.clearance_mm)};
       for (const PartSweep& sw : sweeps_)
-        if (sw.node != a.part && region_area(intersection(disc, sw.sweep)) > 1e-6) blocked.push_back({sw.z0, sw.z1});
+        if (sw.node != a.part && region_area(intersection(disc, sw.sweep)) > 1e-6) {
+          blocked.push_back({sw.z0, sw.z1});
+          a.crossed_by.push_back(sw.node);
+        }
       std::sort(blocked.begin(), blocked.end());
       double z = wall0_top;
       for (const auto& [b0, b1] : blocked) {

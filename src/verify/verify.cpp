@@ -516,7 +516,17 @@ class Verifier {
           h.attached = s && covers(section(*s, z_own), at_owner, 0.95 * r) && zb <= zo0 + 1e-6;
         }
       }
-      if (!h.ok()) {
+      std::string crossing;
+      if (j.kind == JointKind::Background && !h.axle && chassis_ && chassis_->present)
+        for (const ChassisAxle& a : chassis_->axles)
+          if (a.part == j.other)
+            for (const NodeId n : a.crossed_by) crossing += (crossing.empty() ? "" : ", ") + node_name(n);
+      if (!h.ok() && !crossing.empty()) {
+        ++v_.bad_hinges;
+        v_.failures.push_back(fmt::format("the background axle of {} is cut at {}'s own levels by the paths of {}: "
+                                          "nothing holds {} there",
+                                          node_name(j.other), node_name(j.other), crossing, node_name(j.other)));
+      } else if (!h.ok()) {
         ++v_.bad_hinges;
         v_.failures.push_back(fmt::format("the hinge of {} on {}: {}{}{}", node_name(j.other), node_name(j.owner),
                                           h.axle ? "" : "no axle through it; ", h.attached ? "" : "the axle is not attached to its owner; ",
