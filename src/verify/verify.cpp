@@ -84,8 +84,11 @@ class EdgeGrid {
   // Distance from `other` to the region, looking no farther than `cap` (returns cap then).
   // With `near`, also the vertices (loop, index) of the edges of `other` that come within
   // `near_radius` of the region.
-  double distance(const Region& other, double cap, std::vector<std::pair<std::size_t, std::size_t>>* near = nullptr,
-                  double near_radius = 0.0) {
+  struct NearEdge {
+    std::size_t loop = 0, v0 = 0, v1 = 0;  // the edge of `other` (its end vertices)
+    double d = 0.0;                         // its distance to the region
+  };
+  double distance(const Region& other, double cap, std::vector<NearEdge>* near = nullptr, double near_radius = 0.0) {
     double best = near ? std::max(cap, near_radius) : cap;
     std::size_t loop_index = 0;
     ++tick_;
@@ -110,10 +113,7 @@ class EdgeGrid {
               edge_best = std::min(edge_best, segment_segment(a, b, c, d));
             }
         found = std::min(found, edge_best);
-        if (near && edge_best < near_radius) {
-          near->push_back({loop_index, k});
-          near->push_back({loop_index, (k + 1) % l.size()});
-        }
+        if (near && edge_best < near_radius) near->push_back({loop_index, k, (k + 1) % l.size(), edge_best});
       }
       ++loop_index;
     }
@@ -264,10 +264,10 @@ class Verifier {
   }
 
   // Smallest clearance between b and a (in a's frame) at height z over every frame.
-  // After an exact measurement d at frame f, frame g is skipped while neither the edges of b
-  // near a (within d + kFar) nor the far ones can have closed the gap to below the best so
-  // far minus kTol: the near ones by their own largest displacement (a rigid motion moves a
-  // segment's points no more than its ends), the far ones by b's farthest point's.
+  // After an exact measurement at frame f, frame g is skipped while no edge of b can have
+  // come nearer than the best so far minus kTol: each edge near a (within cap + kFar) by its
+  // own distance at f minus its own largest displacement (a rigid motion moves a segment's
+  // points no more than its ends), the far ones by b's farthest point's displacement.
   PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
     constexpr double kFar = 2.0, kTol = 0.1;
     PairClearance out{a.node, b.node, report_cap, 0, z, level_of(z), false, 0};
@@ -281,7 +281,7 @@ class Verifier {
     const std::size_t n = traj_.frames.size();
     double best = report_cap;
     std::size_t f = 0;
-    std::vector<std::pair<std::size_t, std::size_t>> near;
+    std::vector<EdgeGrid::NearEdge> near;
     while (f < n) {
       const Pose2 rel = compose(inverse(a.pose(f)), b.pose(f));
       const Box2& box = grid.box();
@@ -302,8 +302,6 @@ class Verifier {
       }
       if (best <= 0.0) break;
       const double floor_ = std::max(best - kTol, 0.5 * best);  // never skip past a collision
-      std::sort(near.begin(), near.end());
-      near.erase(std::unique(near.begin(), near.end()), near.end());
       std::size_t g = f + 1;
       for (; g < n; ++g) {
         const Pose2 rg = compose(inverse(a.pose(g)), b.pose(g));
@@ -313,13 +311,21 @@ class Verifier {
           continue;
         }
         if (d + kFar - all <= floor_) break;  // a far edge may have come near
-        double moved = 0.0;
-        for (const auto& [li, vi] : near) {
-          const Vec2 p = rb[li][vi];
-          const Vec2 u = apply(rel, p), w = apply(rg, p);
-          moved = std::max(moved, std::hypot(u.x - w.x, u.y - w.y));
+        // Each near edge on its own: its distance at f minus how far its ends have moved.
+        bool closer = false;
+        for (const EdgeGrid::NearEdge& e : near) {
+          double moved = 0.0;
+          for (const std::size_t v : {e.v0, e.v1}) {
+            const Vec2 p = rb[e.loop][v];
+            const Vec2 u = apply(rel, p), w = apply(rg, p);
+            moved = std::max(moved, std::hypot(u.x - w.x, u.y - w.y));
+          }
+          if (e.d - moved <= floor_) {
+            closer = true;
+            break;
+          }
         }
-        if (std::min(d, report_cap) - moved <= floor_) break;
+        if (closer) break;
       }
       f = g;
     }
