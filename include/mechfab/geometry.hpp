@@ -113,9 +113,10 @@ struct Geometry {
 [[nodiscard]] double level_bottom_mm(int level, const GeometryOptions& options);
 [[nodiscard]] double level_top_mm(int level, const GeometryOptions& options);
 
-/// Builds every part (not the chassis: see the chassis stage). Errors: NotFabricable when
-/// a part cannot be printed (split in pieces, walls too thin, a mesh not closed), naming
-/// the part; the parts are still returned in `partial` for the report.
+/// Builds every part (not the chassis: see the chassis stage). A part that cannot be
+/// printed (split in pieces, walls too thin, a mesh not closed) says why in its
+/// `problems`; the caller refuses to write meshes then. Errors: NotFabricable without a
+/// layout, Internal on a broken mesher invariant.
 [[nodiscard]] Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory,
                                               const Observations& observations, const Orientation& orientation,
                                               const Layout& layout, const GeometryOptions& options,
