@@ -1,7 +1,8 @@
 // mechfab CLI: parses arguments, calls the pipeline, maps errors to exit codes.
 //
 // Exit codes (a contract): 0 done; 1 bad input; 2 bad usage; 3 read but cannot be
-// fabricated; 4 internal error.
+// fabricated; 4 internal error; 5 a time limit ran out (--time-limit-s, or --solver-time-s
+// before any layout was found).
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,6 +25,7 @@ int exit_code(ErrorCode code) {
     case ErrorCode::BadUsage: return 2;
     case ErrorCode::NotFabricable: return 3;
     case ErrorCode::Internal: return 4;
+    case ErrorCode::TimeLimit: return 5;
   }
   return 4;
 }
@@ -225,6 +227,11 @@ int run(int argc, char** argv) {
                     "inclusion (the paper's method) or layering (the prior-work baseline, for comparison)")
       ->check(CLI::IsMember({"inclusion", "layering"}));
   build->add_option("--solver-time-s", solver_time_s, "Time limit of the depth solver (s)")->check(CLI::Range(0.01, 3600.0));
+  double time_limit_s = 0.0;
+  build->add_option("--time-limit-s", time_limit_s,
+                    "Bound on the whole build (s; default: none): when it runs out the build stops, says which stage "
+                    "it interrupted, writes nothing and exits 5")
+      ->check(CLI::Range(0.01, 1e6));
   build->add_option("--thickness-mm", thickness_mm, "Thickness of one depth level (mm)")->check(CLI::Range(0.2, 50.0));
   build->add_option("--spacing-mm", spacing_mm, "Gap between consecutive depth levels (mm)")->check(CLI::Range(0.0, 10.0));
   build->add_option("--clearance-mm", clearance_mm, "In-plane gap kept between moving parts (mm)")
@@ -260,6 +267,7 @@ int run(int argc, char** argv) {
     extra.sample_mm = sample_mm;
     extra.axle_mm = axle_mm;
     extra.solver_time_s = solver_time_s;
+    extra.time_limit_s = time_limit_s;
     extra.layout_mode = layout_mode == "layering" ? LayoutMode::Layering : LayoutMode::Inclusion;
     if (!constraints.empty()) extra.constraints_file = constraints;
     extra.solver = solver == "cbc" ? DepthSolver::Cbc : DepthSolver::Z3;

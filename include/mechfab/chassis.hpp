@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mechfab/deadline.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/geometry.hpp"
 #include "mechfab/layout.hpp"
@@ -24,6 +25,7 @@ struct ChassisOptions {
   double iso = 0.25;         ///< contour level of the smoothed densities
   double start_fraction = 0.10;
   int max_elements = 40000;  ///< a finer grid is coarsened (with a warning)
+  Deadline deadline;         ///< `--time-limit-s`: passed to the optimisation (TimeLimit once passed)
 };
 
 struct ChassisAxle {

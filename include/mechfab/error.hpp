@@ -26,6 +26,7 @@ enum class ErrorCode {
   BadUsage,        ///< wrong command-line use (exit 2)
   NotFabricable,   ///< the scene was read but cannot be fabricated (exit 3)
   Internal,        ///< a bug or an environment failure (exit 4)
+  TimeLimit,       ///< a time limit (`--time-limit-s`, `--solver-time-s`) ran out before an answer (exit 5)
 };
 
 struct Error {

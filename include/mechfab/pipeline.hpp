@@ -98,15 +98,25 @@ struct BuildOptions {
   std::function<void(Stage)> progress;
   double bed_x_mm = 200.0;          ///< `--bed-mm X[xY]`: the printer's bed
   double bed_y_mm = 200.0;
+  /// `--time-limit-s`: bound on the whole build (0 = none). When it runs out the build stops
+  /// with ErrorCode::TimeLimit naming the stage it interrupted, and writes nothing.
+  double time_limit_s = 0.0;
 };
 
-/// The simulate and analyze options of a build, converted from print millimetres to scene
-/// metres with the scene's scale. `build`, the tests and the benchmarks all use this one.
+/// The options of every stage of a build, converted from print millimetres to scene metres
+/// with the scene's scale where a stage works in scene units; `geometry` is filled once and
+/// copied into `chassis` and `verify`. `deadline` (the build's `--time-limit-s`) goes to the
+/// stages that check it. `build`, the tests and the benchmarks all use this one.
 struct StageOptions {
   SimulateOptions simulate;
   AnalyzeOptions analyze;
+  SolveOptions solve;  ///< `time_limit_s` = `--solver-time-s`; the build lowers it to the time left
+  GeometryOptions geometry;
+  ChassisOptions chassis;
+  VerifyOptions verify;
 };
-[[nodiscard]] StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options);
+[[nodiscard]] StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options,
+                                         const Deadline& deadline = {});
 
 /// What a build did; `summary.json` is this, serialized.
 struct BuildReport {

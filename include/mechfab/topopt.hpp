@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "mechfab/deadline.hpp"
 #include "mechfab/error.hpp"
 
 namespace mechfab {
@@ -56,6 +57,8 @@ struct TopOptProblem {
   /// pulls them up, as with the full matrix). Changes the compliance by about ρ_min^p relative
   /// and makes low-volume problems several times faster; false = always the full grid.
   bool skip_void_elements = true;
+  /// The build's deadline (`--time-limit-s`), checked every iteration: TimeLimit once passed.
+  Deadline deadline;
 };
 
 /// Output of `optimize_topology`.

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "mechfab/deadline.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/polygon.hpp"
 #include "mechfab/scene.hpp"
@@ -24,6 +25,8 @@ struct SimulateOptions {
   double scale_mm_per_m = 1000.0;
   /// Safety cap on recorded frames (memory); reaching it stops with stop_reason "max_frames".
   std::size_t max_frames = 60000;
+  /// The build's deadline (`--time-limit-s`), checked every physics step: TimeLimit once passed.
+  Deadline deadline;
 };
 
 /// A touching contact between two geoms in one frame.

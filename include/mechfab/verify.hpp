@@ -19,6 +19,7 @@ struct VerifyOptions {
   GeometryOptions geometry;
   double bed_x_mm = 200.0;  ///< `--bed-mm`
   double bed_y_mm = 200.0;
+  Deadline deadline;        ///< `--time-limit-s`: checked per pair and height (TimeLimit once passed)
 };
 
 /// The smallest distance between two solids over the motion, at a height both occupy.

@@ -236,6 +236,7 @@ class Builder {
     p.ny = ny;
     p.h_mm = c.res_mm;
     p.thickness_mm = g_.thickness_mm;
+    p.deadline = o_.deadline;  // --time-limit-s: checked every iteration
     p.passive.assign(static_cast<std::size_t>(nx * ny), 0);
     c.passive.assign(static_cast<std::size_t>(nx * ny), 0);
     const double ring = g_.axle_mm / 2.0 + o_.ring_mm;

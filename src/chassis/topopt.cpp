@@ -651,6 +651,8 @@ Result<TopOptResult> run_optimisation(const TopOptProblem& p, const Prepared& pr
   out.equivalent_load_cases = prep.loads.count;
   double change = std::numeric_limits<double>::infinity();
   for (int it = 1;; ++it) {
+    if (p.deadline.expired())
+      return make_error(ErrorCode::TimeLimit, "the chassis optimisation stopped at iteration " + std::to_string(it));
     std::vector<double> rho = filter.apply(x);
     for (std::size_t e = 0; e < ne; ++e)
       if (!design[e]) rho[e] = x[e];

@@ -120,7 +120,7 @@ Result<Layout> solve_depths_cbc(const Orientation& orientation, const SolveOptio
       return z3;
     }
     const double* x = model.bestSolution();
-    if (!x) return make_error(ErrorCode::Internal, "CBC found no answer within the time limit");
+    if (!x) return make_error(ErrorCode::TimeLimit, "CBC found no answer within its time limit");
     long value = 0;
     for (const NodeId n : nodes) {
       const Interval i{static_cast<int>(std::lround(x[mip.l().at(n)])), static_cast<int>(std::lround(x[mip.h().at(n)]))};

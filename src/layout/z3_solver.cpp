@@ -102,7 +102,7 @@ class ComponentSolver {
       solver_.add(objective_ <= static_cast<int>(value - 1));  // tighten: any better answer?
     }
     if (infeasible) return {};
-    if (!best) return make_error(ErrorCode::Internal, "the depth solver found no answer within the time limit");
+    if (!best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
     for (const auto& [n, i] : *best) out.intervals[n] = i;
     out.objective += best_value;
     out.bound += proven ? best_value : inclusion_lower_bound(rules_, nodes_);

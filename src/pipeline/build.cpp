@@ -143,17 +143,33 @@ SceneSummary summarize_scene(const Scene& scene, double size_mm) {
   return s;
 }
 
-StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options) {
+StageOptions stage_options(const SceneSummary& summary, const BuildOptions& options, const Deadline& deadline) {
   const double scale = summary.scale_mm_per_m;
   StageOptions out;
   out.simulate.gravity = options.gravity;
   out.simulate.max_time_s = options.max_time_s;
   out.simulate.scale_mm_per_m = scale;
   out.simulate.sample_m = options.sample_mm / scale;
+  out.simulate.deadline = deadline;
   out.analyze.scale_mm_per_m = scale;
   out.analyze.axle_m = options.axle_mm / scale;
   // Erasure sweeps need not be as dense as the frames: 0.5 mm slivers are within tolerance.
   out.analyze.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
+  out.solve.time_limit_s = options.solver_time_s;
+  out.solve.solver = options.solver;
+  out.geometry.scale_mm_per_m = scale;
+  out.geometry.thickness_mm = options.thickness_mm;
+  out.geometry.spacing_mm = options.spacing_mm;
+  out.geometry.clearance_mm = options.clearance_mm;
+  out.geometry.axle_mm = options.axle_mm;
+  out.geometry.min_wall_mm = options.min_wall_mm;
+  out.chassis.geometry = out.geometry;
+  out.chassis.res_mm = options.chassis_res_mm;
+  out.chassis.deadline = deadline;
+  out.verify.geometry = out.geometry;
+  out.verify.bed_x_mm = options.bed_x_mm;
+  out.verify.bed_y_mm = options.bed_y_mm;
+  out.verify.deadline = deadline;
   return out;
 }
 
@@ -238,8 +254,30 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
 
 Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
   const auto t_total = Clock::now();
+  const Deadline deadline = Deadline::after(options.time_limit_s);
   BuildReport report;
   report.input = options.load.input;
+  const SourceLocation input{options.load.input.string(), 0, 0};
+
+  // --time-limit-s: the stage that was running when it ran out, and nothing written (the
+  // OutputSet below is rolled back when run_build returns an error).
+  const auto out_of_time = [&](std::string_view where, const std::string& detail) {
+    return Error{ErrorCode::TimeLimit,
+                 fmt::format("the time limit (--time-limit-s {:g}) ran out during the {} stage, after {:.1f} s{}{}; "
+                             "nothing was written",
+                             options.time_limit_s, where, ms_since(t_total) / 1000.0, detail.empty() ? "" : ": ", detail),
+                 input};
+  };
+  // Checked after each stage (the long loops inside the stages check it too).
+  const auto over = [&](std::string_view where) -> std::optional<Error> {
+    if (!deadline.expired()) return std::nullopt;
+    return out_of_time(where, "");
+  };
+  // A stage's own TimeLimit error is the build's when the deadline has passed.
+  const auto stage_error = [&](std::string_view where, const Error& e) {
+    if (e.code == ErrorCode::TimeLimit && deadline.expired()) return std::unexpected(out_of_time(where, e.message));
+    return std::unexpected(e);
+  };
 
   const auto t_read = Clock::now();
   auto loaded = load_scene(options.load, diagnostics);
@@ -268,16 +306,18 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (yes && options.progress) options.progress(s);
     return yes;
   };
+  if (auto e = over("read")) return std::unexpected(*e);
   OutputSet out(options.out_dir);
   const double scale = report.summary.scale_mm_per_m;
-  const StageOptions stage = stage_options(report.summary, options);
+  const StageOptions stage = stage_options(report.summary, options, deadline);
 
   if (wanted(Stage::Simulate)) {
     const auto t0 = Clock::now();
     if (auto r = check_rest_pose(report.scene, scale); !r) return std::unexpected(r.error());
+    if (auto e = over("simulate")) return std::unexpected(*e);
     report.sample_mm = options.sample_mm;
     auto traj = simulate(report.scene, stage.simulate, diagnostics);
-    if (!traj && traj.error().code != ErrorCode::NotFabricable) return std::unexpected(traj.error());
+    if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
     if (!traj) {
       report.not_fabricable = traj.error();
       report.stages.push_back({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
@@ -286,6 +326,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       report.stages.push_back({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
       if (auto r = out.add("trajectory.json", trajectory_to_json(*report.trajectory)); !r) return std::unexpected(r.error());
     }
+    if (auto e = over("simulate")) return std::unexpected(*e);
   }
   if (wanted(Stage::Analyze)) {
     const auto t0 = Clock::now();
@@ -297,15 +338,30 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       return std::unexpected(r.error());
     if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
       return std::unexpected(r.error());
+    if (auto e = over("analyze")) return std::unexpected(*e);
   }
   if (wanted(Stage::Layout)) {
     const auto t0 = Clock::now();
-    SolveOptions so;
-    so.time_limit_s = options.solver_time_s;
-    so.solver = options.solver;
+    SolveOptions so = stage.solve;
+    // Z3 and CBC take a time limit: the solver's own, or what is left of the build's.
+    const bool build_bound = deadline.remaining_s() < so.time_limit_s;
+    so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
     auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced);
     report.layout_mode = options.layout_mode;
-    if (!result) return std::unexpected(result.error());
+    if (!result && result.error().code == ErrorCode::TimeLimit && build_bound)
+      return std::unexpected(out_of_time("layout", result.error().message));
+    if (!result && result.error().code == ErrorCode::TimeLimit) {
+      Error e = result.error();
+      e.message += fmt::format(" (--solver-time-s {:g}); raise --solver-time-s; nothing was written", options.solver_time_s);
+      e.location = input;
+      return std::unexpected(std::move(e));
+    }
+    if (!result) return stage_error("layout", result.error());
+    if (result->layout.status == LayoutStatus::Feasible && !build_bound)
+      diagnostics.warn("layout", fmt::format("the depth solver reached its time limit ({:g} s) before proving the best "
+                                             "layout: this one is feasible, its objective {} against a lower bound of {} "
+                                             "(raise --solver-time-s for the optimum)",
+                                             so.time_limit_s, result->layout.objective, result->layout.bound));
     report.orientation = std::move(result->orientation);
     report.layout = std::move(result->layout);
     report.orient_ms = result->orient_ms;
@@ -327,19 +383,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       return std::unexpected(r.error());
     if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
       return std::unexpected(r.error());
+    if (auto e = over("layout")) return std::unexpected(*e);
   }
   if (wanted(Stage::Geometry)) {
     const auto t0 = Clock::now();
-    GeometryOptions go;
-    go.scale_mm_per_m = scale;
-    go.thickness_mm = options.thickness_mm;
-    go.spacing_mm = options.spacing_mm;
-    go.clearance_mm = options.clearance_mm;
-    go.axle_mm = options.axle_mm;
-    go.min_wall_mm = options.min_wall_mm;
     auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
-                              *report.layout, go, diagnostics);
-    if (!geo) return std::unexpected(geo.error());
+                              *report.layout, stage.geometry, diagnostics);
+    if (!geo) return stage_error("geometry", geo.error());
+    if (auto e = over("geometry")) return std::unexpected(*e);
     report.geometry = std::move(*geo);
     report.clearance_mm = options.clearance_mm;
     std::string problems;
@@ -356,17 +407,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   }
   if (wanted(Stage::Chassis)) {
     const auto t0 = Clock::now();
-    ChassisOptions co;
-    co.geometry.scale_mm_per_m = scale;
-    co.geometry.thickness_mm = options.thickness_mm;
-    co.geometry.spacing_mm = options.spacing_mm;
-    co.geometry.clearance_mm = options.clearance_mm;
-    co.geometry.axle_mm = options.axle_mm;
-    co.geometry.min_wall_mm = options.min_wall_mm;
-    co.res_mm = options.chassis_res_mm;
     auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
-                            co, diagnostics);
-    if (!ch) return std::unexpected(ch.error());
+                            stage.chassis, diagnostics);
+    if (!ch) return stage_error("chassis", ch.error());
+    if (auto e = over("chassis")) return std::unexpected(*e);
     report.chassis = std::move(*ch);
     const Chassis& c = *report.chassis;
     if (!c.problems.empty()) {
@@ -386,18 +430,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   const bool solids_ok = report.geometry && !report.not_fabricable;
   if (solids_ok && wanted(Stage::Verify)) {
     const auto t0 = Clock::now();
-    VerifyOptions vo;
-    vo.geometry.scale_mm_per_m = scale;
-    vo.geometry.thickness_mm = options.thickness_mm;
-    vo.geometry.spacing_mm = options.spacing_mm;
-    vo.geometry.clearance_mm = options.clearance_mm;
-    vo.geometry.axle_mm = options.axle_mm;
-    vo.geometry.min_wall_mm = options.min_wall_mm;
-    vo.bed_x_mm = options.bed_x_mm;
-    vo.bed_y_mm = options.bed_y_mm;
     auto v = verify(report.scene, *report.trajectory, *report.observations, *report.geometry,
-                    report.chassis ? &*report.chassis : nullptr, vo);
-    if (!v) return std::unexpected(v.error());
+                    report.chassis ? &*report.chassis : nullptr, stage.verify);
+    if (!v) return stage_error("verify", v.error());
+    if (auto e = over("verify")) return std::unexpected(*e);
     report.verification = std::move(*v);
     if (!report.verification->ok()) {
       std::string why = "the verification over the motion failed:";
@@ -428,6 +464,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
       return std::unexpected(r.error());
   }
+  if (auto e = over("export")) return std::unexpected(*e);
   report.warnings = warning_lines(diagnostics);
 
   const auto t_export = Clock::now();
@@ -443,6 +480,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto r = out.add("report.html", report_html(report_data(report, summary))); !r)
       return std::unexpected(r.error());
   }
+  if (auto e = over("export")) return std::unexpected(*e);  // the report of a large mechanism takes a while
   if (auto r = out.add("summary.json", summary); !r) return std::unexpected(r.error());
   if (auto r = out.commit(); !r) return std::unexpected(r.error());
   return report;

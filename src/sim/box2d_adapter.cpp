@@ -344,8 +344,10 @@ class Simulation {
                        len(p.x_m - centre_.x, p.y_m - centre_.y) > 10.0 * extent_m_;
       if (bad)
         return make_error(ErrorCode::NotFabricable,
-                          fmt::format("the simulation exploded at t = {:.3f} s: geom {} left the scene (non-finite or "
-                                      "runaway pose); check for overlapping colliding parts or huge motor torques",
+                          fmt::format("the simulation exploded at t = {:.3f} s: geom {} left the scene (a non-finite "
+                                      "pose, or more than 10 times the scene's size away); check for a part that "
+                                      "nothing holds (it falls or is flung away), overlapping colliding parts or huge "
+                                      "motor torques",
                                       t, scene_.geoms[i].id),
                           scene_.geoms[i].location);
     }
@@ -408,6 +410,10 @@ class Simulation {
     const long steps = static_cast<long>(std::ceil(opt_.max_time_s / dt));
     out_.stop_reason = "max_time";
     for (long s = 1; s <= steps; ++s) {
+      if (opt_.deadline.expired())
+        return make_error(ErrorCode::TimeLimit,
+                          fmt::format("stopped at t = {:.2f} s of simulated motion ({} frames recorded)", t,
+                                      out_.frames.size()));
       world_->Step(static_cast<float>(dt), 10, 8);
       t = s * dt;
       std::vector<Pose2> now = current_poses();
@@ -463,6 +469,11 @@ class Simulation {
     if (!out_.moved)
       diag_.warn("simulate",
                  "the mechanism does not move: no part moved more than the sampling distance (is there a motor?)");
+    else if (out_.stop_reason == "max_time")
+      diag_.warn("simulate", fmt::format("no period found: the motion did not repeat within --max-time-s = {:g} s; the "
+                                         "parts are built and checked for the motion of those {:g} s only (raise "
+                                         "--max-time-s if the mechanism does more later)",
+                                         opt_.max_time_s, opt_.max_time_s));
     return std::move(out_);
   }
 

@@ -377,7 +377,7 @@ class Verifier {
     std::vector<PairClearance> results(jobs.size());
     std::atomic<std::size_t> next{0};
     auto work = [&] {
-      for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();)
+      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < jobs.size();)  // --time-limit-s
         results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].z, cap);
     };
     const unsigned n = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
@@ -582,7 +582,9 @@ Result<Verification> verify(const Scene& scene, const Trajectory& trajectory, co
                             const Geometry& geometry, const Chassis* chassis, const VerifyOptions& options) {
   if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
   Verifier v(scene, trajectory, observations, geometry, chassis, options);
-  return v.run();
+  Verification out = v.run();
+  if (options.deadline.expired()) return make_error(ErrorCode::TimeLimit, "the verification was interrupted");
+  return out;
 }
 
 }  // namespace mechfab
