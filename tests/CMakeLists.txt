@@ -54,3 +54,16 @@ target_compile_definitions(mechfab_browser_tests PRIVATE
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_browser_tests mechfab)
 gtest_discover_tests(mechfab_browser_tests PROPERTIES LABELS "browser" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+
+# Hostile inputs through the real `mechfab build` (issue 8): exit codes, messages, time
+# bounds, no partial output. Labelled "e2e"; the tests scale their own time bounds under
+# ASan, and timeout(1) around every run turns a hang into a failure before this TIMEOUT.
+add_executable(mechfab_e2e_tests e2e/hostile_inputs_test.cpp)
+target_link_libraries(mechfab_e2e_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+mechfab_warnings(mechfab_e2e_tests)
+target_compile_definitions(mechfab_e2e_tests PRIVATE
+  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  MECHFAB_CLI="$<TARGET_FILE:mechfab>")
+add_dependencies(mechfab_e2e_tests mechfab)
+gtest_discover_tests(mechfab_e2e_tests PROPERTIES LABELS "e2e" TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
