@@ -25,8 +25,14 @@ std::string trajectory_to_json(const Trajectory& t) {
   doc["stop_reason"] = t.stop_reason;
   doc["max_relative_step_m"] = t.max_relative_step_m;
   doc["moved"] = t.moved;
-  ordered frames = ordered::array();
-  for (const Frame& f : t.frames) {
+  // The frames are dumped one by one after the rest: one document of every frame would hold
+  // each number as a JSON node (1000 parts over 6000 frames: 4 GB for a 500 MB file). The
+  // text is the same as the whole document's dump, "frames" being its last key.
+  doc["frames"] = ordered::array();
+  std::string out = doc.dump();
+  out.resize(out.size() - 2);  // "]}"
+  for (std::size_t k = 0; k < t.frames.size(); ++k) {
+    const Frame& f = t.frames[k];
     ordered o;
     o["t"] = f.time_s;
     ordered poses = ordered::array();
@@ -41,10 +47,11 @@ std::string trajectory_to_json(const Trajectory& t) {
                               {"force_n", ordered::array({l.force_n.x, l.force_n.y})},
                               {"point_m", ordered::array({l.point_m.x, l.point_m.y})}});
     o["loads"] = std::move(loads);
-    frames.push_back(std::move(o));
+    if (k) out += ',';
+    out += o.dump();
   }
-  doc["frames"] = std::move(frames);
-  return doc.dump() + "\n";
+  out += "]}\n";
+  return out;
 }
 
 }  // namespace mechfab
