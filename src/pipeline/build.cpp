@@ -263,7 +263,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   // OutputSet below is rolled back when run_build returns an error).
   const auto out_of_time = [&](std::string_view where, const std::string& detail) {
     return Error{ErrorCode::TimeLimit,
-                 fmt::format("the time limit (--time-limit-s {:g}) ran out during the {} stage, after {:.1f} s{}{}; "
+                 fmt::format("the time limit (--time-limit-s {:g}) ran out during the {} stage, after {:.2f} s{}{}; "
                              "nothing was written",
                              options.time_limit_s, where, ms_since(t_total) / 1000.0, detail.empty() ? "" : ": ", detail),
                  input};
