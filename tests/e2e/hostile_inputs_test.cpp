@@ -249,11 +249,12 @@ TEST_F(Hostile, TenThousandVertexPolygonBuilds) {
 }
 
 // 1000 parts: read and simulated quickly; the whole build bounded by --time-limit-s ends
-// within it (plus the longest stretch no stage checks the clock: the analysis of 1000 parts)
-// either done, not fabricable with its reason, or interrupted with the stage named.
+// within it (plus the longest stretch no stage checks the clock: the analysis or the
+// geometry of 1000 parts) either done, not fabricable with its reason, or interrupted with
+// the stage named. Frames every 1 mm: at 0.2 mm trajectory.json alone is 0.5 GB.
 TEST_F(Hostile, ThousandPartScene) {
   const fs::path scene = write("many.phn", many_parts_scene(1000));
-  BuildRun r = build(scene, dir_ / "sim", "--stop-after simulate");
+  BuildRun r = build(scene, dir_ / "sim", "--sample-mm 1 --stop-after simulate");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = nlohmann::json::parse(test::read_text(dir_ / "sim" / "summary.json"));
   EXPECT_EQ(summary.at("scene").at("parts"), 1000);
@@ -261,7 +262,7 @@ TEST_F(Hostile, ThousandPartScene) {
   EXPECT_LT(r.seconds, bound(30)) << r.err;
 
   const fs::path out = dir_ / "out";
-  r = build(scene, out, "--time-limit-s 15");
+  r = build(scene, out, "--sample-mm 1 --time-limit-s 15");
   if (r.code == 5) {
     EXPECT_TRUE(std::regex_search(r.err, std::regex("many\\.phn: the time limit \\(--time-limit-s 15\\) ran out during "
                                                     "the (read|simulate|analyze|layout|geometry|chassis|verify|export) "
