@@ -16,6 +16,10 @@ enum class RuleKind {
   LayerOverlap,  ///< l_a > h_b + 1 or l_b > h_a + 1
   LayerHinge,    ///< l_a = h_b + 1 or l_b = h_a + 1
   Interact,      ///< l_a = l_b or l_a = h_b or h_a = l_b or h_a = h_b
+  /// a and b lie on one side of `pivot`: both below it (h_a < l_p and h_b < l_p) or both
+  /// above it (l_a > h_p and l_b > h_p). Parts layered with a part on a background hinge
+  /// whose paths cross that hinge: the chassis axle then reaches the part from the other side.
+  SameSide,
 };
 
 /// One interval rule and the observation that produced it (its provenance).
@@ -25,6 +29,7 @@ struct Rule {
   NodeId b = 0;
   std::string reason;
   bool free_choice = false;  ///< an inclusion chosen by the cost heuristic, not forced
+  NodeId pivot = 0;          ///< SameSide only: the part both lie beside
 };
 
 /// Result of the graph orientation (§4.3).
@@ -115,6 +120,12 @@ enum class LayoutMode {
 /// The baseline's rules: the chassis includes the parts it joins or lies behind (as the
 /// sandwich walls do), every other joint is layered by hinge, every overlap by overlap.
 [[nodiscard]] Orientation layering_baseline(const Observations& observations);
+
+/// Beyond the paper's §4.3 chassis-detachment rule: the parts whose paths cross the hinge
+/// between the chassis and a part P and that end up layered with P cut the chassis axle at
+/// their levels. If some lay below P and some above, the piece of axle at P's levels would
+/// hold nothing, so they are kept on one side of P (SameSide rules, appended to `o`).
+void add_background_axle_sides(const Observations& observations, Orientation& o);
 
 struct LayoutResult {
   Orientation orientation;

@@ -71,6 +71,10 @@ struct Observations {
 
 struct AnalyzeOptions {
   double axle_m = 0.005;        ///< axle diameter in scene metres (5 mm at print scale)
+  /// Gap the geometry keeps between a moving part's path and an axle, scene metres: a path
+  /// within axle_m / 2 + path_margin_m of a joint detaches it. Default: 0.4 mm clearance
+  /// plus the 0.2 mm sweep step, at 1000 mm per metre.
+  double path_margin_m = 0.0006;
   double scale_mm_per_m = 1000.0;
   double erase_area_fraction = 0.005;  ///< uncovered area below this fraction still erases
   double sweep_sample_m = 0.0005;      ///< pose spacing for sweep unions, scene metres

@@ -360,7 +360,7 @@ class Analysis {
   }
 
   void detachments() {
-    const double r = opt_.axle_m * 0.5;
+    const double r = opt_.axle_m * 0.5 + opt_.path_margin_m;
     std::set<std::tuple<NodeId, NodeId, NodeId>> seen;
     for (std::size_t ax = 0; ax < out_.axles.size(); ++ax) {
       const Axle& axle = out_.axles[ax];

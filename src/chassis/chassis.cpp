@@ -433,7 +433,7 @@ class Builder {
     const double r = g_.axle_mm / 2.0;
     for (ChassisAxle& a : c.axles) {
       std::vector<std::pair<double, double>> blocked;
-      const Region disc{circle(a.world_mm, r + g_.clearance_mm)};
+      const Region disc{circle(a.world_mm, r)};  // sweeps are already dilated by the clearance
       for (const PartSweep& sw : sweeps_)
         if (sw.node != a.part && region_area(intersection(disc, sw.sweep)) > 1e-6) {
           blocked.push_back({sw.z0, sw.z1});

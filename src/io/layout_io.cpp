@@ -16,6 +16,7 @@ std::string_view kind_name(RuleKind k) {
     case RuleKind::LayerOverlap: return "layer_overlap";
     case RuleKind::LayerHinge: return "layer_hinge";
     case RuleKind::Interact: return "interact";
+    case RuleKind::SameSide: return "same_side";
   }
   return "?";
 }
@@ -36,14 +37,21 @@ std::string layout_to_json(const Orientation& o, const Layout& l) {
   for (const auto& [n, i] : l.intervals) iv[node_name(n)] = ordered::array({i.l, i.h});
   doc["intervals"] = std::move(iv);
   ordered rules = ordered::array();
-  for (const Rule& r : o.rules)
-    rules.push_back(ordered{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)},
-                            {"reason", r.reason}});
+  for (const Rule& r : o.rules) {
+    ordered j{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)}};
+    if (r.kind == RuleKind::SameSide) j["pivot"] = node_name(r.pivot);
+    j["reason"] = r.reason;
+    rules.push_back(std::move(j));
+  }
   doc["rules"] = std::move(rules);
   ordered conflict = ordered::array();
-  for (const Rule& r : l.conflict)
-    conflict.push_back(ordered{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)},
-                               {"rule", describe(r)}, {"reason", r.reason}});
+  for (const Rule& r : l.conflict) {
+    ordered j{{"kind", std::string(kind_name(r.kind))}, {"a", node_name(r.a)}, {"b", node_name(r.b)}};
+    if (r.kind == RuleKind::SameSide) j["pivot"] = node_name(r.pivot);
+    j["rule"] = describe(r);
+    j["reason"] = r.reason;
+    conflict.push_back(std::move(j));
+  }
   doc["conflict"] = std::move(conflict);
   return doc.dump(2) + "\n";
 }

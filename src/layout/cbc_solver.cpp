@@ -78,6 +78,13 @@ class Mip {
         si_.addRow(one, 1, kInf);
         break;
       }
+      case RuleKind::SameSide: {
+        const int lp = l_.at(r.pivot), hp = h_.at(r.pivot);
+        const int y = add_var(0, 1, 0);  // y = 0: both below the pivot; y = 1: both above it
+        for (const int h : {ha, hb}) row({{h, 1}, {lp, -1}, {y, -m_}}, -kInf, -1);  // h < l_p unless y
+        for (const int l : {la, lb}) row({{l, 1}, {hp, -1}, {y, -m_}}, 1 - m_, kInf);  // l > h_p if y
+        break;
+      }
     }
   }
 

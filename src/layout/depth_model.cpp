@@ -23,7 +23,10 @@ std::vector<std::vector<NodeId>> rule_components(const Orientation& o) {
   std::map<NodeId, NodeId> parent;
   for (const NodeId n : o.nodes) parent[n] = n;
   std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
-  for (const Rule& r : o.rules) parent[find(r.a)] = find(r.b);
+  for (const Rule& r : o.rules) {
+    parent[find(r.a)] = find(r.b);
+    if (r.kind == RuleKind::SameSide) parent[find(r.pivot)] = find(r.b);
+  }
   std::map<NodeId, std::vector<NodeId>> groups;
   for (const NodeId n : o.nodes) groups[find(n)].push_back(n);
   std::vector<std::vector<NodeId>> out;
@@ -57,6 +60,15 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
       case RuleKind::LayerOverlap: ok = a.l > b.h + 1 || b.l > a.h + 1; break;
       case RuleKind::LayerHinge: ok = a.l == b.h + 1 || b.l == a.h + 1; break;
       case RuleKind::Interact: ok = a.l == b.l || a.l == b.h || a.h == b.l || a.h == b.h; break;
+      case RuleKind::SameSide: {
+        const auto p = layout.intervals.find(r.pivot);
+        if (p == layout.intervals.end()) return fmt::format("{} names {}, which has no interval", describe(r), node_name(r.pivot));
+        ok = (a.h < p->second.l && b.h < p->second.l) || (a.l > p->second.h && b.l > p->second.h);
+        if (!ok)
+          return fmt::format("{} does not hold: {} = [{}, {}], {} = [{}, {}], {} = [{}, {}]", describe(r), node_name(r.a),
+                             a.l, a.h, node_name(r.b), b.l, b.h, node_name(r.pivot), p->second.l, p->second.h);
+        break;
+      }
     }
     if (!ok)
       return fmt::format("{} does not hold: {} = [{}, {}], {} = [{}, {}]", describe(r), node_name(r.a), a.l, a.h,
@@ -70,6 +82,30 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
 #include <chrono>
 
 namespace mechfab {
+
+void add_background_axle_sides(const Observations& observations, Orientation& o) {
+  auto key = [](NodeId a, NodeId b) { return std::pair(std::min(a, b), std::max(a, b)); };
+  std::set<std::pair<NodeId, NodeId>> layered;
+  for (const Rule& r : o.rules)
+    if (r.kind == RuleKind::LayerOverlap || r.kind == RuleKind::LayerHinge) layered.insert(key(r.a, r.b));
+  std::map<NodeId, std::vector<NodeId>> crossers;  // part on a background hinge -> layered detachers
+  for (const Detachment& d : observations.detachments) {
+    if (d.a != kChassisNode && d.b != kChassisNode) continue;
+    const NodeId part = d.a == kChassisNode ? d.b : d.a;
+    if (!layered.contains(key(part, d.detacher))) continue;
+    auto& v = crossers[part];
+    if (std::find(v.begin(), v.end(), d.detacher) == v.end()) v.push_back(d.detacher);
+  }
+  for (auto& [part, v] : crossers) {
+    std::sort(v.begin(), v.end());
+    for (std::size_t k = 1; k < v.size(); ++k)
+      o.rules.push_back({RuleKind::SameSide, v[0], v[k],
+                         fmt::format("{} and {} cross the background hinge of {} and are layered with it: on one side "
+                                     "of it, so that the chassis axle reaches {} from the other",
+                                     node_name(v[0]), node_name(v[k]), node_name(part), node_name(part)),
+                         false, part});
+  }
+}
 
 Orientation layering_baseline(const Observations& observations) {
   Orientation o;
@@ -95,6 +131,8 @@ Orientation layering_baseline(const Observations& observations) {
       if (!contact.contains({kChassisNode, p})) add({kChassisNode, p, 0}, false);
   for (const NodePair& c : observations.contacts)
     o.rules.push_back({RuleKind::Interact, c.a, c.b, fmt::format("contact (C), first seen at frame {}", c.first_frame), false});
+  // Prior work does not guard background axles (no add_background_axle_sides): the
+  // verification says when its layout leaves a part on a cut axle.
   o.nodes.assign(nodes.begin(), nodes.end());
   return o;
 }

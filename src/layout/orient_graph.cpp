@@ -23,6 +23,8 @@ std::string describe(const Rule& r) {
     case RuleKind::LayerOverlap: return fmt::format("{} layered with {} (overlap)", node_name(r.a), node_name(r.b));
     case RuleKind::LayerHinge: return fmt::format("{} layered with {} (hinge, adjacent)", node_name(r.a), node_name(r.b));
     case RuleKind::Interact: return fmt::format("{} interacts with {}", node_name(r.a), node_name(r.b));
+    case RuleKind::SameSide:
+      return fmt::format("{} and {} on one side of {}", node_name(r.a), node_name(r.b), node_name(r.pivot));
   }
   return "?";
 }
@@ -152,7 +154,7 @@ class Orienter {
           for (const Requirement& r : requirements_)
             if (key(r.from, r.to) == key(e.a, e.b) && r.why.starts_with("forced"))
               out.broken_forced.push_back({RuleKind::Include, r.from, r.to, "forced, but it cannot hold: " + contradiction, false});
-        if (const auto alt = e.hinge_set ? overlap_to_layer_instead(e) : std::nullopt) {
+        if (const auto alt = overlap_to_layer_instead(e)) {
           layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
                                          contradiction));
         } else {
@@ -181,6 +183,7 @@ class Orienter {
       nodes.insert(c.b);
     }
     out.nodes.assign(nodes.begin(), nodes.end());
+    add_background_axle_sides(obs_, out);
     return out;
   }
 
@@ -198,18 +201,20 @@ class Orienter {
     });
   }
 
-  // For a blocked joint edge: an O edge (detacher, other part) whose layering would lift a
-  // detachment requirement that blocks one orientation of the joint.
+  // For a blocked edge: a pair (detacher, other part of the detached joint) whose layering
+  // would lift a detachment requirement that blocks one orientation of the edge. Layered,
+  // the detacher lies on other levels than the joint's part, so it cuts the pin only on one
+  // side of it, and the includer holds the pin on the other. Not for a pair joined by a
+  // hinge (that is the joint layering this avoids) or in contact (they must share a level).
   std::optional<Pair> overlap_to_layer_instead(const Edge& e) const {
     for (const Requirement& r : requirements_) {
       if (!r.detachment || key(r.from, r.to) != key(e.a, e.b)) continue;
       const Detachment& d = *r.detachment;
       const NodeId other = d.a == e.a || d.a == e.b ? d.b : d.a;
       if (other == e.a || other == e.b || other == kChassisNode) continue;
-      const bool is_overlap_edge = std::any_of(edges_.begin(), edges_.end(), [&](const Edge& x) {
-        return !x.hinge_set && key(x.a, x.b) == key(d.detacher, other);
-      });
-      if (is_overlap_edge && !removed_.contains(key(d.detacher, other)) && !forced_include_.contains(key(d.detacher, other)))
+      const Pair p = key(d.detacher, other);
+      const bool hinged = std::any_of(edges_.begin(), edges_.end(), [&](const Edge& x) { return x.hinge_set && key(x.a, x.b) == p; });
+      if (!hinged && !contacts_.contains(p) && !removed_.contains(p) && !forced_include_.contains(p))
         return Pair{d.detacher, other};
     }
     return std::nullopt;

@@ -153,6 +153,9 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.simulate.deadline = deadline;
   out.analyze.scale_mm_per_m = scale;
   out.analyze.axle_m = options.axle_mm / scale;
+  // A path this close to an axle cuts it: the geometry dilates sweeps by the clearance plus
+  // the sweep step (GeometryOptions::sweep_step_mm, 0.2 mm).
+  out.analyze.path_margin_m = (options.clearance_mm + GeometryOptions{}.sweep_step_mm) / scale;
   // Erasure sweeps need not be as dense as the frames: 0.5 mm slivers are within tolerance.
   out.analyze.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
   out.solve.time_limit_s = options.solver_time_s;

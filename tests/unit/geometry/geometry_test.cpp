@@ -19,12 +19,12 @@ struct Built {
   Geometry geometry;
 };
 
-const Built& built(const std::string& name) {
-  static std::map<std::string, std::unique_ptr<Built>> cache;
-  auto& slot = cache[name];
+const Built& built(const std::string& name, LayoutMode mode = LayoutMode::Inclusion) {
+  static std::map<std::pair<std::string, LayoutMode>, std::unique_ptr<Built>> cache;
+  auto& slot = cache[{name, mode}];
   if (!slot) {
     const auto& s = test::example(name);
-    auto lay = layout_mechanism(s.observations, SolveOptions{});
+    auto lay = layout_mechanism(s.observations, SolveOptions{}, mode);
     if (!lay) throw std::runtime_error(to_string(lay.error()));
     slot = std::make_unique<Built>();
     slot->layout = std::move(*lay);
@@ -218,8 +218,9 @@ namespace {
 // Interlocking axles between adjacent levels print without support: inside the joint
 // (within the head's reach of the axle, above the lower part's bottom face) no surface of
 // either part faces down flatter than 45°; and the head is wider than the narrow hole.
+// The examples' own layouts include every hinge; the layering baseline layers them all.
 TEST(Geometry, InterlockingAxlesHaveNoFlatOverhangInsideTheJoint) {
-  const Built& b = built("frogger.phn");
+  const Built& b = built("wheel.phn", LayoutMode::Layering);
   int joints = 0;
   for (const BuiltJoint& j : b.geometry.joints) {
     if (j.kind != JointKind::LayeredHinge) continue;
@@ -247,7 +248,7 @@ TEST(Geometry, InterlockingAxlesHaveNoFlatOverhangInsideTheJoint) {
       EXPECT_GT(inside, 0) << p.name;
     }
   }
-  EXPECT_GE(joints, 1) << "frogger has layered hinges";
+  EXPECT_GE(joints, 3) << "the layering of wheel has layered hinges";
 }
 
 }  // namespace

@@ -22,10 +22,24 @@ bool includes(const Orientation& o, NodeId a, NodeId b) {
                      [&](const Rule& r) { return r.kind == RuleKind::Include && r.a == a && r.b == b; });
 }
 
-TEST(Layout, EagleNeedsNoLayering) {
+// No joint and no overlap of eagle is layered. Its legs P19 and P20 pass over each other's
+// pins on the crank P17: they go to separate levels inside it, so each pin is cut only on
+// one side of its leg.
+TEST(Layout, EagleLayersNoJointAndNoOverlap) {
+  const auto& s = test::example("eagle.phn");
   const LayoutResult r = layout_of("eagle.phn");
   EXPECT_EQ(r.layout.status, LayoutStatus::Optimal);
-  EXPECT_EQ(count(r.orientation, RuleKind::LayerOverlap) + count(r.orientation, RuleKind::LayerHinge), 0);
+  EXPECT_EQ(count(r.orientation, RuleKind::LayerHinge), 0);
+  int separated = 0;
+  for (const Rule& x : r.orientation.rules) {
+    if (x.kind != RuleKind::LayerOverlap) continue;
+    const bool overlap = std::any_of(s.observations.overlaps.begin(), s.observations.overlaps.end(),
+                                     [&](const NodePair& o) { return o.a == std::min(x.a, x.b) && o.b == std::max(x.a, x.b); });
+    EXPECT_FALSE(overlap) << describe(x);
+    EXPECT_TRUE(includes(r.orientation, 17, x.a) && includes(r.orientation, 17, x.b)) << describe(x);
+    ++separated;
+  }
+  EXPECT_EQ(separated, 1);
   EXPECT_FALSE(check_layout(r.orientation, r.layout).has_value());
 }
 
@@ -78,10 +92,50 @@ TEST(Layout, EveryExampleIsCheckedAndProvenOptimal) {
 Orientation tiny(std::vector<Rule> rules) {
   Orientation o;
   std::set<NodeId> nodes;
-  for (const Rule& r : rules) nodes.insert({r.a, r.b});
+  for (const Rule& r : rules) {
+    nodes.insert({r.a, r.b});
+    if (r.kind == RuleKind::SameSide) nodes.insert(r.pivot);
+  }
   o.nodes.assign(nodes.begin(), nodes.end());
   o.rules = std::move(rules);
   return o;
+}
+
+// Two parts crossing the background hinge of part 1, each layered with it: on one side.
+TEST(Layout, SameSideKeepsBothPartsOnOneSideOfThePivot) {
+  const Rule side{RuleKind::SameSide, 2, 3, "t", false, 1};
+  for (const DepthSolver solver : {DepthSolver::Z3, DepthSolver::Cbc}) {
+    const SolveOptions opt{10.0, solver};
+    // Both beside 1 by hinge (adjacent levels) and apart from each other: only possible on
+    // opposite sides of 1, so the side rule makes it infeasible.
+    const std::vector<Rule> adjacent = {{RuleKind::LayerHinge, 1, 2, "t"}, {RuleKind::LayerHinge, 1, 3, "t"},
+                                        {RuleKind::LayerOverlap, 2, 3, "t"}};
+    auto free = solve_depths(tiny(adjacent), opt);
+    ASSERT_TRUE(free.has_value());
+    EXPECT_NE(free->status, LayoutStatus::Infeasible);
+    auto rules = adjacent;
+    rules.push_back(side);
+    auto held = solve_depths(tiny(rules), opt);
+    ASSERT_TRUE(held.has_value());
+    EXPECT_EQ(held->status, LayoutStatus::Infeasible);
+    // Layered by overlap, they fit on one side, and the answer keeps them there.
+    const Orientation o = tiny({{RuleKind::LayerOverlap, 1, 2, "t"}, {RuleKind::LayerOverlap, 1, 3, "t"},
+                                {RuleKind::LayerOverlap, 2, 3, "t"}, {RuleKind::Include, 4, 1, "t"},
+                                {RuleKind::Include, 4, 2, "t"}, {RuleKind::Include, 4, 3, "t"}, side});
+    auto one_side = solve_depths(o, opt);
+    ASSERT_TRUE(one_side.has_value());
+    ASSERT_EQ(one_side->status, LayoutStatus::Optimal);
+    EXPECT_FALSE(check_layout(o, *one_side).has_value());
+    const Interval p = one_side->intervals.at(1), a = one_side->intervals.at(2), b = one_side->intervals.at(3);
+    EXPECT_TRUE((a.h < p.l && b.h < p.l) || (a.l > p.h && b.l > p.h));
+  }
+  // The checker rejects opposite sides.
+  const Orientation o = tiny({side});
+  Layout wrong;
+  wrong.intervals = {{1, {2, 2}}, {2, {0, 0}}, {3, {4, 4}}};
+  const auto why = check_layout(o, wrong);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("on one side of P1"), std::string::npos) << *why;
 }
 
 TEST(Layout, SmallModelsHaveTheirKnownOptimum) {

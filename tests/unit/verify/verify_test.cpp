@@ -50,8 +50,7 @@ Verification verified(const std::string& name, const Built& b) {
 
 class Verified : public ::testing::TestWithParam<const char*> {};
 
-// frogger.phn is left out: its pins carrying three parts on adjacent levels and a background
-// axle crossed at its own part's level fail the hinge checks (a known gap, see the notes).
+// Every buildable example (four-bars.phn is refused by the layout, see the CLI tests).
 TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
   const auto b = build(GetParam());
   const Verification v = verified(GetParam(), *b);
@@ -68,8 +67,8 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, Verified,
-                         ::testing::Values("gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "three-leg.phn",
-                                           "rack-slider.phn", "scissor.phn", "eagle.phn"),
+                         ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
+                                           "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"),
                          [](const auto& param_info) {
                            std::string n = param_info.param;
                            n = n.substr(0, n.find('.'));
