@@ -25,11 +25,13 @@ namespace {
 
 double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
 
-double point_segment(Vec2 p, Vec2 a, Vec2 b) {
+// Squared distances: one square root per segment pair, taken by the caller.
+double point_segment_sq(Vec2 p, Vec2 a, Vec2 b) {
   const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
   double t = l2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2 : 0.0;
   t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
+  const double ex = p.x - (a.x + t * dx), ey = p.y - (a.y + t * dy);
+  return ex * ex + ey * ey;
 }
 
 bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
@@ -37,22 +39,38 @@ bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
   return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0;
 }
 
-double segment_segment(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+double segment_segment_sq(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
   if (segments_cross(a, b, c, d)) return 0.0;
-  return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)});
+  return std::min({point_segment_sq(a, c, d), point_segment_sq(b, c, d), point_segment_sq(c, a, b),
+                   point_segment_sq(d, a, b)});
+}
+
+// Crossing number of the ray from q towards +x over the edge (a, b), signed by direction.
+int winding_step(Vec2 q, Vec2 a, Vec2 b) {
+  if ((a.y <= q.y) == (b.y <= q.y)) return 0;
+  const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
+  return x > q.x ? (b.y > a.y ? 1 : -1) : 0;
 }
 
 bool inside(Vec2 q, const Region& r) {
   int winding = 0;
   for (const Loop& l : r)
-    for (std::size_t k = 0, n = l.size(); k < n; ++k) {
-      const Vec2 a = l[k], b = l[(k + 1) % n];
-      if ((a.y <= q.y) != (b.y <= q.y)) {
-        const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
-        if (x > q.x) winding += b.y > a.y ? 1 : -1;
-      }
-    }
+    for (std::size_t k = 0, n = l.size(); k < n; ++k) winding += winding_step(q, l[k], l[(k + 1) % n]);
   return winding != 0;
+}
+
+// A rigid motion with its rotation evaluated once (poses are applied to many points).
+struct Rigid {
+  double x = 0.0, y = 0.0, c = 1.0, s = 0.0, angle = 0.0;
+  Vec2 operator()(Vec2 p) const { return {x + c * p.x - s * p.y, y + s * p.x + c * p.y}; }
+};
+
+Rigid rigid(const Pose2& p) { return {p.x_m, p.y_m, std::cos(p.angle_rad), std::sin(p.angle_rad), p.angle_rad}; }
+
+// a⁻¹ ∘ b: where b's frame lies in a's frame.
+Rigid relative(const Rigid& a, const Rigid& b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  return {a.c * dx + a.s * dy, -a.s * dx + a.c * dy, a.c * b.c + a.s * b.s, a.c * b.s - a.s * b.c, b.angle - a.angle};
 }
 
 // The edges of a static region in a uniform grid, for distance queries of moving ones.
@@ -89,42 +107,68 @@ class EdgeGrid {
     double d = 0.0;                         // its distance to the region
   };
   double distance(const Region& other, double cap, std::vector<NearEdge>* near = nullptr, double near_radius = 0.0) {
-    double best = near ? std::max(cap, near_radius) : cap;
+    double found = near ? std::max(cap, near_radius) : cap;
+    double found_sq = found * found;
+    const double near_sq = near_radius * near_radius;
+    Box2 other_box;  // of the vertices visited: all of them unless an edge crossed (best = 0)
     std::size_t loop_index = 0;
-    ++tick_;
-    double found = best;
     for (const Loop& l : other) {
       for (std::size_t k = 0; k < l.size() && (found > 0.0 || near); ++k) {
-        const double reach = near ? std::max(found, near_radius) : found;
         const Vec2 a = l[k], b = l[(k + 1) % l.size()];
+        other_box.min = {std::min(other_box.min.x, a.x), std::min(other_box.min.y, a.y)};
+        other_box.max = {std::max(other_box.max.x, a.x), std::max(other_box.max.y, a.y)};
+        const double reach = near ? std::max(found, near_radius) : found;
         if (std::max(a.x, b.x) < box_.min.x - reach || std::min(a.x, b.x) > box_.max.x + reach ||
             std::max(a.y, b.y) < box_.min.y - reach || std::min(a.y, b.y) > box_.max.y + reach)
           continue;
         const auto [i0, j0] = cell(std::min(a.x, b.x) - reach, std::min(a.y, b.y) - reach);
         const auto [i1, j1] = cell(std::max(a.x, b.x) + reach, std::max(a.y, b.y) + reach);
         ++tick_;
-        double edge_best = reach;
+        double edge_sq = reach * reach;
         for (int j = j0; j <= j1; ++j)
           for (int i = i0; i <= i1; ++i)
             for (const int e : grid_[static_cast<std::size_t>(j * nx_ + i)]) {
               if (stamp_[static_cast<std::size_t>(e)] == tick_) continue;
               stamp_[static_cast<std::size_t>(e)] = tick_;
               const auto& [c, d] = edges_[static_cast<std::size_t>(e)];
-              edge_best = std::min(edge_best, segment_segment(a, b, c, d));
+              edge_sq = std::min(edge_sq, segment_segment_sq(a, b, c, d));
             }
-        found = std::min(found, edge_best);
-        if (near && edge_best < near_radius) near->push_back({loop_index, k, (k + 1) % l.size(), edge_best});
+        if (edge_sq < found_sq) {
+          found_sq = edge_sq;
+          found = std::sqrt(edge_sq);
+        }
+        if (near && edge_sq < near_sq) near->push_back({loop_index, k, (k + 1) % l.size(), std::sqrt(edge_sq)});
       }
       ++loop_index;
     }
-    best = std::min(found, cap);
-    if (best > 0.0) {  // no edge near: one may still lie wholly inside the other
+    const double best = std::min(found, cap);
+    if (best > 0.0) {  // no edge crossing: one may still lie wholly inside the other
       for (const Loop& l : other)
-        if (!l.empty() && inside(l.front(), region_)) return 0.0;
+        if (!l.empty() && inside(l.front())) return 0.0;
       for (const Loop& l : region_)
-        if (!l.empty() && inside(l.front(), other)) return 0.0;
+        {
+        if (l.empty()) continue;
+        const Vec2 q = l.front();
+        const bool in_box = q.x >= other_box.min.x && q.x <= other_box.max.x && q.y >= other_box.min.y && q.y <= other_box.max.y;
+        if (in_box && mechfab::inside(q, other)) return 0.0;
+      }
     }
     return best;
+  }
+
+  // Point in the region (non-zero winding), over the edges of the grid row to q's right.
+  bool inside(Vec2 q) {
+    if (q.x > box_.max.x || q.y < box_.min.y || q.y > box_.max.y || q.x < box_.min.x) return false;
+    const auto [i0, j] = cell(q.x, q.y);
+    ++tick_;
+    int winding = 0;
+    for (int i = i0; i < nx_; ++i)
+      for (const int e : grid_[static_cast<std::size_t>(j * nx_ + i)]) {
+        if (stamp_[static_cast<std::size_t>(e)] == tick_) continue;
+        stamp_[static_cast<std::size_t>(e)] = tick_;
+        winding += winding_step(q, edges_[static_cast<std::size_t>(e)].first, edges_[static_cast<std::size_t>(e)].second);
+      }
+    return winding != 0;
   }
 
  private:
@@ -148,9 +192,11 @@ struct Body {
   std::int64_t scene_body = -1;  // Algodoo body (rigid partners share it); -1 chassis
   const std::vector<Slab>* slabs = nullptr;
   std::vector<Pose2> poses;      // per frame; one entry for the chassis (identity)
+  std::vector<Rigid> rigid;      // the same, rotations evaluated
   double radius = 0.0;           // farthest material point from the frame origin
   double z0 = 0.0, z1 = 0.0;
   const Pose2& pose(std::size_t f) const { return poses.size() == 1 ? poses[0] : poses[f]; }
+  const Rigid& motion_at(std::size_t f) const { return rigid.size() == 1 ? rigid[0] : rigid[f]; }
 };
 
 // The cross-section of a slab at height z (ruled walls: corresponding vertices interpolate).
@@ -179,11 +225,6 @@ double radius_of(const std::vector<Slab>& slabs) {
       for (const Loop& l : *r)
         for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
   return m;
-}
-
-double motion(const Pose2& a, const Pose2& b, double r) {
-  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) +
-         std::fabs(std::remainder(a.angle_rad - b.angle_rad, 2.0 * std::numbers::pi)) * r;
 }
 
 // Heights both bodies occupy: the ends (just inside) of each overlap of their slabs.
@@ -237,6 +278,7 @@ class Verifier {
         q.x_m *= k;
         q.y_m *= k;
         b.poses.push_back(q);
+        b.rigid.push_back(rigid(q));
       }
       b.radius = radius_of(p.slabs);
       b.z0 = p.slabs.front().z0_mm;
@@ -248,6 +290,7 @@ class Verifier {
       b.node = kChassisNode;
       b.slabs = &chassis_->slabs;
       b.poses = {Pose2{}};
+      b.rigid = {rigid(Pose2{})};
       b.radius = radius_of(chassis_->slabs);
       b.z0 = chassis_->slabs.front().z0_mm;
       b.z1 = chassis_->slabs.back().z1_mm;
@@ -263,36 +306,54 @@ class Verifier {
     return static_cast<int>(std::floor(z / (o_.geometry.thickness_mm + o_.geometry.spacing_mm)));
   }
 
-  // Smallest clearance between b and a (in a's frame) at height z over every frame.
-  // After an exact measurement at frame f, frame g is skipped while no edge of b can have
-  // come nearer than the best so far minus kTol: each edge near a (within cap + kFar) by its
-  // own distance at f minus its own largest displacement (a rigid motion moves a segment's
-  // points no more than its ends), the far ones by b's farthest point's displacement.
+  // Smallest clearance between b and a at height z over every frame, measured in the frame
+  // of the one with more edges (it goes in the grid; the other is moved into it).
+  // After an exact measurement at frame f, frame g is skipped while no edge of the moved one
+  // can have come nearer than the best so far minus kTol: each edge near the grid (within
+  // cap + kFar) by its own distance at f minus its own largest displacement (a rigid motion
+  // moves a segment's points no more than its ends), the far ones by the moved one's
+  // farthest point's displacement.
   PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
     constexpr double kFar = 2.0, kTol = 0.1;
     PairClearance out{a.node, b.node, report_cap, 0, z, level_of(z), false, 0};
     const Slab* sa = slab_at(*a.slabs, z);
     const Slab* sb = slab_at(*b.slabs, z);
     if (!sa || !sb) return out;
-    EdgeGrid grid(section(*sa, z));
-    const Region rb = section(*sb, z);
+    Region ra = section(*sa, z), rb = section(*sb, z);
+    auto edges = [](const Region& r) {
+      std::size_t n = 0;
+      for (const Loop& l : r) n += l.size();
+      return n;
+    };
+    const bool swap = edges(rb) > edges(ra);
+    const Body& fixed = swap ? b : a;
+    const Body& moving = swap ? a : b;
+    if (swap) std::swap(ra, rb);
+    EdgeGrid grid(ra);
     if (grid.empty() || rb.empty()) return out;
-    const double rb_max = std::max(1.0, radius_of({*sb}));
+    double rb_max = 1.0;
+    for (const Loop& l : rb)
+      for (const Vec2& p : l) rb_max = std::max(rb_max, std::hypot(p.x, p.y));
     const std::size_t n = traj_.frames.size();
+    auto rel_at = [&](std::size_t f) { return relative(fixed.motion_at(f), moving.motion_at(f)); };
     double best = report_cap;
     std::size_t f = 0;
     std::vector<EdgeGrid::NearEdge> near;
+    Region placed = rb;
+    const Box2& box = grid.box();
     while (f < n) {
-      const Pose2 rel = compose(inverse(a.pose(f)), b.pose(f));
-      const Box2& box = grid.box();
-      const double cx = std::clamp(rel.x_m, box.min.x, box.max.x), cy = std::clamp(rel.y_m, box.min.y, box.max.y);
+      const Rigid rel = rel_at(f);
+      const double cx = std::clamp(rel.x, box.min.x, box.max.x), cy = std::clamp(rel.y, box.min.y, box.max.y);
+      const double off = std::hypot(rel.x - cx, rel.y - cy);
       double d;
       near.clear();
       bool measured = false;
-      if (std::hypot(rel.x_m - cx, rel.y_m - cy) > rb_max + report_cap) {
-        d = std::hypot(rel.x_m - cx, rel.y_m - cy) - rb_max;
+      if (off > rb_max + report_cap) {
+        d = off - rb_max;
       } else {
-        d = grid.distance(transformed(rb, rel), report_cap, &near, report_cap + kFar);
+        for (std::size_t l = 0; l < rb.size(); ++l)
+          for (std::size_t k = 0; k < rb[l].size(); ++k) placed[l][k] = rel(rb[l][k]);
+        d = grid.distance(placed, report_cap, &near, report_cap + kFar);
         measured = true;
         ++out.frames_checked;
       }
@@ -304,8 +365,9 @@ class Verifier {
       const double floor_ = std::max(best - kTol, 0.5 * best);  // never skip past a collision
       std::size_t g = f + 1;
       for (; g < n; ++g) {
-        const Pose2 rg = compose(inverse(a.pose(g)), b.pose(g));
-        const double all = motion(rg, rel, rb_max);
+        const Rigid rg = rel_at(g);
+        const double all = std::hypot(rg.x - rel.x, rg.y - rel.y) +
+                           std::fabs(std::remainder(rg.angle - rel.angle, 2.0 * std::numbers::pi)) * rb_max;
         if (!measured) {
           if (d - all <= floor_) break;
           continue;
@@ -314,16 +376,16 @@ class Verifier {
         // Each near edge on its own: its distance at f minus how far its ends have moved.
         bool closer = false;
         for (const EdgeGrid::NearEdge& e : near) {
-          double moved = 0.0;
-          for (const std::size_t v : {e.v0, e.v1}) {
-            const Vec2 p = rb[e.loop][v];
-            const Vec2 u = apply(rel, p), w = apply(rg, p);
-            moved = std::max(moved, std::hypot(u.x - w.x, u.y - w.y));
-          }
-          if (e.d - moved <= floor_) {
+          const double slack = e.d - floor_;
+          if (slack <= 0.0) {
             closer = true;
             break;
           }
+          for (const std::size_t v : {e.v0, e.v1}) {
+            const Vec2 u = placed[e.loop][v], w = rg(rb[e.loop][v]);
+            if ((u.x - w.x) * (u.x - w.x) + (u.y - w.y) * (u.y - w.y) >= slack * slack) closer = true;
+          }
+          if (closer) break;
         }
         if (closer) break;
       }
