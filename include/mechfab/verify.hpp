@@ -46,7 +46,11 @@ struct HingeCheck {
   bool axle = false;        ///< the axle is there over the other part's depth
   bool attached = false;    ///< joined to its owner (on both sides for an inclusion)
   bool hole_clear = false;  ///< the other part leaves the clearance around it
-  bool ok() const { return axle && attached && hole_clear; }
+  /// Layered hinges (an axle ending in the part below): mesh faces of either part inside the
+  /// joint that look down more than 45° from vertical, which print as unsupported overhangs.
+  int steep_faces = 0;
+  int joint_faces = 0;      ///< faces inside the joint that were looked at
+  bool ok() const { return axle && attached && hole_clear && steep_faces == 0; }
 };
 
 struct Verification {

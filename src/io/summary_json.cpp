@@ -192,7 +192,8 @@ std::string summary_to_json(const BuildReport& report) {
     ordered hinges = ordered::array();
     for (const HingeCheck& h : v->hinges)
       hinges.push_back(ordered{{"owner", node_name(h.owner)}, {"part", node_name(h.other)}, {"axle", h.axle},
-                               {"attached", h.attached}, {"hole_clear", h.hole_clear}});
+                               {"attached", h.attached}, {"hole_clear", h.hole_clear},
+                               {"steep_faces", h.steep_faces}});
     ve["hinges"] = std::move(hinges);
     ve["failures"] = v->failures;
     doc["verification"] = std::move(ve);

@@ -584,6 +584,9 @@ class Verifier {
           h.attached = s && covers(section(*s, z_own), at_owner, 0.95 * r) && zb <= zo0 + 1e-6;
         }
       }
+      if (j.kind == JointKind::LayeredHinge)
+        for (const PartSolid* p : {owner, other})
+          if (p) overhangs(*p, j, h);
       std::string crossing;
       if (j.kind == JointKind::Background && !h.axle && chassis_ && chassis_->present)
         for (const ChassisAxle& a : chassis_->axles)
@@ -596,11 +599,32 @@ class Verifier {
                                           node_name(j.other), node_name(j.other), crossing, node_name(j.other)));
       } else if (!h.ok()) {
         ++v_.bad_hinges;
-        v_.failures.push_back(fmt::format("the hinge of {} on {}: {}{}{}", node_name(j.other), node_name(j.owner),
-                                          h.axle ? "" : "no axle through it; ", h.attached ? "" : "the axle is not attached to its owner; ",
-                                          h.hole_clear ? "" : "its hole does not leave the clearance"));
+        v_.failures.push_back(fmt::format(
+            "the hinge of {} on {}: {}{}{}{}", node_name(j.other), node_name(j.owner), h.axle ? "" : "no axle through it; ",
+            h.attached ? "" : "the axle is not attached to its owner; ", h.hole_clear ? "" : "its hole does not leave the clearance; ",
+            h.steep_faces == 0 ? "" : fmt::format("{} faces inside the joint overhang more than 45°", h.steep_faces)));
       }
       v_.hinges.push_back(h);
+    }
+  }
+
+  // Faces of p's mesh within reach of the joint's axle and strictly inside its depth range
+  // (the axle's end and the matching hole): none may look down more than 45° from vertical.
+  void overhangs(const PartSolid& p, const BuiltJoint& j, HingeCheck& h) const {
+    const double reach = o_.geometry.axle_mm / 2.0 + 1.0 + 1.5 * o_.geometry.clearance_mm + 0.05;
+    const Vec2 c = apply(inverse(p.rest_mm), j.world_mm);
+    for (const auto& t : p.mesh.triangles) {
+      const Vec3& a = p.mesh.vertices[static_cast<std::size_t>(t[0])];
+      const Vec3& e = p.mesh.vertices[static_cast<std::size_t>(t[1])];
+      const Vec3& f = p.mesh.vertices[static_cast<std::size_t>(t[2])];
+      const Vec3 m{(a.x + e.x + f.x) / 3, (a.y + e.y + f.y) / 3, (a.z + e.z + f.z) / 3};
+      if (std::hypot(m.x - c.x, m.y - c.y) > reach || m.z <= j.z0_mm + 1e-6 || m.z >= j.z1_mm - 1e-6) continue;
+      const Vec3 u{e.x - a.x, e.y - a.y, e.z - a.z}, v{f.x - a.x, f.y - a.y, f.z - a.z};
+      const Vec3 n{u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
+      const double len = std::hypot(n.x, n.y, n.z);
+      if (len <= 0.0) continue;
+      ++h.joint_faces;
+      if (n.z / len < -std::sqrt(0.5) - 1e-6) ++h.steep_faces;
     }
   }
 

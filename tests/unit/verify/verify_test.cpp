@@ -21,9 +21,9 @@ struct Built {
   Chassis chassis;
 };
 
-std::unique_ptr<Built> build(const std::string& name) {
+std::unique_ptr<Built> build(const std::string& name, LayoutMode mode = LayoutMode::Inclusion) {
   const auto& s = test::example(name);
-  auto lay = layout_mechanism(s.observations, SolveOptions{});
+  auto lay = layout_mechanism(s.observations, SolveOptions{}, mode);
   if (!lay) throw std::runtime_error(to_string(lay.error()));
   auto b = std::make_unique<Built>();
   b->layout = std::move(*lay);
@@ -129,6 +129,41 @@ TEST(Verify, RegionDistance) {
   EXPECT_EQ(region_distance(a, inside), 0.0) << "containment is contact";
   const Region crossing{{{8, 8}, {12, 8}, {12, 12}, {8, 12}}};
   EXPECT_EQ(region_distance(a, crossing), 0.0);
+}
+
+// Layered hinges end in a cone inside the part below: no face there looks down more than
+// 45°. A flat ceiling put into one joint is caught.
+TEST(Verify, JointOverhangsAreCheckedAndAFlatCeilingIsCaught) {
+  auto b = build("wheel.phn", LayoutMode::Layering);
+  const Verification clean = verified("wheel.phn", *b);
+  int layered = 0;
+  for (const HingeCheck& h : clean.hinges) {
+    if (h.kind != JointKind::LayeredHinge) continue;
+    ++layered;
+    EXPECT_GT(h.joint_faces, 0) << node_name(h.other);
+    EXPECT_EQ(h.steep_faces, 0) << node_name(h.other);
+  }
+  ASSERT_GE(layered, 3);
+  const BuiltJoint& j = *std::find_if(b->geometry.joints.begin(), b->geometry.joints.end(),
+                                      [](const BuiltJoint& x) { return x.kind == JointKind::LayeredHinge; });
+  PartSolid& lower = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(),
+                                   [&](const PartSolid& p) { return p.node == j.other; });
+  const Vec2 c = apply(inverse(lower.rest_mm), j.world_mm);
+  const double z = 0.5 * (j.z0_mm + j.z1_mm);
+  const int v0 = static_cast<int>(lower.mesh.vertices.size());
+  lower.mesh.vertices.push_back({c.x, c.y, z});
+  lower.mesh.vertices.push_back({c.x, c.y + 0.5, z});
+  lower.mesh.vertices.push_back({c.x + 0.5, c.y, z});
+  lower.mesh.triangles.push_back({v0, v0 + 1, v0 + 2});  // normal (0, 0, -1)
+  const Verification broken = verified("wheel.phn", *b);
+  const auto h = std::find_if(broken.hinges.begin(), broken.hinges.end(), [&](const HingeCheck& x) {
+    return x.kind == JointKind::LayeredHinge && x.owner == j.owner && x.other == j.other;
+  });
+  ASSERT_NE(h, broken.hinges.end());
+  EXPECT_EQ(h->steep_faces, 1);
+  EXPECT_FALSE(broken.ok());
+  EXPECT_TRUE(std::any_of(broken.failures.begin(), broken.failures.end(),
+                          [](const std::string& f) { return f.find("overhang more than 45") != std::string::npos; }));
 }
 
 }  // namespace
