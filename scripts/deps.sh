@@ -9,8 +9,9 @@ MECHFAB_APT_PACKAGES=(
 # npm: `npm ci --prefix report` fetches three.js (embedded into the binary) at build time.
 # Only when no npm is there: NodeSource's nodejs brings its own and conflicts with Debian's.
 command -v npm >/dev/null || MECHFAB_APT_PACKAGES+=(npm)
-# The real slicer the tests hand the meshes to; the browser the report is tested in.
-MECHFAB_TEST_PACKAGES=(prusa-slicer chromium)
+# The real slicer the tests hand the meshes to; the browser the report is tested in; MiniZinc
+# (with Gecode) for the depth model export test (bench/minizinc_test.cpp).
+MECHFAB_TEST_PACKAGES=(prusa-slicer chromium minizinc)
 MECHFAB_FUZZ_PACKAGES=(clang-16 libclang-rt-16-dev)
 
 mechfab_install() {

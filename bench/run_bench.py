@@ -1,0 +1,466 @@
+#!/usr/bin/env python3
+"""scripts/bench's driver: runs mechfab_stagebench on the examples, on the chassis
+optimisation sweep and on synthetic mechanisms, within a time budget, and writes the medians
+as bench/results.json and as Markdown tables on stdout.
+
+Order (what matters most first; each phase may use its share plus what earlier phases left):
+  A  every example, every stage, RUNS runs (smallest files first)              (42 %)
+  B  chassis optimisation: grid size and frame count                           ( 5 %)
+  C  synthetic mechanisms, read -> layout (+ the solver comparison), RUNS runs  (28 %)
+  D  synthetic mechanisms, geometry -> verify, smallest sizes first            (rest)
+A case whose predicted time does not fit what is left is skipped, and says so. Standard
+library only.
+"""
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+
+STAGES = ["read", "simulate", "analyze", "layout", "geometry", "chassis", "verify"]
+CHEAP = STAGES[:4]
+HEAVY = STAGES[4:]
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+class Budget:
+    def __init__(self, seconds):
+        self.start = time.monotonic()
+        self.end = self.start + seconds
+        self.phase_end = self.start
+
+    def left(self):
+        return self.end - time.monotonic()
+
+    def open_phase(self, fraction, total):
+        # this phase may use its share plus whatever the earlier phases did not use
+        self.phase_end = min(self.end, max(time.monotonic(), self.phase_end) + fraction * total)
+
+    def phase_left(self):
+        return self.phase_end - time.monotonic()
+
+
+def run_tool(args, timeout):
+    t0 = time.monotonic()
+    try:
+        p = subprocess.run(args, capture_output=True, text=True, timeout=max(1.0, timeout))
+    except subprocess.TimeoutExpired:
+        return None, time.monotonic() - t0, "timeout after %.0f s" % timeout
+    wall = time.monotonic() - t0
+    line = p.stdout.strip().splitlines()[-1] if p.stdout.strip() else ""
+    try:
+        return json.loads(line), wall, None
+    except json.JSONDecodeError:
+        return None, wall, "exit %d: %s" % (p.returncode, (p.stderr or p.stdout)[-300:].strip())
+
+
+def median(xs):
+    return statistics.median(xs) if xs else None
+
+
+def aggregate(runs, stages):
+    """Per stage: median ms, every run's ms, median peak RSS after it, statuses, extras."""
+    out = {}
+    for s in stages:
+        rows = [st for r in runs for st in r.get("stages", []) if st["stage"] == s]
+        if not rows:
+            continue
+        extras = {k: v for k, v in rows[0].items() if k not in ("stage", "ms", "peak_rss_kb", "status")}
+        out[s] = {
+            "median_ms": median([x["ms"] for x in rows]),
+            "runs_ms": [round(x["ms"], 3) for x in rows],
+            "peak_rss_mb": round(median([x["peak_rss_kb"] for x in rows]) / 1024.0, 1),
+            "status": rows[0]["status"],
+            **extras,
+        }
+    return out
+
+
+def aggregate_compare(runs):
+    rows = [r["compare"] for r in runs if "compare" in r]
+    if not rows:
+        return None
+    c = json.loads(json.dumps(rows[0]))
+    c["runs"] = len(rows)
+    c["z3"]["median_ms"] = median([r["z3"]["ms"] for r in rows])
+    mz = [r["minizinc"] for r in rows]
+    c["minizinc"]["median_wall_ms"] = median([m["wall_ms"] for m in mz])
+    c["minizinc"]["median_best_ms"] = median([m["best_ms"] for m in mz])
+    if "ms" in c.get("layering", {}):
+        c["layering"]["median_ms"] = median([r["layering"]["ms"] for r in rows])
+    return c
+
+
+class Bench:
+    def __init__(self, a):
+        self.a = a
+        self.tool = a.tool
+        self.results = {"examples": [], "chassis_sweep": [], "synthetic": [], "skipped": []}
+        self.blocked = set()
+
+    def skip(self, what, why):
+        log("  skipped %s: %s" % (what, why))
+        self.results["skipped"].append({"case": what, "reason": why})
+
+    # One case, RUNS runs; `compare` in the first run (and in all when MiniZinc finished early).
+    def measure(self, name, scene, last, predicted_s, budget, extra=()):
+        runs, errors = [], []
+        compare_all = False
+        for k in range(self.a.runs):
+            left = budget.phase_left()
+            est = predicted_s if k == 0 else runs[0]["_wall"] * (1.0 if compare_all or k else 1.0)
+            if est > left:
+                if k == 0:
+                    self.skip("%s (to %s)" % (name, last), "predicted %.0f s, %.0f s left of the budget" % (est, max(0, left)))
+                    return None
+                errors.append("only %d of %d runs: the next was predicted at %.0f s, %.0f s left" % (k, self.a.runs, est, left))
+                break
+            args = [self.tool, "run", scene, "--last", last, "--solver-time-s", str(self.a.solver_time_s),
+                    "--mzn-time-s", str(self.a.mzn_time_s), *extra]
+            if k == 0 or compare_all:
+                args += ["--compare", os.path.join(self.a.work, "mzn", name)]
+            d, wall, err = run_tool(args, min(left, self.a.case_timeout_s))
+            if err:
+                errors.append(err)
+                log("  %s run %d: %s" % (name, k + 1, err))
+                break
+            d["_wall"] = wall
+            if k == 0 and "compare" in d:
+                mz = d["compare"]["minizinc"]
+                compare_all = mz["status"] in ("optimal", "infeasible")
+            runs.append(d)
+            log("  %s run %d: %.1f s" % (name, k + 1, wall))
+        if not runs:
+            return {"case": name, "error": "; ".join(errors)}
+        first = runs[0]
+        rec = {"case": name, "parts": first.get("parts"), "runs": len(runs),
+               "wall_s": [round(r["_wall"], 2) for r in runs],
+               "stages": aggregate(runs, STAGES)}
+        if first.get("stopped"):
+            rec["stopped"] = first["stopped"]
+        if errors:
+            rec["notes"] = errors
+        cmp = aggregate_compare(runs)
+        if cmp:
+            rec["compare"] = cmp
+        return rec
+
+    def examples(self, budget):
+        # smallest files first: when the budget runs out, the biggest scenes are the ones skipped
+        ex = sorted((f for f in os.listdir(self.a.examples) if f.endswith((".phn", ".phz"))),
+                    key=lambda f: (os.path.getsize(os.path.join(self.a.examples, f)), f))
+        for i, f in enumerate(ex):
+            # share what is left evenly over the examples still to do
+            share = budget.phase_left() / max(1, len(ex) - i)
+            rec = self.measure(f, os.path.join(self.a.examples, f), "verify", 0.0, budget)
+            if rec:
+                rec["share_s"] = round(share, 1)
+                self.results["examples"].append(rec)
+
+    def chassis_sweep(self, budget):
+        cases = [(g, 200) for g in (25, 50, 75, 100, 150)] + [(75, f) for f in (20, 2000)]
+        prev = None
+        for grid, frames in cases:
+            runs = []
+            for k in range(self.a.runs):
+                est = runs[0]["_wall"] if runs else (prev * (grid / 75.0) ** 2 if prev and frames == 200 else 1.0)
+                if est > budget.phase_left():
+                    if not runs:
+                        self.skip("chassis %dx%d, %d frames" % (grid, grid, frames), "predicted %.0f s, %.0f s left" % (est, budget.phase_left()))
+                    break
+                d, wall, err = run_tool([self.tool, "chassis", str(grid), str(frames)], min(budget.phase_left(), 300))
+                if err:
+                    self.skip("chassis %dx%d" % (grid, grid), err)
+                    break
+                d["_wall"] = wall
+                runs.append(d)
+            if not runs:
+                continue
+            if grid == 75 and frames == 200:
+                prev = runs[0]["_wall"]
+            r0 = runs[0]
+            self.results["chassis_sweep"].append({
+                "grid": grid, "elements": grid * grid, "frames": frames, "runs": len(runs),
+                "median_ms": median([r["ms"] for r in runs]), "runs_ms": [round(r["ms"], 1) for r in runs],
+                "peak_rss_mb": round(median([r["peak_rss_kb"] for r in runs]) / 1024.0, 1),
+                "optimizations": r0.get("optimizations"), "fe_iterations": r0.get("fe_iterations"),
+                "area_fraction": r0.get("area_fraction"), "status": r0["status"]})
+            log("  chassis %d x %d, %d frames: %.0f ms" % (grid, grid, frames, self.results["chassis_sweep"][-1]["median_ms"]))
+
+    def scene_for(self, family, n):
+        path = os.path.join(self.a.work, "%s-%d.phn" % (family, n))
+        if not os.path.exists(path):
+            subprocess.run([self.tool, "gen", family, str(n), path], check=True)
+        return path
+
+    @staticmethod
+    def predict(done, family, n, stages):
+        """Seconds for one run of `stages` at size n, from this family's largest smaller size
+        (time ∝ N², or the growth seen between its two largest sizes when steeper)."""
+        rows = sorted((r["n"], r) for r in done if r["family"] == family and all(s in r["stages"] for s in stages))
+        rows = [(m, r) for m, r in rows if m < n]
+        if not rows:
+            return 0.0
+        m, r = rows[-1]
+        t = sum(r["stages"][s]["median_ms"] for s in stages) / 1000.0
+        e = 2.0
+        if len(rows) >= 2:
+            m0, r0 = rows[-2]
+            t0 = sum(r0["stages"][s]["median_ms"] for s in stages) / 1000.0
+            if t0 > 0 and t > 0:
+                e = max(e, math.log(t / t0) / math.log(m / m0))
+        return t * (n / m) ** e + 1.0
+
+    def synthetic(self, budget, heavy):
+        for n in self.a.sizes:
+            for family in self.a.families:
+                scene = self.scene_for(family, n)
+                done = self.results["synthetic"]
+                if not heavy:
+                    est = self.predict(done, family, n, CHEAP) + (self.a.mzn_time_s + self.a.solver_time_s if n > 25 else 0)
+                    rec = self.measure("%s-%d" % (family, n), scene, "layout", est, budget)
+                    if rec:
+                        rec.update(family=family, n=n)
+                        done.append(rec)
+                else:
+                    base = next((r for r in done if r["family"] == family and r["n"] == n and "stages" in r), None)
+                    if base is None or base.get("stopped") or family in self.blocked:
+                        continue
+                    with_heavy = [dict(r, stages=r["heavy"]) for r in done if "heavy" in r]
+                    est = self.predict(with_heavy, family, n, HEAVY)
+                    est += sum(base["stages"][s]["median_ms"] for s in CHEAP) / 1000.0
+                    rec = self.measure("%s-%d" % (family, n), scene, "verify", est, budget)
+                    if not rec or "stages" not in rec or not all(s in rec["stages"] for s in HEAVY):
+                        self.blocked.add(family)  # larger sizes of this family cannot fit either
+                        if rec and "stages" not in rec:
+                            self.skip("%s-%d (geometry -> verify)" % (family, n), rec.get("error", ""))
+                        continue
+                    base["heavy"] = {s: v for s, v in rec["stages"].items() if s in HEAVY}
+                    base["heavy_runs"] = rec["runs"]
+                    if rec.get("notes"):
+                        base.setdefault("notes", []).extend(rec["notes"])
+
+
+def slope(points):
+    """Least-squares slope of log(t) against log(N)."""
+    if len(points) < 2:
+        return None
+    xs = [math.log(n) for n, _ in points]
+    ys = [math.log(t) for _, t in points]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else None
+
+
+def exponents(results):
+    out = {}
+    for family in sorted({r["family"] for r in results["synthetic"]}):
+        rows = [r for r in results["synthetic"] if r["family"] == family and "stages" in r]
+        fam = {}
+        for s in STAGES:
+            pts, limited = [], []
+            for r in rows:
+                st = r["stages"].get(s) or r.get("heavy", {}).get(s)
+                if not st or not st["median_ms"] or st["median_ms"] <= 0:
+                    continue
+                if st["status"] == "limit hit":
+                    limited.append(r["parts"])
+                    continue
+                pts.append((r["parts"], st["median_ms"]))
+            k = slope(pts)
+            fam[s] = {"exponent": None if k is None else round(k, 2), "sizes": [p for p, _ in pts],
+                      "excluded_limit_hit": limited}
+        out[family] = fam
+    return out
+
+
+def fmt_ms(ms):
+    if ms is None:
+        return "–"
+    return "%.0f ms" % ms if ms < 10000 else "%.1f s" % (ms / 1000.0)
+
+
+def tables(res):
+    lines = []
+    w = lines.append
+    w("### Examples (medians of %s runs; peak RSS of the process after verify)" % res["options"]["runs"])
+    w("")
+    w("| example | parts | " + " | ".join(STAGES) + " | peak RSS | note |")
+    w("|---|---|" + "---|" * len(STAGES) + "---|---|")
+    for r in res["examples"]:
+        st = r.get("stages", {})
+        cells = []
+        for s in STAGES:
+            if s in st:
+                c = fmt_ms(st[s]["median_ms"])
+                if st[s]["status"] == "limit hit":
+                    c += " (limit hit)"
+                cells.append(c)
+            else:
+                cells.append("skipped")
+        peak = max((v["peak_rss_mb"] for v in st.values()), default=None)
+        note = r.get("stopped", "") or r.get("error", "")
+        if r.get("runs", 0) < res["options"]["runs"] and "stages" in r:
+            note = (note + "; " if note else "") + "%d run(s)" % r["runs"]
+        w("| %s | %s | %s | %s | %s |" % (r["case"], r.get("parts", "?"), " | ".join(cells),
+                                          "%.0f MB" % peak if peak else "–", note))
+    w("")
+    w("### Synthetic mechanisms (medians of %s runs)" % res["options"]["runs"])
+    w("")
+    w("| mechanism | parts | frames | " + " | ".join(STAGES) + " | peak RSS |")
+    w("|---|---|---|" + "---|" * len(STAGES) + "---|")
+    for r in res["synthetic"]:
+        if "stages" not in r:
+            w("| %s | – | – | %s |" % (r["case"], r.get("error", "skipped")))
+            continue
+        st = dict(r["stages"])
+        st.update(r.get("heavy", {}))
+        cells = []
+        for s in STAGES:
+            if s in st:
+                c = fmt_ms(st[s]["median_ms"])
+                if st[s]["status"] == "limit hit":
+                    c += " (limit hit)"
+                if s in HEAVY and r.get("heavy_runs", res["options"]["runs"]) < res["options"]["runs"]:
+                    c += " (%d runs)" % r["heavy_runs"]
+                cells.append(c)
+            else:
+                cells.append("skipped")
+        peak = max(v["peak_rss_mb"] for v in st.values())
+        frames = r["stages"].get("simulate", {}).get("frames", "–")
+        w("| %s | %s | %s | %s | %.0f MB |" % (r["case"], r["parts"], frames, " | ".join(cells), peak))
+    w("")
+    w("### Growth exponents (least-squares slope of log time against log parts)")
+    w("")
+    w("| mechanism | " + " | ".join(STAGES) + " |")
+    w("|---|" + "---|" * len(STAGES))
+    for fam, ex in res["exponents"].items():
+        cells = []
+        for s in STAGES:
+            e = ex[s]
+            if e["exponent"] is None:
+                cells.append("–")
+            else:
+                c = "%.2f (%d sizes)" % (e["exponent"], len(e["sizes"]))
+                cells.append(c)
+        w("| %s | %s |" % (fam, " | ".join(cells)))
+    w("")
+    w("### Depth problem: Z3 (bound tightening) against the same model in MiniZinc / Gecode")
+    w("")
+    w("| case | nodes | rules | Z3 status | Z3 optimum | Z3 to proof | Gecode status | Gecode best | Gecode to best | Gecode wall | wall ratio Gecode/Z3 |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in res["examples"] + res["synthetic"]:
+        c = r.get("compare")
+        if not c:
+            continue
+        z, m = c["z3"], c["minizinc"]
+        ratio = m["median_wall_ms"] / z["median_ms"] if z["median_ms"] else None
+        proven = m["status"] in ("optimal", "infeasible")
+        rtxt = "–" if ratio is None else ("%.0f×" % ratio if proven else "> %.0f× (limit hit)" % ratio)
+        if z["status"] != "optimal":
+            rtxt = "– (Z3 limit hit)" if proven is False else rtxt
+        w("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["case"], z["nodes"], z["rules"], z["status"] if z["status"] != "feasible" else "limit hit",
+            z["objective"] if z["status"] != "infeasible" else "–", fmt_ms(z["median_ms"]),
+            m["status"] if m["status"] != "feasible" else "limit hit", m["objective"] if m["objective"] >= 0 else "–",
+            fmt_ms(m["median_best_ms"]), fmt_ms(m["median_wall_ms"]), rtxt))
+    w("")
+    w("### Inclusion layout against the `--layout layering` baseline")
+    w("")
+    w("| case | inclusion levels | thickness | hinges held both sides | layering levels | thickness | hinges held both sides |")
+    w("|---|---|---|---|---|---|---|")
+    for r in res["examples"] + res["synthetic"]:
+        c = r.get("compare")
+        if not c or "levels" not in c.get("layering", {}):
+            continue
+        i, b = c["inclusion"], c["layering"]
+        lim = lambda x: " (limit hit)" if x["status"] == "feasible" else (" (infeasible)" if x["status"] == "infeasible" else "")
+        w("| %s | %s%s | %.1f mm | %d / %d | %s%s | %.1f mm | %d / %d |" % (
+            r["case"], i["levels"], lim(i), i["total_thickness_mm"], i["hinges_both_sides"], i["hinges"],
+            b["levels"], lim(b), b["total_thickness_mm"], b["hinges_both_sides"], b["hinges"]))
+    w("")
+    w("### Chassis optimisation (area search) against grid size and frame count (medians)")
+    w("")
+    w("| grid | elements | load frames | time | optimisations | FE iterations | peak RSS |")
+    w("|---|---|---|---|---|---|---|")
+    for r in res["chassis_sweep"]:
+        w("| %d × %d | %d | %d | %s | %s | %s | %.0f MB |" % (r["grid"], r["grid"], r["elements"], r["frames"],
+                                                           fmt_ms(r["median_ms"]), r["optimizations"], r["fe_iterations"], r["peak_rss_mb"]))
+    pts = [(r["elements"], r["median_ms"]) for r in res["chassis_sweep"] if r["frames"] == 200]
+    k = slope(pts)
+    if k is not None:
+        w("")
+        w("Exponent against the number of elements (200 frames): %.2f." % k)
+    if res["skipped"]:
+        w("")
+        w("### Skipped")
+        w("")
+        for s in res["skipped"]:
+            w("- %s: %s" % (s["case"], s["reason"]))
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tables-from", help="only print the tables of an earlier results.json")
+    ap.add_argument("--tool")
+    ap.add_argument("--examples")
+    ap.add_argument("--work")
+    ap.add_argument("--out")
+    ap.add_argument("--budget-s", type=float, default=780)
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--solver-time-s", type=float, default=5.0)
+    ap.add_argument("--mzn-time-s", type=float, default=3.0)
+    ap.add_argument("--case-timeout-s", type=float, default=240.0)
+    ap.add_argument("--sizes", default="10,25,50,100,200")
+    ap.add_argument("--families", default="mixed,fourbars,gears")
+    ap.add_argument("--commit", default="")
+    a = ap.parse_args()
+    if a.tables_from:
+        with open(a.tables_from) as f:
+            print(tables(json.load(f)))
+        return
+    a.sizes = [int(x) for x in a.sizes.split(",")]
+    a.families = a.families.split(",")
+    os.makedirs(a.work, exist_ok=True)
+    b = Bench(a)
+    budget = Budget(a.budget_s)
+    total = a.budget_s
+    log("bench: %.0f s budget" % total)
+    budget.open_phase(0.42, total)
+    log("A: examples")
+    b.examples(budget)
+    budget.open_phase(0.05, total)
+    log("B: chassis sweep")
+    b.chassis_sweep(budget)
+    budget.open_phase(0.28, total)
+    log("C: synthetic, read -> layout")
+    b.synthetic(budget, heavy=False)
+    budget.open_phase(1.0, total)
+    log("D: synthetic, geometry -> verify")
+    b.synthetic(budget, heavy=True)
+    res = b.results
+    res["exponents"] = exponents(res)
+    res["options"] = {"runs": a.runs, "solver_time_s": a.solver_time_s, "mzn_time_s": a.mzn_time_s,
+                      "sizes": a.sizes, "families": a.families, "budget_s": a.budget_s}
+    res["machine"] = {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()}
+    res["commit"] = a.commit
+    res["date"] = time.strftime("%Y-%m-%d %H:%M:%S")
+    res["elapsed_s"] = round(time.monotonic() - budget.start, 1)
+    text = tables(res)
+    res["tables_markdown"] = text
+    with open(a.out, "w") as f:
+        json.dump(res, f, indent=1)
+    print(text)
+    log("bench: %.0f s; wrote %s" % (res["elapsed_s"], a.out))
+
+
+if __name__ == "__main__":
+    main()
