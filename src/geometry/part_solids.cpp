@@ -2,9 +2,10 @@
 // part's frame (millimetres):
 //   - the part's outline, grown by a bulge around each of its hinges where it is narrow;
 //   - minus the time sweeps of the parts it includes that overlap it and of the parts it
-//     touches, each dilated by the clearance in the plane (plus half the sampling step, so
-//     the sampled sweep covers the continuous motion) and by the spacing in depth, over
-//     the depth range of that part;
+//     touches, each dilated by the clearance in the plane (half of it between parts in
+//     contact, which carve each other; plus the sampling bounds, so the sampled sweep
+//     covers the continuous motion) and by the spacing in depth, over the depth range of
+//     that part;
 //   - with axles: a hinge between an including part and an included one gets an axle of
 //     the includer through a clearance hole of the included part; a hinge between
 //     adjacent (layered) parts gets an axle of the upper part down through the lower one,
@@ -465,7 +466,11 @@ class Builder {
     const auto k = std::pair{host.node, mover.node};
     if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
     const double step = o_.sweep_step_mm, near = 0.5 * step;
-    const double grow = o_.clearance_mm + 0.5 * step + near;
+    // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
+    // other's sweep: each keeps half the clearance, so together they keep it once, not twice
+    // (a gear pair would otherwise get 2 x (clearance + step) of backlash).
+    const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
+    const double grow = share * o_.clearance_mm + 0.5 * step + near;
     const double rm = std::max(1.0, radius_of(mover.outline));
     const double rh = radius_of(host.outline);
     const Box2 hb = bounds(host.outline);

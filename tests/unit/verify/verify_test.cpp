@@ -166,5 +166,23 @@ TEST(Verify, JointOverhangsAreCheckedAndAFlatCeilingIsCaught) {
                           [](const std::string& f) { return f.find("overhang more than 45") != std::string::npos; }));
 }
 
+// Meshing gears both give way to each other's path: each by half the clearance, so at the
+// frames where their teeth touched in the simulation the printed teeth are the clearance
+// apart once (plus the sampling bounds), not twice (that measured 0.90 mm of backlash).
+TEST(Verify, MeshingGearsKeepTheClearanceOnce) {
+  auto b = build("gear-pair.phn");
+  const Verification v = verified("gear-pair.phn", *b);
+  const double c = b->options.geometry.clearance_mm, step = b->options.geometry.sweep_step_mm;
+  const auto gears = std::find_if(v.pairs.begin(), v.pairs.end(), [](const PairClearance& p) {
+    return std::min(p.a, p.b) == 5 && std::max(p.a, p.b) == 6;
+  });
+  ASSERT_NE(gears, v.pairs.end());
+  EXPECT_GE(gears->min_mm, c - 0.1) << "the verifier's tolerance is 0.1 mm";
+  ASSERT_EQ(v.contacts.size(), 1u);
+  EXPECT_TRUE(v.contacts.front().ok);
+  EXPECT_GE(v.contacts.front().gap_mm, c - 0.1);
+  EXPECT_LE(v.contacts.front().gap_mm, c + 2.0 * step) << "both gears carved by the full clearance";
+}
+
 }  // namespace
 }  // namespace mechfab
