@@ -72,8 +72,7 @@ struct Verification {
                                           const Observations& observations, const Geometry& geometry,
                                           const Chassis* chassis, const VerifyOptions& options);
 
-/// Smallest distance between two regions (0 when they overlap), in their unit; search
-/// stops early once below `stop_below` (then the result is some distance below it).
-[[nodiscard]] double region_distance(const Region& a, const Region& b, double stop_below = 0.0);
+/// Smallest distance between two regions (0 when they overlap), in their unit.
+[[nodiscard]] double region_distance(const Region& a, const Region& b);
 
 }  // namespace mechfab

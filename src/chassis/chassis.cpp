@@ -270,7 +270,6 @@ class Builder {
     }
     for (const int n : fixed_nodes) p.fixed_dofs.insert(p.fixed_dofs.end(), {2 * n, 2 * n + 1});
     // Loads: every frame, every background joint; the chassis receives the opposite force.
-    std::map<int, std::size_t> joint_axle;  // trajectory joint -> axle (nearest at rest)
     for (const Frame& f : traj_.frames) {
       std::vector<std::pair<int, double>> load;
       for (const JointLoad& l : f.loads) {

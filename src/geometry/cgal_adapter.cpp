@@ -55,33 +55,6 @@ void mark_depths(Cdt& cdt) {
 
 }  // namespace
 
-std::optional<std::vector<std::array<int, 3>>> triangulate(const std::vector<std::vector<IdPoint>>& loops) {
-  Cdt cdt;
-  try {
-    for (const auto& loop : loops) {
-      if (loop.size() < 3) continue;
-      std::vector<Cdt::Vertex_handle> vh;
-      vh.reserve(loop.size());
-      for (const IdPoint& q : loop) {
-        Cdt::Vertex_handle v = cdt.insert(K::Point_2(q.p.x, q.p.y));
-        v->info() = q.id;
-        vh.push_back(v);
-      }
-      for (std::size_t i = 0; i < vh.size(); ++i) {
-        const auto a = vh[i], b = vh[(i + 1) % vh.size()];
-        if (a != b) cdt.insert_constraint(a, b);
-      }
-    }
-  } catch (const std::exception&) {
-    return std::nullopt;  // crossing constraints
-  }
-  mark_depths(cdt);
-  std::vector<std::array<int, 3>> out;
-  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-    if (f->info() % 2 == 1) out.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
-  return out;
-}
-
 std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vector<IdPoint>& points,
                                                                 const std::vector<std::pair<int, int>>& edges) {
   Cdt cdt;
@@ -98,7 +71,7 @@ std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vect
       if (va != vb) cdt.insert_constraint(va, vb);
     }
   } catch (const std::exception&) {
-    return std::nullopt;
+    return std::nullopt;  // crossing constraints
   }
   mark_depths(cdt);
   std::vector<std::array<int, 3>> out;

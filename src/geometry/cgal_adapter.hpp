@@ -14,13 +14,10 @@ struct IdPoint {
   int id = 0;  ///< the caller's vertex index
 };
 
-/// Triangulates the region bounded by `loops` (closed, pairwise non-crossing; filled by
-/// parity) using exactly their points, no new ones. Triangles CCW, as caller ids. Empty
-/// optional when the loops cross (the triangulation would need new points).
-[[nodiscard]] std::optional<std::vector<std::array<int, 3>>> triangulate(const std::vector<std::vector<IdPoint>>& loops);
-
-/// The same for a region given as its boundary edges (pairs of indices into `points`; a
-/// point set may repeat a position, equal positions are one vertex).
+/// Triangulates the region bounded by `edges` (pairs of indices into `points`; closed,
+/// pairwise non-crossing; filled by parity; a point set may repeat a position, equal
+/// positions are one vertex) using exactly those points, no new ones. Triangles CCW, as
+/// caller ids. Empty optional when the edges cross (the triangulation would need new points).
 [[nodiscard]] std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vector<IdPoint>& points,
                                                                               const std::vector<std::pair<int, int>>& edges);
 

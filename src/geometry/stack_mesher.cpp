@@ -5,8 +5,8 @@
 // where A is the region just below and B just above. A closed, consistently oriented mesh
 // needs every edge at an interface to be shared exactly: the walls' rings and the caps'
 // loops are therefore all refined by the same point set (every vertex of A, B and both
-// caps, snapped together within kSnap), splitting any edge that passes within kSnap of a
-// point. The caps are then triangulated on exactly those points.
+// caps, snapped together within a snap distance), splitting any edge that passes within that
+// distance of a point. The caps are then triangulated on exactly those points.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -29,14 +29,15 @@ namespace {
 // shared.
 // mesh_stack tries the smallest first and grows it only when the result is not closed.
 constexpr double kSnaps[] = {2e-8, 5e-7, 5e-6};
-thread_local double kSnap = kSnaps[0];
 
 // Points of one interface, snapped together, with a uniform grid for edge queries.
 class PointSet {
  public:
-  explicit PointSet(double cell) : cell_(cell) {}
+  // `snap_mm`: points closer than this are one point, and a point this close to an edge
+  // splits it (one of kSnaps).
+  PointSet(double cell, double snap_mm) : cell_(cell), snap_(snap_mm) {}
 
-  // The representative of p: the first point added within kSnap of it, or p itself. The
+  // The representative of p: the first point added within the snap distance of it, or p itself. The
   // slabs' own rings are added first, so cap points snap onto them.
   Vec2 add(Vec2 p) {
     const auto [cx, cy] = cell_of(p);
@@ -46,7 +47,7 @@ class PointSet {
         if (it == grid_.end()) continue;
         for (const int i : it->second)
           if (std::hypot(points_[static_cast<std::size_t>(i)].x - p.x, points_[static_cast<std::size_t>(i)].y - p.y) <=
-              kSnap)
+              snap_)
             return points_[static_cast<std::size_t>(i)];
       }
     grid_[key(cx, cy)].push_back(static_cast<int>(points_.size()));
@@ -54,13 +55,13 @@ class PointSet {
     return p;
   }
 
-  // Points strictly inside segment ab (within kSnap of it, not at its ends), ordered a->b.
+  // Points strictly inside segment ab (within the snap distance of it, not at its ends), ordered a->b.
   std::vector<Vec2> on_segment(Vec2 a, Vec2 b) const {
     std::vector<std::pair<double, int>> hits;
     const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
     if (l2 <= 0.0) return {};
-    const auto [x0, y0] = cell_of({std::min(a.x, b.x) - kSnap, std::min(a.y, b.y) - kSnap});
-    const auto [x1, y1] = cell_of({std::max(a.x, b.x) + kSnap, std::max(a.y, b.y) + kSnap});
+    const auto [x0, y0] = cell_of({std::min(a.x, b.x) - snap_, std::min(a.y, b.y) - snap_});
+    const auto [x1, y1] = cell_of({std::max(a.x, b.x) + snap_, std::max(a.y, b.y) + snap_});
     const double len = std::sqrt(l2);
     // Long edges over many cells: walk only the cells near the segment.
     for (std::int64_t cx = x0; cx <= x1; ++cx)
@@ -78,7 +79,7 @@ class PointSet {
           const double t = ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2;
           if (t <= 0.0 || t >= 1.0) continue;
           const double dist = std::fabs((p.x - a.x) * dy - (p.y - a.y) * dx) / len;
-          if (dist <= kSnap) hits.push_back({t, i});
+          if (dist <= snap_) hits.push_back({t, i});
         }
       }
     // Order along the segment; ties (points a grid step apart across it) by index, and each
@@ -104,6 +105,7 @@ class PointSet {
     return (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(y);
   }
   double cell_;
+  double snap_;
   std::vector<Vec2> points_;
   std::unordered_map<std::uint64_t, std::vector<int>> grid_;
 };
@@ -159,24 +161,22 @@ struct Interface {
   std::vector<Ring> below_rings, above_rings;
 };
 
-Result<Mesh> mesh_stack_once(const std::vector<Slab>& input);
+Result<Mesh> mesh_stack_once(const std::vector<Slab>& input, double snap_mm);
 
 }  // namespace
 
 Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
   Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");
   for (const double snap : kSnaps) {
-    kSnap = snap;
-    last = mesh_stack_once(input);
+    last = mesh_stack_once(input, snap);
     if (last && is_closed_manifold(*last)) break;
   }
-  kSnap = kSnaps[0];
   return last;
 }
 
 namespace {
 
-Result<Mesh> mesh_stack_once(const std::vector<Slab>& input) {
+Result<Mesh> mesh_stack_once(const std::vector<Slab>& input, double snap_mm) {
   // Near-spikes (a boundary that turns back within a grid step) are zero-width slivers the
   // region kernel can leave; cleaning within kClean removes them. Tapered slabs keep their
   // loops as given (their vertex correspondence matters; they are plain circles).
@@ -213,7 +213,7 @@ Result<Mesh> mesh_stack_once(const std::vector<Slab>& input) {
   for (Interface& f : faces) {
     const Region up = cleaned(difference(*f.below, *f.above), kClean, true);    // faces +z
     const Region down = cleaned(difference(*f.above, *f.below), kClean, true);  // faces -z
-    PointSet ps(cell);
+    PointSet ps(cell, snap_mm);
     auto snap_all = [&](const Region& r) {
       std::vector<std::vector<Vec2>> out;
       for (const Loop& l : r) {

@@ -658,9 +658,8 @@ class Verifier {
 
 }  // namespace
 
-double region_distance(const Region& a, const Region& b, double stop_below) {
+double region_distance(const Region& a, const Region& b) {
   EdgeGrid g(a);
-  (void)stop_below;
   return g.distance(b, std::numeric_limits<double>::infinity() / 4);
 }
 
