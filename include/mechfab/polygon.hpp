@@ -83,5 +83,37 @@ struct Pose2 {
 [[nodiscard]] Region clipped_to_box(const Region& region, const Box2& box);
 /// Axis-aligned bounds of a region.
 [[nodiscard]] Box2 bounds(const Region& region);
+/// Farthest loop point from the origin of the region's frame (0 for an empty region).
+[[nodiscard]] double radius_of(const Region& region);
+
+/// Which way a generated loop turns: counter-clockwise (an outer loop) or clockwise (a hole).
+enum class Turn { Ccw, Cw };
+/// The regular polygon of `segments` vertices circumscribing the circle (centre, radius):
+/// the true circle lies inside it. Its first vertex is at angle 0; on the kernel's grid.
+[[nodiscard]] Loop circle(Vec2 centre, double radius, int segments = 48, Turn turn = Turn::Ccw);
+
+/// Where the edge a→b crosses the horizontal line at height y: the crossing's x and +1 for
+/// an edge going up, -1 going down; nullopt when it does not cross. Half-open in y (an end
+/// exactly at y counts as below the line), so a line through a vertex crosses one of its
+/// two edges, and a closed loop is crossed as often upwards as downwards.
+struct EdgeCrossing {
+  double x = 0.0;
+  int direction = 0;
+};
+[[nodiscard]] inline std::optional<EdgeCrossing> crossing_at_height(Vec2 a, Vec2 b, double y) {
+  if ((a.y <= y) == (b.y <= y)) return std::nullopt;
+  return EdgeCrossing{a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y), b.y > a.y ? 1 : -1};
+}
+/// The edge a→b's share of the winding number of the loop at q: its signed crossing of the
+/// ray from q towards +x (a crossing exactly at q does not count). Inline: the grids of the
+/// verify stage sum it in their innermost loop.
+[[nodiscard]] inline int winding_step(Vec2 q, Vec2 a, Vec2 b) {
+  const std::optional<EdgeCrossing> c = crossing_at_height(a, b, q.y);
+  return c && c->x > q.x ? c->direction : 0;
+}
+/// Whether q lies in the region by the non-zero rule every `Region` is filled with (the
+/// winding number of its loops at q, summed, is not 0). A point on the boundary comes out
+/// either way; use `locate_point` where the boundary matters.
+[[nodiscard]] bool inside_region(Vec2 q, const Region& region);
 
 }  // namespace mechfab

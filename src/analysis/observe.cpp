@@ -33,22 +33,6 @@ struct Item {
 // for lengths of a scene within ±100 km.
 double len(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
 
-double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
-
-bool inside_region(Vec2 p, const Region& r) {
-  int winding = 0;
-  for (const Loop& l : r)
-    for (std::size_t i = 0, n = l.size(); i < n; ++i) {
-      const Vec2 a = l[i], b = l[(i + 1) % n];
-      if (a.y <= p.y) {
-        if (b.y > p.y && cross(a, b, p) > 0) ++winding;
-      } else if (b.y <= p.y && cross(a, b, p) < 0) {
-        --winding;
-      }
-    }
-  return winding != 0;
-}
-
 // Whether p lies within `r_m` of the boundary of the region.
 bool near_boundary(Vec2 p, const Region& r, double r_m) {
   const double r2 = r_m * r_m;

@@ -29,16 +29,6 @@ namespace {
 
 constexpr double kArcTol = 0.01;
 
-Loop circle(Vec2 c, double r, int n = 48) {
-  Loop l;
-  const double rr = r / std::cos(std::numbers::pi / n);
-  for (int k = 0; k < n; ++k) {
-    const double a = 2.0 * std::numbers::pi * k / n;
-    l.push_back({c.x + rr * std::cos(a), c.y + rr * std::sin(a)});
-  }
-  return on_grid(l);
-}
-
 Region scaled_outline(const Geom& g, double k) {
   Region out;
   for (const Loop& l : local_outline(g, 96)) {
@@ -60,13 +50,6 @@ struct PartSweep {
   double z0 = 0.0, z1 = 0.0;  // depth range grown by the spacing
   Region sweep;               // world, dilated
 };
-
-double radius_of(const Region& r) {
-  double m = 0.0;
-  for (const Loop& l : r)
-    for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
-  return m;
-}
 
 // The union of `shape` (in the part frame) over the motion, world frame, dilated so that it
 // covers the continuous motion with the clearance (see part_solids.cpp).
@@ -251,7 +234,7 @@ class Builder {
             p.passive[static_cast<std::size_t>(e)] = 1;
             groups[a].push_back(e);
           }
-        if (!c.base_mm.empty() && locate_in(q, c.base_mm)) {
+        if (!c.base_mm.empty() && inside_region(q, c.base_mm)) {
           p.passive[static_cast<std::size_t>(e)] = 1;
           base_elements.push_back(e);
         }
@@ -346,25 +329,10 @@ class Builder {
       Region* owner = nullptr;
       double best = 1e300;
       for (Region& o : out)
-        if (locate_in(h->front(), {o.front()}) && region_area({o.front()}) < best) best = region_area({o.front()}), owner = &o;
+        if (inside_region(h->front(), {o.front()}) && region_area({o.front()}) < best) best = region_area({o.front()}), owner = &o;
       if (owner) owner->push_back(*h);
     }
     return out;
-  }
-
-  static bool locate_in(Vec2 q, const Region& r) {
-    int winding = 0;
-    for (const Loop& l : r) {
-      const std::size_t n = l.size();
-      for (std::size_t k = 0; k < n; ++k) {
-        const Vec2 a = l[k], b = l[(k + 1) % n];
-        if ((a.y <= q.y) != (b.y <= q.y)) {
-          const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
-          if (x > q.x) winding += b.y > a.y ? 1 : -1;
-        }
-      }
-    }
-    return winding != 0;
   }
 
   void shape(Chassis& c) {
@@ -409,7 +377,7 @@ class Builder {
     int dropped = 0;
     for (const Region& piece : pieces(union_of(solid))) {
       const bool holds = std::any_of(anchors.begin(), anchors.end(), [&](Vec2 q) {
-        return locate_in(q, piece) || region_area(intersection(piece, {circle(q, 0.05, 8)})) > 0.0;
+        return inside_region(q, piece) || region_area(intersection(piece, {circle(q, 0.05, 8)})) > 0.0;
       });
       if (holds) kept.push_back(piece);
       else ++dropped;

@@ -35,19 +35,6 @@ double level_top_mm(int level, const GeometryOptions& o) { return level_bottom_m
 namespace {
 
 constexpr double kArcTol = 0.01;  // mm: round offsets within 10 µm of true arcs
-constexpr int kCircleSegments = 48;
-
-Loop circle(Vec2 c, double r, bool clockwise = false) {
-  Loop l;
-  l.reserve(kCircleSegments);
-  for (int k = 0; k < kCircleSegments; ++k) {
-    const double a = 2.0 * std::numbers::pi * k / kCircleSegments * (clockwise ? -1.0 : 1.0);
-    // Circumscribed polygon: the true circle lies inside it.
-    const double rr = r / std::cos(std::numbers::pi / kCircleSegments);
-    l.push_back({c.x + rr * std::cos(a), c.y + rr * std::sin(a)});
-  }
-  return on_grid(l);
-}
 
 Region scaled(const std::vector<Loop>& loops, double k) {
   Region out;
@@ -523,13 +510,6 @@ class Builder {
     return sweeps_[k] = cleaned(offset(cleaned(u, 1e-3), grow + 2e-3, kArcTol), 1e-3);
   }
 
-  static double radius_of(const Region& r) {
-    double m = 0.0;
-    for (const Loop& l : r)
-      for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
-    return m;
-  }
-
   // The carved region at height z (mid-slab), before axles and holes.
   const Region& carved(const Part& p, double z) {
     std::vector<NodeId> active, exact;
@@ -621,7 +601,7 @@ class Builder {
         } else {
           const double t0 = (z0 - h.z0) / (h.z1 - h.z0), t1 = (z1 - h.z0) / (h.z1 - h.z0);
           tapered_holes.push_back(
-              {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, true), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, true)});
+              {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, 48, Turn::Cw), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, 48, Turn::Cw)});
         }
       }
       if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));

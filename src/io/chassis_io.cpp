@@ -6,6 +6,7 @@
 
 #include "mechfab/chassis.hpp"
 #include "mechfab/image_io.hpp"
+#include "mechfab/polygon.hpp"
 
 namespace mechfab {
 namespace {
@@ -78,10 +79,8 @@ std::string chassis_density_png(const Chassis& c) {
     const double wy = c.origin_mm.y + (img.height - y - 0.5) * c.res_mm / k;
     std::vector<std::pair<double, int>> cross;
     for (const Loop& l : c.outline_mm)
-      for (std::size_t m = 0, n = l.size(); m < n; ++m) {
-        const Vec2 a = l[m], b = l[(m + 1) % n];
-        if ((a.y <= wy) != (b.y <= wy)) cross.push_back({a.x + (wy - a.y) * (b.x - a.x) / (b.y - a.y), b.y > a.y ? 1 : -1});
-      }
+      for (std::size_t m = 0, n = l.size(); m < n; ++m)
+        if (const auto hit = crossing_at_height(l[m], l[(m + 1) % n], wy)) cross.push_back({hit->x, hit->direction});
     std::sort(cross.begin(), cross.end());
     std::size_t next = 0;
     int winding = 0;

@@ -1,6 +1,7 @@
 // Poses and region helpers that need no clipper.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "mechfab/polygon.hpp"
 
@@ -43,6 +44,31 @@ Box2 bounds(const Region& region) {
       b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y)};
     }
   return b;
+}
+
+double radius_of(const Region& region) {
+  double m = 0.0;
+  for (const Loop& l : region)
+    for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
+  return m;
+}
+
+Loop circle(Vec2 centre, double radius, int segments, Turn turn) {
+  Loop l;
+  l.reserve(static_cast<std::size_t>(std::max(segments, 0)));
+  const double rr = radius / std::cos(std::numbers::pi / segments);
+  for (int k = 0; k < segments; ++k) {
+    const double step = 2.0 * std::numbers::pi * k / segments, a = turn == Turn::Cw ? -step : step;
+    l.push_back({centre.x + rr * std::cos(a), centre.y + rr * std::sin(a)});
+  }
+  return on_grid(l);
+}
+
+bool inside_region(Vec2 q, const Region& region) {
+  int winding = 0;
+  for (const Loop& l : region)
+    for (std::size_t k = 0, n = l.size(); k < n; ++k) winding += winding_step(q, l[k], l[(k + 1) % n]);
+  return winding != 0;
 }
 
 }  // namespace mechfab

@@ -45,20 +45,6 @@ double segment_segment_sq(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
                    point_segment_sq(d, a, b)});
 }
 
-// Crossing number of the ray from q towards +x over the edge (a, b), signed by direction.
-int winding_step(Vec2 q, Vec2 a, Vec2 b) {
-  if ((a.y <= q.y) == (b.y <= q.y)) return 0;
-  const double x = a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y);
-  return x > q.x ? (b.y > a.y ? 1 : -1) : 0;
-}
-
-bool inside(Vec2 q, const Region& r) {
-  int winding = 0;
-  for (const Loop& l : r)
-    for (std::size_t k = 0, n = l.size(); k < n; ++k) winding += winding_step(q, l[k], l[(k + 1) % n]);
-  return winding != 0;
-}
-
 // A rigid motion with its rotation evaluated once (poses are applied to many points).
 struct Rigid {
   double x = 0.0, y = 0.0, c = 1.0, s = 0.0, angle = 0.0;
@@ -150,7 +136,7 @@ class EdgeGrid {
         if (l.empty()) continue;
         const Vec2 q = l.front();
         const bool in_box = q.x >= other_box.min.x && q.x <= other_box.max.x && q.y >= other_box.min.y && q.y <= other_box.max.y;
-        if (in_box && mechfab::inside(q, other)) return 0.0;
+        if (in_box && inside_region(q, other)) return 0.0;
       }
     }
     return best;
@@ -220,10 +206,7 @@ const Slab* slab_at(const std::vector<Slab>& slabs, double z) {
 
 double radius_of(const std::vector<Slab>& slabs) {
   double m = 0.0;
-  for (const Slab& s : slabs)
-    for (const Region* r : {&s.bottom, &s.top})
-      for (const Loop& l : *r)
-        for (const Vec2& p : l) m = std::max(m, std::hypot(p.x, p.y));
+  for (const Slab& s : slabs) m = std::max({m, radius_of(s.bottom), radius_of(s.top)});
   return m;
 }
 
