@@ -5,60 +5,26 @@
 
 #include <memory>
 
-#include "mechfab/geometry.hpp"
-#include "mechfab/layout.hpp"
-#include "mechfab/observations.hpp"
-#include "mechfab/pipeline.hpp"
-#include "mechfab/trajectory.hpp"
+#include "../tests/unit/built_support.hpp"
 
 namespace {
 
 const char* const kExamples[] = {"frogger.phn", "eagle.phn", "three-leg.phn", "gear-pair.phn"};
 
-struct Prepared {
-  mechfab::Scene scene;
-  mechfab::Trajectory trajectory;
-  mechfab::Observations observations;
-  mechfab::LayoutResult layout;
-  mechfab::GeometryOptions options;
-};
-
-std::unique_ptr<Prepared> prepare(const char* name) {
-  mechfab::LoadOptions load;
-  load.input = std::filesystem::path(MECHFAB_SOURCE_DIR) / "examples" / name;
-  mechfab::Diagnostics d;
-  auto loaded = mechfab::load_scene(load, d);
-  if (!loaded) return nullptr;
-  auto p = std::make_unique<Prepared>();
-  p->scene = std::move(loaded->scene);
-  const auto summary = mechfab::summarize_scene(p->scene, 150.0);
-  const auto stage = mechfab::stage_options(summary, mechfab::BuildOptions{});
-  auto t = mechfab::simulate(p->scene, stage.simulate, d);
-  if (!t) return nullptr;
-  p->trajectory = std::move(*t);
-  auto o = mechfab::observe(p->scene, p->trajectory, stage.analyze, d);
-  if (!o) return nullptr;
-  p->observations = std::move(*o);
-  auto l = mechfab::layout_mechanism(p->observations, mechfab::SolveOptions{});
-  if (!l) return nullptr;
-  p->layout = std::move(*l);
-  p->options.scale_mm_per_m = summary.scale_mm_per_m;
-  return p;
-}
-
 void BM_Geometry(benchmark::State& state) {
   const char* name = kExamples[state.range(0)];
-  const auto p = prepare(name);
+  const auto p = mechfab::test::try_build_example(name, mechfab::test::Through::Layout);
   if (!p) {
     state.SkipWithError("cannot prepare the example");
     return;
   }
+  const auto& s = mechfab::test::example(name);
   std::size_t triangles = 0;
   double sweeps = 0, solids = 0, meshes = 0;
   for (auto _ : state) {
     mechfab::Diagnostics d;
-    auto g = mechfab::build_geometry(p->scene, p->trajectory, p->observations, p->layout.orientation,
-                                     p->layout.layout, p->options, d);
+    auto g = mechfab::build_geometry(s.scene, s.trajectory, s.observations, p->layout.orientation, p->layout.layout,
+                                     p->options.geometry, d);
     if (!g) {
       state.SkipWithError("geometry failed");
       return;

@@ -19,6 +19,14 @@ inline std::string read_text(const std::filesystem::path& p) {
   return s.str();
 }
 
+// A test name for an example file: "three-leg.phn" -> "three_leg" (gtest names are identifiers).
+inline std::string example_test_name(std::string file) {
+  file = file.substr(0, file.find('.'));
+  for (char& c : file)
+    if (c == '-') c = '_';
+  return file;
+}
+
 // Parses Thyme text that must be valid.
 inline Scene scene_of(std::string_view text) {
   Diagnostics d;

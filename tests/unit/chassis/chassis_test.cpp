@@ -7,42 +7,14 @@
 #include <map>
 #include <memory>
 
-#include "../sim/sim_support.hpp"
-#include "mechfab/chassis.hpp"
-#include "mechfab/geometry.hpp"
-#include "mechfab/layout.hpp"
+#include "../built_support.hpp"
 
 namespace mechfab {
 namespace {
 
-struct Built {
-  LayoutResult layout;
-  ChassisOptions options;
-  Geometry geometry;
-  Chassis chassis;
-};
+using test::Built;
 
-const Built& built(const std::string& name) {
-  static std::map<std::string, std::unique_ptr<Built>> cache;
-  auto& slot = cache[name];
-  if (!slot) {
-    const auto& s = test::example(name);
-    auto lay = layout_mechanism(s.observations, SolveOptions{});
-    if (!lay) throw std::runtime_error(to_string(lay.error()));
-    slot = std::make_unique<Built>();
-    slot->layout = std::move(*lay);
-    slot->options.geometry.scale_mm_per_m = s.summary.scale_mm_per_m;
-    Diagnostics d;
-    auto g = build_geometry(s.scene, s.trajectory, s.observations, slot->layout.orientation, slot->layout.layout,
-                            slot->options.geometry, d);
-    if (!g) throw std::runtime_error(to_string(g.error()));
-    slot->geometry = std::move(*g);
-    auto c = build_chassis(s.scene, s.trajectory, s.observations, slot->layout.layout, slot->geometry, slot->options, d);
-    if (!c) throw std::runtime_error(to_string(c.error()));
-    slot->chassis = std::move(*c);
-  }
-  return *slot;
-}
+const Built& built(const std::string& name) { return test::built_example(name, test::Through::Chassis); }
 
 const Region* material_at(const std::vector<Slab>& slabs, double z) {
   for (const Slab& s : slabs)
@@ -117,13 +89,7 @@ TEST_P(ChassisOf, NoPartEverMeetsIt) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, ChassisOf, ::testing::Values("wheel.phn", "three-leg.phn"),
-                         [](const auto& param_info) {
-                           std::string n = param_info.param;
-                           n = n.substr(0, n.find('.'));
-                           for (char& ch : n)
-                             if (ch == '-') ch = '_';
-                           return n;
-                         });
+                         [](const auto& param_info) { return test::example_test_name(param_info.param); });
 
 TEST(Chassis, FreeAssemblyHasNone) {
   const Built& b = built("scissor.phn");

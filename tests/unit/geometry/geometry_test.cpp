@@ -6,36 +6,15 @@
 #include <map>
 #include <memory>
 
-#include "../sim/sim_support.hpp"
-#include "mechfab/geometry.hpp"
-#include "mechfab/layout.hpp"
+#include "../built_support.hpp"
 
 namespace mechfab {
 namespace {
 
-struct Built {
-  LayoutResult layout;
-  GeometryOptions options;
-  Geometry geometry;
-};
+using test::Built;
 
 const Built& built(const std::string& name, LayoutMode mode = LayoutMode::Inclusion) {
-  static std::map<std::pair<std::string, LayoutMode>, std::unique_ptr<Built>> cache;
-  auto& slot = cache[{name, mode}];
-  if (!slot) {
-    const auto& s = test::example(name);
-    auto lay = layout_mechanism(s.observations, SolveOptions{}, mode);
-    if (!lay) throw std::runtime_error(to_string(lay.error()));
-    slot = std::make_unique<Built>();
-    slot->layout = std::move(*lay);
-    slot->options.scale_mm_per_m = s.summary.scale_mm_per_m;
-    Diagnostics d;
-    auto g = build_geometry(s.scene, s.trajectory, s.observations, slot->layout.orientation, slot->layout.layout,
-                            slot->options, d);
-    if (!g) throw std::runtime_error(to_string(g.error()));
-    slot->geometry = std::move(*g);
-  }
-  return *slot;
+  return test::built_example(name, test::Through::Geometry, mode);
 }
 
 const PartSolid& part(const Geometry& g, NodeId n) {
@@ -126,15 +105,15 @@ TEST(Geometry, RackSliderHasFins) {
   const PartSolid& slider = part(b.geometry, 8);
   EXPECT_TRUE(slider.has_fins);
   EXPECT_GT(region_area(slider.fin), 1.0);
-  EXPECT_GT(slider.fin_z0_mm, level_bottom_mm(slider.lo, b.options));
-  EXPECT_LT(slider.fin_z1_mm, level_top_mm(slider.hi, b.options));
+  EXPECT_GT(slider.fin_z0_mm, level_bottom_mm(slider.lo, b.options.geometry));
+  EXPECT_LT(slider.fin_z1_mm, level_top_mm(slider.hi, b.options.geometry));
   // The fin stands out of the slider's outline at mid-depth only.
   const auto& s = test::example("rack-slider.phn");
   const Geom& g = *std::find_if(s.scene.geoms.begin(), s.scene.geoms.end(), [](const Geom& x) { return x.id == 8; });
   Region outline;
   for (const Loop& l : local_outline(g, 96)) {
     Loop m;
-    for (const Vec2& p : l) m.push_back({p.x * b.options.scale_mm_per_m, p.y * b.options.scale_mm_per_m});
+    for (const Vec2& p : l) m.push_back({p.x * b.options.geometry.scale_mm_per_m, p.y * b.options.geometry.scale_mm_per_m});
     outline.push_back(m);
   }
   for (const Slab& sl : slider.slabs) {
@@ -187,8 +166,8 @@ TEST(Geometry, IncludedPartsKeepTheirClearanceInEveryFrame) {
       }
       std::map<const Region*, Region> grown;
       for (const auto& [h, m] : shared)
-        if (!grown.count(m)) grown[m] = offset(*m, 0.9 * b.options.clearance_mm, 0.01);
-      const double k = b.options.scale_mm_per_m;
+        if (!grown.count(m)) grown[m] = offset(*m, 0.9 * b.options.geometry.clearance_mm, 0.01);
+      const double k = b.options.geometry.scale_mm_per_m;
       for (std::size_t f = 0; f < s.trajectory.frames.size(); ++f) {
         Pose2 ph = s.trajectory.frames[f].poses[at.at(r.a)], pm = s.trajectory.frames[f].poses[at.at(r.b)];
         ph.x_m *= k, ph.y_m *= k, pm.x_m *= k, pm.y_m *= k;
@@ -225,8 +204,8 @@ TEST(Geometry, InterlockingAxlesHaveNoFlatOverhangInsideTheJoint) {
   for (const BuiltJoint& j : b.geometry.joints) {
     if (j.kind != JointKind::LayeredHinge) continue;
     ++joints;
-    const double r = b.options.axle_mm / 2.0;
-    const double reach = r + 1.0 + b.options.clearance_mm * 1.5 + 0.05;
+    const double r = b.options.geometry.axle_mm / 2.0;
+    const double reach = r + 1.0 + b.options.geometry.clearance_mm * 1.5 + 0.05;
     for (const NodeId n : {j.owner, j.other}) {
       const PartSolid& p = part(b.geometry, n);
       const Vec2 c = apply(inverse(p.rest_mm), j.world_mm);

@@ -110,13 +110,7 @@ INSTANTIATE_TEST_SUITE_P(Examples, Slicer,
                          ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
                                            "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn",
                                            "frogger.phn"),
-                         [](const auto& param_info) {
-                           std::string n = param_info.param;
-                           n = n.substr(0, n.find('.'));
-                           for (char& c : n)
-                             if (c == '-') c = '_';
-                           return n;
-                         });
+                         [](const auto& param_info) { return test::example_test_name(param_info.param); });
 
 }  // namespace
 }  // namespace mechfab

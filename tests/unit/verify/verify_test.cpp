@@ -5,45 +5,22 @@
 #include <map>
 #include <memory>
 
-#include "../sim/sim_support.hpp"
-#include "mechfab/chassis.hpp"
-#include "mechfab/geometry.hpp"
-#include "mechfab/layout.hpp"
-#include "mechfab/verify.hpp"
+#include "../built_support.hpp"
 
 namespace mechfab {
 namespace {
 
-struct Built {
-  LayoutResult layout;
-  ChassisOptions options;
-  Geometry geometry;
-  Chassis chassis;
-};
+using test::Built;
 
+// Fresh solids: some tests take part of them away.
 std::unique_ptr<Built> build(const std::string& name, LayoutMode mode = LayoutMode::Inclusion) {
-  const auto& s = test::example(name);
-  auto lay = layout_mechanism(s.observations, SolveOptions{}, mode);
-  if (!lay) throw std::runtime_error(to_string(lay.error()));
-  auto b = std::make_unique<Built>();
-  b->layout = std::move(*lay);
-  b->options.geometry.scale_mm_per_m = s.summary.scale_mm_per_m;
-  Diagnostics d;
-  auto g = build_geometry(s.scene, s.trajectory, s.observations, b->layout.orientation, b->layout.layout,
-                          b->options.geometry, d);
-  if (!g) throw std::runtime_error(to_string(g.error()));
-  b->geometry = std::move(*g);
-  auto c = build_chassis(s.scene, s.trajectory, s.observations, b->layout.layout, b->geometry, b->options, d);
-  if (!c) throw std::runtime_error(to_string(c.error()));
-  b->chassis = std::move(*c);
-  return b;
+  return test::build_through(test::example(name), test::Through::Chassis, mode);
 }
 
 Verification verified(const std::string& name, const Built& b) {
   const auto& s = test::example(name);
-  VerifyOptions vo;
-  vo.geometry = b.options.geometry;
-  auto v = verify(s.scene, s.trajectory, s.observations, b.geometry, b.chassis.present ? &b.chassis : nullptr, vo);
+  auto v = verify(s.scene, s.trajectory, s.observations, b.geometry, b.chassis.present ? &b.chassis : nullptr,
+                  test::verify_options(b));
   if (!v) throw std::runtime_error(to_string(v.error()));
   return *v;
 }
@@ -69,13 +46,7 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
 INSTANTIATE_TEST_SUITE_P(Examples, Verified,
                          ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
                                            "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"),
-                         [](const auto& param_info) {
-                           std::string n = param_info.param;
-                           n = n.substr(0, n.find('.'));
-                           for (char& ch : n)
-                             if (ch == '-') ch = '_';
-                           return n;
-                         });
+                         [](const auto& param_info) { return test::example_test_name(param_info.param); });
 
 // Take back the carving of the crank of three-leg at one leg's levels: the verifier must
 // report that leg colliding with it, at one of those levels.
