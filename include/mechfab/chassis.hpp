@@ -25,7 +25,7 @@ struct ChassisOptions {
   double iso = 0.25;         ///< contour level of the smoothed densities
   double start_fraction = 0.10;
   int max_elements = 40000;  ///< a finer grid is coarsened (with a warning)
-  Deadline deadline;         ///< `--time-limit-s`: passed to the optimisation (TimeLimit once passed)
+  Deadline deadline;         ///< `--time-limit-s`: checked per part sweep and every optimisation iteration (TimeLimit once passed)
 };
 
 struct ChassisAxle {

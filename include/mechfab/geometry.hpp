@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mechfab/deadline.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
@@ -67,6 +68,9 @@ struct GeometryOptions {
   /// one within half of it of an earlier one is skipped; the sampled sweep is dilated by
   /// the clearance plus this step, so the clearance holds for the continuous motion.
   double sweep_step_mm = 0.2;
+  /// The build's deadline (`--time-limit-s`), checked before each sweep, each part's solid
+  /// and each mesh: TimeLimit once passed. The chassis and verify stages check their own.
+  Deadline deadline;
 };
 
 enum class JointKind { IncludedHinge, LayeredHinge, Fixed, Background };

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "mechfab/deadline.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/scene.hpp"
 #include "mechfab/trajectory.hpp"
@@ -78,6 +79,9 @@ struct AnalyzeOptions {
   double scale_mm_per_m = 1000.0;
   double erase_area_fraction = 0.005;  ///< uncovered area below this fraction still erases
   double sweep_sample_m = 0.0005;      ///< pose spacing for sweep unions, scene metres
+  /// The build's deadline (`--time-limit-s`), checked per pair of geoms (overlaps, rigid
+  /// partners, erasures) and per axle and geom (detachments): TimeLimit once passed.
+  Deadline deadline;
 };
 
 /// "P5" for part 5, "chassis" for the chassis node.

@@ -11,6 +11,7 @@
 #include <optional>
 #include <numeric>
 #include <set>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -57,17 +58,17 @@ class Analysis {
   // Colliding outlines that interpenetrate at rest (gears drawn into each other).
   Result<void> rest_only() {
     collect_items();
-    joints_and_axles();
+    if (auto r = joints_and_axles(); !r) return r;
     return overlaps_and_rest_check(/*rest_only=*/true);
   }
 
   Result<Observations> run() {
     collect_items();
-    joints_and_axles();
+    if (auto r = joints_and_axles(); !r) return std::unexpected(r.error());
     if (auto r = overlaps_and_rest_check(); !r) return std::unexpected(r.error());
     contacts();
-    erasures();
-    detachments();
+    if (auto r = erasures(); !r) return std::unexpected(r.error());
+    if (auto r = detachments(); !r) return std::unexpected(r.error());
     free_assemblies();
     invariants();
     return std::move(out_);
@@ -75,6 +76,13 @@ class Analysis {
 
  private:
   Pose2 pose(std::size_t frame, std::size_t geom) const { return traj_.frames[frame].poses[geom]; }
+
+  // --time-limit-s, checked per pair of geoms (one pair's work is short next to the stage's).
+  Result<void> in_time(std::string_view work, std::size_t item) const {
+    if (!opt_.deadline.expired()) return {};
+    return make_error(ErrorCode::TimeLimit, fmt::format("stopped while looking for {} (geom {} of {})", work, item + 1,
+                                                        items_.size()));
+  }
 
   void collect_items() {
     for (std::size_t i = 0; i < scene_.geoms.size(); ++i) geom_index_[scene_.geoms[i].id] = i;
@@ -115,7 +123,7 @@ class Analysis {
     return f.geom0 != kBackgroundGeom ? anchor(f.geom0, f.anchor0_m) : anchor(f.geom1, f.anchor1_m);
   }
 
-  void joints_and_axles() {
+  Result<void> joints_and_axles() {
     std::set<std::pair<NodeId, NodeId>> seen;
     const double merge_m = opt_.axle_m * 0.5;
     for (std::size_t k = 0; k < traj_.joints.size(); ++k) {
@@ -149,6 +157,7 @@ class Analysis {
         const Geom& a = scene_.geoms[items_[p].geom];
         const Geom& b = scene_.geoms[items_[q].geom];
         if (a.body != b.body || a.body == 0) continue;
+        if (auto r = in_time("rigid partners", p); !r) return r;
         const Region ra = transformed(items_[p].local, pose(0, items_[p].geom));
         const Region rb = transformed(items_[q].local, pose(0, items_[q].geom));
         if (region_area(intersection(ra, rb)) <= area_tol()) continue;
@@ -157,6 +166,7 @@ class Analysis {
       }
     std::sort(out_.joints.begin(), out_.joints.end(),
               [](const NodePair& x, const NodePair& y) { return std::pair(x.a, x.b) < std::pair(y.a, y.b); });
+    return {};
   }
 
   double area_tol() const {
@@ -203,6 +213,7 @@ class Analysis {
           continue;
         }
         if (rest_only || found.contains(key)) continue;
+        if (auto r = in_time("overlaps", p); !r) return r;
         for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
           if (!near(f, A, B)) continue;
           const Region ra = transformed(A.local, pose(f, A.geom));
@@ -294,7 +305,7 @@ class Analysis {
     return region_area(remaining) <= tol;
   }
 
-  void erasures() {
+  Result<void> erasures() {
     std::map<std::pair<NodeId, NodeId>, bool> overlapping;
     for (const NodePair& o : out_.overlaps) overlapping[{o.a, o.b}] = true;
     std::set<std::pair<NodeId, NodeId>> joined;
@@ -309,6 +320,7 @@ class Analysis {
         if (mover.node == kChassisNode || mover.node == host.node) continue;
         const auto key = std::pair(std::min(host.node, mover.node), std::max(host.node, mover.node));
         if (!overlapping.contains(key) || joined.contains(key)) continue;
+        if (auto r = in_time("erasures", static_cast<std::size_t>(&host - items_.data())); !r) return r;
         std::vector<Pose2> rel = relative_poses(host, mover);
         bool all = true;
         for (std::size_t k = 0; k < pts.size(); ++k) {
@@ -341,9 +353,10 @@ class Analysis {
       return std::pair(x.eraser, x.erased) < std::pair(y.eraser, y.erased);
     });
     out_.erasures.erase(std::unique(out_.erasures.begin(), out_.erasures.end()), out_.erasures.end());
+    return {};
   }
 
-  void detachments() {
+  Result<void> detachments() {
     const double r = opt_.axle_m * 0.5 + opt_.path_margin_m;
     std::set<std::tuple<NodeId, NodeId, NodeId>> seen;
     for (std::size_t ax = 0; ax < out_.axles.size(); ++ax) {
@@ -354,6 +367,7 @@ class Analysis {
       for (const Item& mover : items_) {
         if (mover.node == kChassisNode) continue;
         if (std::find(axle.nodes.begin(), axle.nodes.end(), mover.node) != axle.nodes.end()) continue;
+        if (auto late = in_time("detachments", static_cast<std::size_t>(&mover - items_.data())); !late) return late;
         int hit = -1;
         for (std::size_t f = 0; f < traj_.frames.size() && hit < 0; ++f) {
           const Pose2 m = pose(f, mover.geom);
@@ -373,6 +387,7 @@ class Analysis {
         }
       }
     }
+    return {};
   }
 
   void free_assemblies() {

@@ -138,8 +138,13 @@ class Builder {
     c.present = true;
     c.lo = civ->second.l;
     c.hi = civ->second.h;
-    // 1. Sweeps of every part, world frame.
+    // 1. Sweeps of every part, world frame; --time-limit-s checked per part (a scene of
+    // 1000 parts spends most of a minute here before the optimisation checks it).
     for (const PartSolid& p : geo_.parts) {
+      if (o_.deadline.expired())
+        return make_error(ErrorCode::TimeLimit, fmt::format("stopped before the sweep of {} (part {} of {})",
+                                                            node_name(p.node), &p - geo_.parts.data() + 1,
+                                                            geo_.parts.size()));
       if (p.mesh.triangles.empty()) continue;
       // Its own levels and, apart, what reaches below them (an axle going down through the
       // parts under it): a thin axle must not stand for the whole part at those heights.

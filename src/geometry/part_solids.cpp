@@ -22,6 +22,7 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -105,15 +106,19 @@ class Builder {
     joints();
     fins();
     auto t1 = Clock::now();
-    plan_cuts();
+    if (auto r = plan_cuts(); !r) return std::unexpected(r.error());
     check_bulges();
     auto t2 = Clock::now();
     geo_.sweeps_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-    for (std::size_t i = 0; i < parts_.size(); ++i) geo_.parts.push_back(solid(i));
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      if (auto r = in_time("solid", i); !r) return std::unexpected(r.error());
+      geo_.parts.push_back(solid(i));
+    }
     auto t3 = Clock::now();
     geo_.solids_ms = std::chrono::duration<double, std::milli>(t3 - t2).count() +
                      std::chrono::duration<double, std::milli>(t1 - t0).count();
     for (PartSolid& p : geo_.parts) {
+      if (auto r = in_time("mesh", index_.at(p.node)); !r) return std::unexpected(r.error());
       auto m = mesh_stack(p.slabs);
       if (!m) return std::unexpected(m.error());
       p.mesh = std::move(*m);
@@ -144,6 +149,14 @@ class Builder {
 
  private:
   static std::pair<NodeId, NodeId> key(NodeId a, NodeId b) { return {std::min(a, b), std::max(a, b)}; }
+
+  // --time-limit-s, checked before each sweep, each part's solid and each mesh: one of
+  // those is short next to the stage, so the stage ends soon after the deadline.
+  Result<void> in_time(std::string_view work, std::size_t part) const {
+    if (!o_.deadline.expired()) return {};
+    return make_error(ErrorCode::TimeLimit, fmt::format("stopped at the {} of {} (part {} of {})", work,
+                                                        node_name(parts_[part].node), part + 1, parts_.size()));
+  }
 
   Result<void> collect_parts() {
     std::map<GeomId, std::size_t> traj_index;
@@ -408,7 +421,7 @@ class Builder {
   }
 
   // Which parts cut which, over which z-range; the sweeps they cut with.
-  void plan_cuts() {
+  Result<void> plan_cuts() {
     const double s = o_.spacing_mm;
     for (const Part& host : parts_) {
       for (const Part& mover : parts_) {
@@ -432,9 +445,11 @@ class Builder {
         const bool carve = (includes(host.node, mover.node) && overlaps_.count(k)) || contacts_.count(k);
         if (!carve) continue;
         cuts_[host.node].push_back({mover.node, z_lo(mover) - s, z_hi(mover) + s});
+        if (auto r = in_time("sweeps", index_.at(host.node)); !r) return r;
         sweep(host, mover);
       }
     }
+    return {};
   }
 
   // The mover's outline where it sits at rest, in the host's frame (rigid partners).

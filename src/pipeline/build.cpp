@@ -151,6 +151,7 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.simulate.scale_mm_per_m = scale;
   out.simulate.sample_m = options.sample_mm / scale;
   out.simulate.deadline = deadline;
+  out.analyze.deadline = deadline;
   out.analyze.scale_mm_per_m = scale;
   out.analyze.axle_m = options.axle_mm / scale;
   // A path this close to an axle cuts it: the geometry dilates sweeps by the clearance plus
@@ -166,6 +167,7 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.geometry.clearance_mm = options.clearance_mm;
   out.geometry.axle_mm = options.axle_mm;
   out.geometry.min_wall_mm = options.min_wall_mm;
+  out.geometry.deadline = deadline;
   out.chassis.geometry = out.geometry;
   out.chassis.res_mm = options.chassis_res_mm;
   out.chassis.deadline = deadline;
@@ -334,7 +336,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   if (wanted(Stage::Analyze)) {
     const auto t0 = Clock::now();
     auto obs = observe(report.scene, *report.trajectory, stage.analyze, diagnostics);
-    if (!obs) return std::unexpected(obs.error());
+    if (!obs) return stage_error("analyze", obs.error());
     report.observations = std::move(*obs);
     report.stages.push_back({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
     if (auto r = out.add("observations.json", observations_to_json(*report.observations, report.scene)); !r)
