@@ -16,6 +16,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -53,7 +54,10 @@ struct PartSweep {
 
 // The union of `shape` (in the part frame) over the motion, world frame, dilated so that it
 // covers the continuous motion with the clearance (see part_solids.cpp).
-Region world_sweep(const Region& shape, const Trajectory& traj, std::size_t index, const GeometryOptions& o) {
+// Unioned in batches, with the deadline checked between them: one part's sweep over many
+// frames is seconds of Clipper work. nullopt once the deadline has passed.
+std::optional<Region> world_sweep(const Region& shape, const Trajectory& traj, std::size_t index, const GeometryOptions& o,
+                                  const Deadline& deadline) {
   const double step = o.sweep_step_mm, near = 0.5 * step;
   const double rm = std::max(1.0, radius_of(shape));
   std::vector<Region> placed;
@@ -73,7 +77,15 @@ Region world_sweep(const Region& shape, const Trajectory& traj, std::size_t inde
     kept.push_back(p);
     placed.push_back(transformed(shape, p));
   }
-  return cleaned(offset(cleaned(union_of(placed), 1e-3), o.clearance_mm + step + 2e-3, kArcTol), 1e-3);
+  constexpr std::size_t kBatch = 64;
+  std::vector<Region> batches;
+  for (std::size_t b = 0; b < placed.size(); b += kBatch) {
+    if (deadline.expired()) return std::nullopt;
+    const auto end = placed.begin() + static_cast<std::ptrdiff_t>(std::min(placed.size(), b + kBatch));
+    batches.push_back(union_of(std::vector<Region>(placed.begin() + static_cast<std::ptrdiff_t>(b), end)));
+  }
+  if (deadline.expired()) return std::nullopt;
+  return cleaned(offset(cleaned(union_of(batches), 1e-3), o.clearance_mm + step + 2e-3, kArcTol), 1e-3);
 }
 
 // Marching squares on node values (the inside is value >= iso), as the union of each
@@ -161,12 +173,15 @@ class Builder {
           z1 = std::max(z1, s.z1_mm);
         }
         if (footprint.empty()) continue;
-        sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
-                           world_sweep(union_of(footprint), traj_, at.at(p.node), g_)});
+        auto sweep = world_sweep(union_of(footprint), traj_, at.at(p.node), g_, o_.deadline);
+        if (!sweep) return stopped_in(p);
+        sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm, std::move(*sweep)});
       }
-      if (p.has_fins)
-        fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm,
-                         world_sweep(p.fin, traj_, at.at(p.node), g_)});
+      if (p.has_fins) {
+        auto sweep = world_sweep(p.fin, traj_, at.at(p.node), g_, o_.deadline);
+        if (!sweep) return stopped_in(p);
+        fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm, std::move(*sweep)});
+      }
     }
     // The base: background geoms (glued to the background, not turning on anything).
     std::vector<Region> base;
@@ -214,6 +229,11 @@ class Builder {
  private:
   Vec2 element_center(const Chassis& c, int i, int j) const {
     return {c.origin_mm.x + (i + 0.5) * c.res_mm, c.origin_mm.y + (j + 0.5) * c.res_mm};
+  }
+
+  std::unexpected<Error> stopped_in(const PartSolid& p) const {
+    return make_error(ErrorCode::TimeLimit, fmt::format("stopped in the sweep of {} (part {} of {})", node_name(p.node),
+                                                        &p - geo_.parts.data() + 1, geo_.parts.size()));
   }
 
   Result<void> optimize(Chassis& c) {

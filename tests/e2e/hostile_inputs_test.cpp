@@ -333,39 +333,8 @@ TEST_F(Hostile, BuildTimeLimit) {
   expect_nothing_written(dir_ / "bad");
 }
 
-// A limit that falls inside the geometry stage ends the build at the next sweep, part's
-// solid or mesh, not at the end of the stage. frogger (28 parts, a few seconds of geometry):
-// the limit is put a third of the way into its geometry, timed by two runs just before; a
-// machine whose load changes between the runs can move it out of the geometry, so up to four
-// attempts.
-TEST_F(Hostile, TimeLimitInsideGeometryEndsNearTheLimit) {
-  const fs::path scene = test::source_dir() / "examples" / "frogger.phn";
-  const std::regex other_stage("ran out during the (simulate|analyze|layout|chassis|verify|export) stage");
-  for (int attempt = 0; attempt < 4; ++attempt) {
-    SCOPED_TRACE(attempt);
-    const BuildRun before = build(scene, dir_ / fmt::format("layout-{}", attempt), "--stop-after layout");
-    ASSERT_EQ(before.code, 0) << before.err;
-    const BuildRun through = build(scene, dir_ / fmt::format("geometry-{}", attempt), "--stop-after geometry");
-    ASSERT_EQ(through.code, 0) << through.err;
-    const double geometry_s = through.seconds - before.seconds;
-    if (geometry_s < 1.0) continue;
-    const double limit = before.seconds + geometry_s / 3;
-    const fs::path out = dir_ / fmt::format("out-{}", attempt);
-    const BuildRun r = build(scene, out, fmt::format("--time-limit-s {:.2f}", limit));
-    if (r.code == 0 || std::regex_search(r.err, other_stage)) continue;  // the limit missed the geometry
-    ASSERT_EQ(r.code, 5) << r.err;
-    EXPECT_TRUE(std::regex_search(r.err, std::regex("frogger\\.phn: the time limit \\(--time-limit-s [0-9.]+\\) ran "
-                                                    "out during the geometry stage, after [0-9.]+ s: stopped at the "
-                                                    "(sweeps|solid|mesh) of P[0-9]+ \\(part [0-9]+ of 28\\); "
-                                                    "nothing was written")))
-        << r.err;
-    expect_nothing_written(out);
-    // Checked only after the stage, the build would end about two thirds of the geometry later.
-    EXPECT_LT(r.seconds, limit + geometry_s / 4 + bound(0.5)) << r.err;
-    return;
-  }
-  GTEST_SKIP() << "the machine's speed changed too much between runs to put a limit inside the geometry";
-}
+// A limit inside the analysis, the geometry or the chassis ends soon after it: see
+// tests/unit/pipeline/deadline_test.cpp (deterministic, at the stage level).
 
 }  // namespace
 }  // namespace mechfab

@@ -1,0 +1,76 @@
+// The long stages stop at their deadline (`--time-limit-s`), checked cooperatively inside
+// them: each returns TimeLimit soon after the deadline, naming the work it was at, instead
+// of at the end of the stage. Deterministic: frogger's analysis, geometry and chassis each
+// take far longer than the deadline given here.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+
+#include "../built_support.hpp"
+
+namespace mechfab {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One unit of work between two checks, generously (unoptimised and sanitizer builds are slower).
+double slack_s() {
+  if (const char* s = std::getenv("MECHFAB_TIME_SCALE"); s && std::atof(s) > 0) return 0.5 * std::atof(s);
+#if defined(__SANITIZE_ADDRESS__)
+  return 5.0;
+#elif !defined(NDEBUG)
+  return 2.0;
+#else
+  return 0.5;
+#endif
+}
+
+constexpr double kDeadlineS = 0.05;
+
+TEST(Deadline, AnalysisStopsSoonAfterIt) {
+  const auto& s = test::example("frogger.phn");
+  AnalyzeOptions o = test::analyze_options(s.summary);
+  Diagnostics d;
+  o.deadline = Deadline::after(kDeadlineS);
+  const auto t0 = Clock::now();
+  const auto r = observe(s.scene, s.trajectory, o, d);
+  const double took = since(t0);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, ErrorCode::TimeLimit) << to_string(r.error());
+  EXPECT_LT(took, kDeadlineS + slack_s());
+}
+
+TEST(Deadline, GeometryStopsSoonAfterItAndSaysWhere) {
+  const auto& s = test::example("frogger.phn");
+  const test::Built& b = test::built_example("frogger.phn", test::Through::Layout);
+  GeometryOptions o = b.options.geometry;
+  Diagnostics d;
+  o.deadline = Deadline::after(kDeadlineS);
+  const auto t0 = Clock::now();
+  const auto r = build_geometry(s.scene, s.trajectory, s.observations, b.layout.orientation, b.layout.layout, o, d);
+  const double took = since(t0);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, ErrorCode::TimeLimit) << to_string(r.error());
+  EXPECT_NE(r.error().message.find(" of P"), std::string::npos) << r.error().message;
+  EXPECT_LT(took, kDeadlineS + slack_s());
+}
+
+TEST(Deadline, ChassisStopsSoonAfterIt) {
+  const auto& s = test::example("frogger.phn");
+  const test::Built& b = test::built_example("frogger.phn", test::Through::Geometry);
+  ChassisOptions o = b.options;
+  Diagnostics d;
+  o.deadline = Deadline::after(kDeadlineS);
+  const auto t0 = Clock::now();
+  const auto r = build_chassis(s.scene, s.trajectory, s.observations, b.layout.layout, b.geometry, o, d);
+  const double took = since(t0);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code, ErrorCode::TimeLimit) << to_string(r.error());
+  EXPECT_LT(took, kDeadlineS + slack_s());
+}
+
+}  // namespace
+}  // namespace mechfab
