@@ -33,6 +33,7 @@
 #include "mechfab/read_scene.hpp"
 #include "mechfab/topopt.hpp"
 #include "mechfab/verify.hpp"
+#include "crank_chassis.hpp"
 #include "minizinc_export.hpp"
 #include "synthetic_scene.hpp"
 
@@ -314,51 +315,14 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-// The chassis benchmark's crank problem (bench/chassis_bench.cpp) on a GRID × GRID domain:
-// axles at the same relative places, 4 × 4 solid rings, a base on the bottom third.
+// The chassis benchmark's crank problem (bench/crank_chassis.hpp) on a GRID × GRID domain.
 int chassis(int argc, char** argv) {
   if (argc != 4) return usage();
   const int n = std::atoi(argv[2]), frames = std::atoi(argv[3]);
   if (n < 10 || frames < 1) return usage();
-  TopOptProblem p;
-  p.nx = n, p.ny = n, p.h_mm = 2.0;
-  const auto element = [&](int i, int j) { return j * p.nx + i; };
-  const auto dof = [&](int i, int j, int k) { return 2 * (j * (p.nx + 1) + i) + k; };
-  p.passive.assign(static_cast<std::size_t>(p.nx * p.ny), kDesignElement);
-  const double rel[3][2] = {{20 / 75.0, 55 / 75.0}, {56 / 75.0, 62 / 75.0}, {45 / 75.0, 30 / 75.0}};
-  int axles[3][2];
-  std::vector<std::vector<int>> groups;
-  for (int k = 0; k < 3; ++k) {
-    axles[k][0] = static_cast<int>(std::lround(rel[k][0] * n));
-    axles[k][1] = static_cast<int>(std::lround(rel[k][1] * n));
-    std::vector<int> ring;
-    for (int j = axles[k][1] - 2; j < axles[k][1] + 2; ++j)
-      for (int i = axles[k][0] - 2; i < axles[k][0] + 2; ++i) {
-        p.passive[static_cast<std::size_t>(element(i, j))] = kSolidElement;
-        ring.push_back(element(i, j));
-      }
-    groups.push_back(ring);
-  }
-  std::vector<int> base;
-  for (int i = n / 3; i < 2 * n / 3; ++i) {
-    p.passive[static_cast<std::size_t>(element(i, 0))] = kSolidElement;
-    base.push_back(element(i, 0));
-  }
-  groups.push_back(base);
-  for (int i = n / 3; i <= 2 * n / 3; ++i) p.fixed_dofs.insert(p.fixed_dofs.end(), {dof(i, 0, 0), dof(i, 0, 1)});
-  for (int t = 0; t < frames; ++t) {
-    const double th = 2 * std::numbers::pi * t / frames;
-    p.loads.push_back({
-        {dof(axles[0][0], axles[0][1], 0), 4.0 * std::cos(th)},
-        {dof(axles[0][0], axles[0][1], 1), 4.0 * std::sin(th) - 1.0},
-        {dof(axles[1][0], axles[1][1], 0), 2.5 * std::sin(2 * th + 0.4)},
-        {dof(axles[1][0], axles[1][1], 1), -1.5 + 1.0 * std::cos(th)},
-        {dof(axles[2][0], axles[2][1], 0), 0.5 * std::cos(3 * th)},
-        {dof(axles[2][0], axles[2][1], 1), -2.0 + 0.5 * std::sin(th)},
-    });
-  }
+  const bench::ChassisCase c = bench::crank_chassis(n, frames);
   const auto t0 = Clock::now();
-  auto r = search_area(p, groups, 0.25, 0.10);
+  auto r = search_area(c.problem, c.groups, 0.25, 0.10);
   const double ms = ms_since(t0);
   ordered_json out;
   out["grid"] = n;

@@ -13,9 +13,7 @@ namespace {
 
 using test::Built;
 
-const Built& built(const std::string& name, LayoutMode mode = LayoutMode::Inclusion) {
-  return test::built_example(name, test::Through::Geometry, mode);
-}
+const Built& built(const std::string& name) { return test::built_example(name, test::Through::Geometry); }
 
 const PartSolid& part(const Geometry& g, NodeId n) {
   for (const PartSolid& p : g.parts)
@@ -191,44 +189,5 @@ TEST(Geometry, IncludedPartsKeepTheirClearanceInEveryFrame) {
 }  // namespace
 }  // namespace mechfab
 
-namespace mechfab {
-namespace {
-
-// Interlocking axles between adjacent levels print without support: inside the joint
-// (within the head's reach of the axle, above the lower part's bottom face) no surface of
-// either part faces down flatter than 45°; and the head is wider than the narrow hole.
-// The examples' own layouts include every hinge; the layering baseline layers them all.
-TEST(Geometry, InterlockingAxlesHaveNoFlatOverhangInsideTheJoint) {
-  const Built& b = built("wheel.phn", LayoutMode::Layering);
-  int joints = 0;
-  for (const BuiltJoint& j : b.geometry.joints) {
-    if (j.kind != JointKind::LayeredHinge) continue;
-    ++joints;
-    const double r = b.options.geometry.axle_mm / 2.0;
-    const double reach = r + 1.0 + b.options.geometry.clearance_mm * 1.5 + 0.05;
-    for (const NodeId n : {j.owner, j.other}) {
-      const PartSolid& p = part(b.geometry, n);
-      const Vec2 c = apply(inverse(p.rest_mm), j.world_mm);
-      int inside = 0;
-      for (const auto& t : p.mesh.triangles) {
-        const Vec3 &a = p.mesh.vertices[static_cast<std::size_t>(t[0])], &e = p.mesh.vertices[static_cast<std::size_t>(t[1])],
-                   &f = p.mesh.vertices[static_cast<std::size_t>(t[2])];
-        const Vec3 m{(a.x + e.x + f.x) / 3, (a.y + e.y + f.y) / 3, (a.z + e.z + f.z) / 3};
-        if (std::hypot(m.x - c.x, m.y - c.y) > reach || m.z <= j.z0_mm + 1e-6 || m.z >= j.z1_mm - 1e-6) continue;
-        const Vec3 u{e.x - a.x, e.y - a.y, e.z - a.z}, v{f.x - a.x, f.y - a.y, f.z - a.z};
-        const Vec3 nrm{u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
-        const double len = std::hypot(nrm.x, nrm.y, nrm.z);
-        if (len <= 0.0) continue;
-        ++inside;
-        EXPECT_GT(nrm.z / len, -std::sqrt(0.5) - 1e-6)
-            << p.name << ": a face inside the joint with " << j.other << " looks down at "
-            << std::acos(-nrm.z / len) * 180 / 3.14159265 << " deg from vertical-down";
-      }
-      EXPECT_GT(inside, 0) << p.name;
-    }
-  }
-  EXPECT_GE(joints, 3) << "the layering of wheel has layered hinges";
-}
-
-}  // namespace
-}  // namespace mechfab
+// The 45° joints of layered hinges (no face inside looking down flatter) are checked by the
+// verify stage on the meshes: Verify.JointOverhangsAreCheckedAndAFlatCeilingIsCaught.
