@@ -100,6 +100,23 @@ class Analysis {
       items_.push_back(std::move(it));
       if (!is_background(g)) out_.parts.push_back(g.id);
     }
+    // Where each item's outline can be over the whole motion: pairs (and axles) whose boxes
+    // never meet are not looked at frame by frame (cost near linear in the parts when most
+    // of them are far apart, instead of parts² × frames).
+    for (const Item& it : items_) {
+      Box2 b;
+      for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+        const Pose2 q = pose(f, it.geom);
+        b.min = {std::min(b.min.x, q.x_m - it.radius_m), std::min(b.min.y, q.y_m - it.radius_m)};
+        b.max = {std::max(b.max.x, q.x_m + it.radius_m), std::max(b.max.y, q.y_m + it.radius_m)};
+      }
+      swept_.push_back(b);
+    }
+  }
+
+  static bool meet(const Box2& a, const Box2& b, double margin = 0.0) {
+    return !a.empty() && !b.empty() && a.min.x <= b.max.x + margin && b.min.x <= a.max.x + margin &&
+           a.min.y <= b.max.y + margin && b.min.y <= a.max.y + margin;
   }
 
   // The node a geom id stands for: a part, the chassis, or nullopt for excluded geoms.
@@ -212,7 +229,7 @@ class Analysis {
                               ga.location);
           continue;
         }
-        if (rest_only || found.contains(key)) continue;
+        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q])) continue;
         if (auto r = in_time("overlaps", p); !r) return r;
         for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
           if (!near(f, A, B)) continue;
@@ -363,9 +380,15 @@ class Analysis {
       const Axle& axle = out_.axles[ax];
       const TrajectoryJoint& j0 = traj_.joints[static_cast<std::size_t>(axle.joints.front())];
       std::vector<Vec2> at(traj_.frames.size());
-      for (std::size_t f = 0; f < at.size(); ++f) at[f] = joint_world(f, j0);
+      Box2 path;  // of the axle over the motion
+      for (std::size_t f = 0; f < at.size(); ++f) {
+        at[f] = joint_world(f, j0);
+        path.min = {std::min(path.min.x, at[f].x), std::min(path.min.y, at[f].y)};
+        path.max = {std::max(path.max.x, at[f].x), std::max(path.max.y, at[f].y)};
+      }
       for (const Item& mover : items_) {
         if (mover.node == kChassisNode) continue;
+        if (!meet(path, swept_[static_cast<std::size_t>(&mover - items_.data())], r)) continue;
         if (std::find(axle.nodes.begin(), axle.nodes.end(), mover.node) != axle.nodes.end()) continue;
         if (auto late = in_time("detachments", static_cast<std::size_t>(&mover - items_.data())); !late) return late;
         int hit = -1;
@@ -426,6 +449,7 @@ class Analysis {
   const AnalyzeOptions& opt_;
   Diagnostics& diag_;
   std::vector<Item> items_;
+  std::vector<Box2> swept_;  // per item: its outline's reach over all frames
   std::map<GeomId, std::size_t> index_of_geom_;  // geom id -> item
   std::map<GeomId, std::size_t> geom_index_;     // geom id -> scene / pose index
   std::set<std::pair<GeomId, GeomId>> hinged_geoms_;
