@@ -287,6 +287,20 @@ def fmt_ms(ms):
     return "%.0f ms" % ms if ms < 10000 else "%.1f s" % (ms / 1000.0)
 
 
+def stage_cells(st, suffix=None):
+    """One table cell per stage: its median, "(limit hit)" and any suffix; "skipped" when absent."""
+    cells = []
+    for s in STAGES:
+        if s not in st:
+            cells.append("skipped")
+            continue
+        c = fmt_ms(st[s]["median_ms"])
+        if st[s]["status"] == "limit hit":
+            c += " (limit hit)"
+        cells.append(c + (suffix or {}).get(s, ""))
+    return cells
+
+
 def tables(res):
     lines = []
     w = lines.append
@@ -296,15 +310,7 @@ def tables(res):
     w("|---|---|" + "---|" * len(STAGES) + "---|---|")
     for r in res["examples"]:
         st = r.get("stages", {})
-        cells = []
-        for s in STAGES:
-            if s in st:
-                c = fmt_ms(st[s]["median_ms"])
-                if st[s]["status"] == "limit hit":
-                    c += " (limit hit)"
-                cells.append(c)
-            else:
-                cells.append("skipped")
+        cells = stage_cells(st)
         peak = max((v["peak_rss_mb"] for v in st.values()), default=None)
         note = r.get("stopped", "") or r.get("error", "")
         if r.get("runs", 0) < res["options"]["runs"] and "stages" in r:
@@ -322,17 +328,8 @@ def tables(res):
             continue
         st = dict(r["stages"])
         st.update(r.get("heavy", {}))
-        cells = []
-        for s in STAGES:
-            if s in st:
-                c = fmt_ms(st[s]["median_ms"])
-                if st[s]["status"] == "limit hit":
-                    c += " (limit hit)"
-                if s in HEAVY and r.get("heavy_runs", res["options"]["runs"]) < res["options"]["runs"]:
-                    c += " (%d runs)" % r["heavy_runs"]
-                cells.append(c)
-            else:
-                cells.append("skipped")
+        few = r.get("heavy_runs", res["options"]["runs"]) < res["options"]["runs"]
+        cells = stage_cells(st, {s: " (%d runs)" % r["heavy_runs"] for s in HEAVY} if few else {})
         peak = max(v["peak_rss_mb"] for v in st.values())
         frames = r["stages"].get("simulate", {}).get("frames", "–")
         w("| %s | %s | %s | %s | %.0f MB |" % (r["case"], r["parts"], frames, " | ".join(cells), peak))
