@@ -83,30 +83,6 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
 
 namespace mechfab {
 
-void add_background_axle_sides(const Observations& observations, Orientation& o) {
-  auto key = [](NodeId a, NodeId b) { return std::pair(std::min(a, b), std::max(a, b)); };
-  std::set<std::pair<NodeId, NodeId>> layered;
-  for (const Rule& r : o.rules)
-    if (r.kind == RuleKind::LayerOverlap || r.kind == RuleKind::LayerHinge) layered.insert(key(r.a, r.b));
-  std::map<NodeId, std::vector<NodeId>> crossers;  // part on a background hinge -> layered detachers
-  for (const Detachment& d : observations.detachments) {
-    if (d.a != kChassisNode && d.b != kChassisNode) continue;
-    const NodeId part = d.a == kChassisNode ? d.b : d.a;
-    if (!layered.contains(key(part, d.detacher))) continue;
-    auto& v = crossers[part];
-    if (std::find(v.begin(), v.end(), d.detacher) == v.end()) v.push_back(d.detacher);
-  }
-  for (auto& [part, v] : crossers) {
-    std::sort(v.begin(), v.end());
-    for (std::size_t k = 1; k < v.size(); ++k)
-      o.rules.push_back({RuleKind::SameSide, v[0], v[k],
-                         fmt::format("{} and {} cross the background hinge of {} and are layered with it: on one side "
-                                     "of it, so that the chassis axle reaches {} from the other",
-                                     node_name(v[0]), node_name(v[k]), node_name(part), node_name(part)),
-                         false, part});
-  }
-}
-
 Orientation layering_baseline(const Observations& observations) {
   Orientation o;
   std::set<std::pair<NodeId, NodeId>> seen, contact;

@@ -395,6 +395,29 @@ Orientation orient_graph(const Observations& observations, const std::vector<Pre
   return Orienter(observations, preset, forced).run();
 }
 
+void add_background_axle_sides(const Observations& observations, Orientation& o) {
+  std::set<Pair> layered;
+  for (const Rule& r : o.rules)
+    if (r.kind == RuleKind::LayerOverlap || r.kind == RuleKind::LayerHinge) layered.insert(key(r.a, r.b));
+  std::map<NodeId, std::vector<NodeId>> crossers;  // part on a background hinge -> layered detachers
+  for (const Detachment& d : observations.detachments) {
+    if (d.a != kChassisNode && d.b != kChassisNode) continue;
+    const NodeId part = d.a == kChassisNode ? d.b : d.a;
+    if (!layered.contains(key(part, d.detacher))) continue;
+    auto& v = crossers[part];
+    if (std::find(v.begin(), v.end(), d.detacher) == v.end()) v.push_back(d.detacher);
+  }
+  for (auto& [part, v] : crossers) {
+    std::sort(v.begin(), v.end());
+    for (std::size_t k = 1; k < v.size(); ++k)
+      o.rules.push_back({RuleKind::SameSide, v[0], v[k],
+                         fmt::format("{} and {} cross the background hinge of {} and are layered with it: on one side "
+                                     "of it, so that the chassis axle reaches {} from the other",
+                                     node_name(v[0]), node_name(v[k]), node_name(part), node_name(part)),
+                         false, part});
+  }
+}
+
 HingeSupport hinge_support(const Observations& observations, const Orientation& orientation) {
   std::set<Pair> hinged;
   for (const Axle& axle : observations.axles) {
