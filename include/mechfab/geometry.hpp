@@ -68,10 +68,22 @@ struct GeometryOptions {
   /// one within half of it of an earlier one is skipped; the sampled sweep is dilated by
   /// the clearance plus this step, so the clearance holds for the continuous motion.
   double sweep_step_mm = 0.2;
+  /// The recorded frames' spacing (`--sample-mm`): between two frames no point of a part
+  /// moves more than this relative to another, so the motion between them is within half
+  /// of it of a recorded frame.
+  double sample_mm = 0.2;
   /// The build's deadline (`--time-limit-s`), checked before each sweep, each part's solid
   /// and each mesh: TimeLimit once passed. The chassis and verify stages check their own.
   Deadline deadline;
 };
+
+/// How much a sampled sweep is dilated beyond the clearance so that it covers the
+/// continuous motion: every recorded frame is within `sweep_step_mm` of a sampled placement,
+/// the motion between frames within `sample_mm / 2` of a frame, and the rounded offset and
+/// the clean-up may each move the boundary in by up to 10 µm and 2 µm.
+[[nodiscard]] inline double sweep_allowance_mm(const GeometryOptions& o) {
+  return o.sweep_step_mm + 0.5 * o.sample_mm + 0.012;
+}
 
 enum class JointKind { IncludedHinge, LayeredHinge, Fixed, Background };
 

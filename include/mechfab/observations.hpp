@@ -68,6 +68,10 @@ struct Observations {
   std::vector<Axle> axles;
   std::vector<std::vector<NodeId>> free_assemblies;  ///< H-components without the chassis
   std::vector<std::string> invariant_violations;     ///< O ∩ C ≠ ∅, H ⊄ O, in words
+  /// Pairs whose outlines never overlap or touch but pass closer than the clearance at some
+  /// frame (first frame seen). Printed side by side they would fuse, so they interact: each
+  /// is also in O (parts that do not push each other) or in C (parts that do).
+  std::vector<NodePair> near_passes;
 };
 
 struct AnalyzeOptions {
@@ -76,6 +80,13 @@ struct AnalyzeOptions {
   /// within axle_m / 2 + path_margin_m of a joint detaches it. Default: 0.4 mm clearance
   /// plus the 0.2 mm sweep step, at 1000 mm per metre.
   double path_margin_m = 0.0006;
+  /// The in-plane gap the printed parts keep (`--clearance-mm`), scene metres: outlines that
+  /// pass closer than this without overlapping or touching are `near_passes`.
+  double clearance_m = 0.0004;
+  /// The geometry may grow a part by a disc of this radius around each of its hinges (a
+  /// bulge where the outline is narrower than the axle needs), scene metres: near passes are
+  /// looked for on the outline with those discs. Default: 2.5 + 0.4 + 0.8 mm at 1000 mm/m.
+  double bulge_radius_m = 0.0037;
   double scale_mm_per_m = 1000.0;
   double erase_area_fraction = 0.005;  ///< uncovered area below this fraction still erases
   double sweep_sample_m = 0.0005;      ///< pose spacing for sweep unions, scene metres

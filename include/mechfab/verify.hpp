@@ -2,6 +2,7 @@
 /// The `verify` stage (beyond the paper): the printed solids replayed through every
 /// recorded frame. Clearances between solids that must not touch, contacts that must still
 /// happen, hinges that must hold and turn, and printability. Millimetres.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@ struct VerifyOptions {
   GeometryOptions geometry;
   double bed_x_mm = 200.0;  ///< `--bed-mm`
   double bed_y_mm = 200.0;
+  /// A pair of distinct bodies closer than its required clearance minus this fails the
+  /// verification (the sampled sweeps carve to within a few µm of the clearance).
+  double clearance_tolerance_mm = 0.05;
+  /// Frames are skipped only where the pair is proven no closer than the smallest distance
+  /// found so far minus this: each pair's minimum is exact to within it.
+  double exact_to_mm = 0.01;
   Deadline deadline;        ///< `--time-limit-s`: checked per pair and height (TimeLimit once passed)
 };
 
@@ -30,7 +37,13 @@ struct PairClearance {
   double z_mm = 0.0;      ///< at which height
   int level = 0;          ///< the depth level of that height
   bool collision = false;
-  int frames_checked = 0; ///< frames evaluated exactly (the others are bounded by motion)
+  int frames_checked = 0; ///< frames evaluated exactly (the others are proven no closer)
+  /// What this pair must keep: `--clearance-mm`, or half of it for a pair in designed
+  /// contact (C: meshing teeth, a cam and its follower), each of which keeps half the
+  /// clearance from the other's path and whose gap at the simulated contacts is checked
+  /// in `ContactCheck`.
+  double required_mm = 0.0;
+  bool deficit = false;   ///< min_mm < required_mm - clearance_tolerance_mm
 };
 
 struct ContactCheck {
@@ -58,10 +71,15 @@ struct Verification {
   std::vector<ContactCheck> contacts;
   std::vector<HingeCheck> hinges;
   double min_clearance_mm = 0.0;     ///< over all pairs
-  double min_depth_gap_mm = 0.0;     ///< between solids above one another that overlap in plane
+  /// Between solids above one another that come near in the plane; none when no solids
+  /// are stacked that way.
+  std::optional<double> min_depth_gap_mm;
   Vec2 footprint_mm;                 ///< the assembly's bounding box in the plane
   bool fits_bed = false;
   int collisions = 0;
+  int clearance_deficits = 0;        ///< pairs closer than they must be (collisions included)
+  double clearance_mm = 0.0;         ///< the rule checked (`--clearance-mm`) ...
+  double clearance_tolerance_mm = 0.0;  ///< ... less this tolerance
   int lost_contacts = 0;
   int bad_hinges = 0;
   std::vector<std::string> failures;  ///< in words: what failed, where

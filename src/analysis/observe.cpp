@@ -204,8 +204,36 @@ class Analysis {
     return len(a.x_m - b.x_m, a.y_m - b.y_m) < p.radius_m + q.radius_m + margin;
   }
 
+  // What the printed part may occupy in the plane: its outline and a bulge disc around each
+  // of its hinges (the geometry adds one where the outline is too narrow for the axle).
+  const Region& footprint(const Item& it) {
+    if (auto f = footprints_.find(it.geom); f != footprints_.end()) return f->second;
+    const Geom& g = scene_.geoms[it.geom];
+    std::vector<Region> parts{it.local};
+    if (it.node != kChassisNode)
+      for (const Hinge& h : scene_.hinges)
+        for (const auto& [id, at] : {std::pair(h.geom0, h.anchor0_m), std::pair(h.geom1, h.anchor1_m)})
+          if (id == g.id) parts.push_back({circle(at, opt_.bulge_radius_m, 32)});
+    return footprints_[it.geom] = parts.size() == 1 ? it.local : union_of(parts);
+  }
+
+  // Whether the two outlines pass closer than the clearance at frame f (without
+  // overlapping): A grown by the clearance meets B.
+  bool passes_near(std::size_t f, const Item& A, const Item& B) {
+    if (!near(f, A, B, opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) return false;
+    auto it = grown_.find(A.geom);
+    if (it == grown_.end())
+      it = grown_.emplace(A.geom, offset(footprint(A), opt_.clearance_m, 0.05 * opt_.clearance_m)).first;
+    const Region ra = transformed(it->second, pose(f, A.geom));
+    const Region rb = transformed(footprint(B), pose(f, B.geom));
+    const Box2 ba = bounds(ra), bb = bounds(rb);
+    if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) return false;
+    return region_area(intersection(ra, rb)) > 1e-4 * area_tol();
+  }
+
   Result<void> overlaps_and_rest_check(bool rest_only = false) {
     std::map<std::pair<NodeId, NodeId>, int> found;
+    std::map<std::pair<NodeId, NodeId>, int> near_found;  // passes closer than the clearance
     const double rest_tol = std::pow(1.0 / opt_.scale_mm_per_m, 2);  // (1 mm of print)^2
     for (std::size_t p = 0; p < items_.size(); ++p) {
       for (std::size_t q = p + 1; q < items_.size(); ++q) {
@@ -216,6 +244,7 @@ class Analysis {
         const Geom& gb = scene_.geoms[B.geom];
         const auto key = std::pair(std::min(A.node, B.node), std::max(A.node, B.node));
         if (collide(ga, gb)) {
+          collide_nodes_.insert(key);
           // Colliding outlines cannot overlap in the simulation; overlapping at rest is bad input.
           if (!near(0, A, B)) continue;
           const double area = region_area(intersection(transformed(A.local, pose(0, A.geom)),
@@ -227,22 +256,43 @@ class Analysis {
                                           "interpenetrate in the design",
                                           ga.id, gb.id, area * opt_.scale_mm_per_m * opt_.scale_mm_per_m),
                               ga.location);
+          // Parts that push each other but pass closer than the clearance where they do not
+          // touch: in contact for the layout and the geometry (added to C below).
+          if (rest_only || near_found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
+          if (ga.body != 0 && ga.body == gb.body) continue;  // one rigid body: fused, not apart
+          if (auto r = in_time("near passes", p); !r) return r;
+          for (std::size_t f = 0; f < traj_.frames.size(); ++f)
+            if (passes_near(f, A, B)) {
+              near_found[key] = static_cast<int>(f);
+              break;
+            }
           continue;
         }
-        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q])) continue;
+        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
         if (auto r = in_time("overlaps", p); !r) return r;
+        const bool near_known = near_found.contains(key) || (ga.body != 0 && ga.body == gb.body);
         for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
-          if (!near(f, A, B)) continue;
+          if (!near(f, A, B, opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
           const Region ra = transformed(A.local, pose(f, A.geom));
           const Region rb = transformed(B.local, pose(f, B.geom));
           const Box2 ba = bounds(ra), bb = bounds(rb);
-          if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) continue;
-          if (region_area(intersection(ra, rb)) > area_tol()) {
+          const bool boxes_meet =
+              !(ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y);
+          if (boxes_meet && region_area(intersection(ra, rb)) > area_tol()) {
             found[key] = static_cast<int>(f);
             break;
           }
+          if (!near_known && !near_found.contains(key) && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
         }
       }
+    }
+    // A pair that overlaps at some frame is in O already; the others that pass near are O
+    // (they do not push each other) or C (they do) from their first near frame.
+    for (const auto& [k, f] : near_found) {
+      if (found.contains(k)) continue;
+      if (collide_nodes_.contains(k)) near_contacts_[k] = f;
+      else found[k] = f;
+      out_.near_passes.push_back({k.first, k.second, f});
     }
     for (const auto& [k, f] : found) out_.overlaps.push_back({k.first, k.second, f});
     return {};
@@ -256,6 +306,10 @@ class Analysis {
         if (!a || !b || *a == *b) continue;
         found.try_emplace({std::min(*a, *b), std::max(*a, *b)}, static_cast<int>(f));
       }
+    // Parts that push each other and pass closer than the clearance without touching.
+    for (const auto& [k, f] : near_contacts_)
+      if (!found.try_emplace(k, f).second)  // they touch too: an ordinary contact
+        std::erase_if(out_.near_passes, [&](const NodePair& n) { return n.a == k.first && n.b == k.second; });
     for (const auto& [k, f] : found) out_.contacts.push_back({k.first, k.second, f});
   }
 
@@ -453,6 +507,10 @@ class Analysis {
   std::map<GeomId, std::size_t> index_of_geom_;  // geom id -> item
   std::map<GeomId, std::size_t> geom_index_;     // geom id -> scene / pose index
   std::set<std::pair<GeomId, GeomId>> hinged_geoms_;
+  std::map<std::size_t, Region> footprints_;            // per geom: outline and bulge discs
+  std::map<std::size_t, Region> grown_;                 // per geom: its footprint grown by the clearance
+  std::set<std::pair<NodeId, NodeId>> collide_nodes_;   // node pairs with geoms that push each other
+  std::map<std::pair<NodeId, NodeId>, int> near_contacts_;  // of those, pairs that only pass near
   Observations out_;
 };
 

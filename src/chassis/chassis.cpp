@@ -73,7 +73,12 @@ std::optional<Region> world_sweep(const Region& shape, const Trajectory& traj, s
     if (have && f + 1 < traj.frames.size() && metric(p, last) < step) continue;
     last = p;
     have = true;
-    if (std::any_of(kept.begin(), kept.end(), [&](const Pose2& q) { return metric(p, q) < near; })) continue;
+    // A repeat: the frames after it are measured from the kept placement it repeats.
+    if (auto q = std::find_if(kept.begin(), kept.end(), [&](const Pose2& k) { return metric(p, k) < near; });
+        q != kept.end()) {
+      last = *q;
+      continue;
+    }
     kept.push_back(p);
     placed.push_back(transformed(shape, p));
   }
@@ -85,7 +90,7 @@ std::optional<Region> world_sweep(const Region& shape, const Trajectory& traj, s
     batches.push_back(union_of(std::vector<Region>(placed.begin() + static_cast<std::ptrdiff_t>(b), end)));
   }
   if (deadline.expired()) return std::nullopt;
-  return cleaned(offset(cleaned(union_of(batches), 1e-3), o.clearance_mm + step + 2e-3, kArcTol), 1e-3);
+  return cleaned(offset(cleaned(union_of(batches), 1e-3), o.clearance_mm + sweep_allowance_mm(o), kArcTol), 1e-3);
 }
 
 // Marching squares on node values (the inside is value >= iso), as the union of each

@@ -458,11 +458,12 @@ class Builder {
   }
 
   // The sweep of `mover` in `host`'s frame, dilated: cached per ordered pair.
-  // Relative poses are taken when the mover has moved `step` since the last one taken
-  // (largest point motion), so every point of the continuous motion is within step/2 of a
-  // sampled placement; a pose within step/2 of one already kept is skipped (periods of many
-  // turns repeat themselves). The union is dilated by the clearance plus both bounds, so
-  // the clearance holds against the continuous motion. Placements are cut to a box around
+  // Relative poses are taken when the mover has moved `step` since the last placement kept
+  // (largest point motion), so every recorded frame is within `step` of a kept placement; a
+  // pose within step/2 of one already kept is skipped (periods of many turns repeat
+  // themselves) and the frames after it are measured from that kept one. The union is
+  // dilated by the clearance plus sweep_allowance_mm (the step, half the frame spacing, the
+  // rounding), so the clearance holds against the continuous motion. Placements are cut to a box around
   // the host first: only what comes near it matters.
   const Region& sweep(const Part& host, const Part& mover) {
     const auto k = std::pair{host.node, mover.node};
@@ -472,7 +473,7 @@ class Builder {
     // other's sweep: each keeps half the clearance, so together they keep it once, not twice
     // (a gear pair would otherwise get 2 x (clearance + step) of backlash).
     const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
-    const double grow = share * o_.clearance_mm + 0.5 * step + near;
+    const double grow = share * o_.clearance_mm + sweep_allowance_mm(o_);
     const double rm = std::max(1.0, radius_of(mover.outline));
     const double rh = radius_of(host.outline);
     const Box2 hb = bounds(host.outline);
@@ -507,7 +508,11 @@ class Builder {
             auto it = kept.find({c[0] + dx, c[1] + dy, c[2] + dt});
             if (it == kept.end()) continue;
             for (const Pose2& q : it->second)
-              if (metric(q, rel) < near) repeat = true;
+              if (metric(q, rel) < near) {
+                repeat = true;
+                last = q;  // the frames that follow are measured from a placement that is kept
+                break;
+              }
           }
       if (repeat) continue;
       kept[c].push_back(rel);
@@ -522,7 +527,7 @@ class Builder {
     }
     Region u = union_of(placed);
     // Cleaning (vertices closer than 1 µm merged) may move the boundary in by that much.
-    return sweeps_[k] = cleaned(offset(cleaned(u, 1e-3), grow + 2e-3, kArcTol), 1e-3);
+    return sweeps_[k] = cleaned(offset(cleaned(u, 1e-3), grow, kArcTol), 1e-3);
   }
 
   // The carved region at height z (mid-slab), before axles and holes.

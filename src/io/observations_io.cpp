@@ -36,6 +36,7 @@ std::string observations_to_json(const Observations& o, const Scene&) {
   doc["joints"] = pairs(o.joints);
   doc["overlaps"] = pairs(o.overlaps);
   doc["contacts"] = pairs(o.contacts);
+  doc["near_passes"] = pairs(o.near_passes);
   ordered er = ordered::array();
   for (const Erasure& e : o.erasures) er.push_back(ordered{{"eraser", node_name(e.eraser)}, {"erased", node_name(e.erased)}});
   doc["erasures"] = std::move(er);

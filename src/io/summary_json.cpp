@@ -77,6 +77,7 @@ std::string summary_to_json(const BuildReport& report) {
     obs["free_assemblies"] = o->free_assemblies.size();
     obs["cumulative_erasures"] = o->cumulative_erasures.size();
     obs["axles"] = o->axles.size();
+    obs["near_passes"] = o->near_passes.size();
     obs["invariant_violations"] = o->invariant_violations;
     doc["observations"] = std::move(obs);
   }
@@ -175,14 +176,17 @@ std::string summary_to_json(const BuildReport& report) {
     ve["lost_contacts"] = v->lost_contacts;
     ve["bad_hinges"] = v->bad_hinges;
     ve["min_clearance_mm"] = v->min_clearance_mm;
-    ve["min_depth_gap_mm"] = v->min_depth_gap_mm;
+    ve["min_depth_gap_mm"] = v->min_depth_gap_mm ? ordered(*v->min_depth_gap_mm) : ordered(nullptr);  // null: nothing stacked
+    ve["clearance_deficits"] = v->clearance_deficits;
+    ve["clearance_tolerance_mm"] = v->clearance_tolerance_mm;
     ve["footprint_mm"] = ordered::array({v->footprint_mm.x, v->footprint_mm.y});
     ve["fits_bed"] = v->fits_bed;
     ordered pairs = ordered::array();
     for (const PairClearance& p : v->pairs)
       pairs.push_back(ordered{{"a", node_name(p.a)}, {"b", node_name(p.b)}, {"min_mm", p.min_mm}, {"frame", p.frame},
                               {"z_mm", p.z_mm}, {"level", p.level}, {"collision", p.collision},
-                              {"frames_checked", p.frames_checked}});
+                              {"frames_checked", p.frames_checked}, {"required_mm", p.required_mm},
+                              {"deficit", p.deficit}});
     ve["pairs"] = std::move(pairs);
     ordered contacts = ordered::array();
     for (const ContactCheck& c : v->contacts)

@@ -154,9 +154,12 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.analyze.deadline = deadline;
   out.analyze.scale_mm_per_m = scale;
   out.analyze.axle_m = options.axle_mm / scale;
+  out.geometry.sample_mm = options.sample_mm;
   // A path this close to an axle cuts it: the geometry dilates sweeps by the clearance plus
-  // the sweep step (GeometryOptions::sweep_step_mm, 0.2 mm).
-  out.analyze.path_margin_m = (options.clearance_mm + GeometryOptions{}.sweep_step_mm) / scale;
+  // the sampling allowance (sweep_allowance_mm: 0.31 mm by default).
+  out.analyze.path_margin_m = (options.clearance_mm + sweep_allowance_mm(out.geometry)) / scale;
+  out.analyze.clearance_m = options.clearance_mm / scale;
+  out.analyze.bulge_radius_m = (0.5 * options.axle_mm + options.clearance_mm + options.min_wall_mm) / scale;
   // Erasure sweeps need not be as dense as the frames: 0.5 mm slivers are within tolerance.
   out.analyze.sweep_sample_m = std::max(0.5, options.sample_mm) / scale;
   out.solve.time_limit_s = options.solver_time_s;
@@ -224,14 +227,19 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   d.warnings = report.warnings;
   if (report.not_fabricable) d.warnings.insert(d.warnings.begin(), report.not_fabricable->message);
   if (const auto& v = report.verification) {
-    d.verification.push_back(v->ok() ? "Verified over every recorded frame: no collision, every contact kept, every "
-                                       "hinge holds."
+    d.verification.push_back(v->ok() ? fmt::format("Verified over every recorded frame: no collision, every pair of "
+                                                   "parts at least {:.2f} mm apart (half of it for parts that touch by "
+                                                   "design), every contact kept, every hinge holds.",
+                                                   v->clearance_mm)
                                      : "The verification failed:");
     for (const std::string& f : v->failures) d.verification.push_back(f);
-    d.verification.push_back(fmt::format("Smallest clearance between solids: {:.2f} mm; smallest gap in depth: {:.2f} mm; "
-                                         "footprint {:.0f} x {:.0f} mm ({} the bed).",
-                                         v->min_clearance_mm, v->min_depth_gap_mm, v->footprint_mm.x, v->footprint_mm.y,
-                                         v->fits_bed ? "fits" : "does not fit"));
+    d.verification.push_back(fmt::format(
+        "Smallest clearance between solids: {:.2f} mm ({} pair{} closer than required); {}; footprint {:.0f} x {:.0f} mm "
+        "({} the bed).",
+        v->min_clearance_mm, v->clearance_deficits, v->clearance_deficits == 1 ? "" : "s",
+        v->min_depth_gap_mm ? fmt::format("smallest gap in depth between stacked solids: {:.2f} mm", *v->min_depth_gap_mm)
+                            : std::string("no solids are stacked above one another"),
+        v->footprint_mm.x, v->footprint_mm.y, v->fits_bed ? "fits" : "does not fit"));
   }
   if (!report.trajectory || !report.geometry) return d;
   const Trajectory& t = *report.trajectory;

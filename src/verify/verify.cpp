@@ -5,8 +5,8 @@
 // exactly (edge grid, segment distances, containment). Frames are not skipped blindly:
 // after measuring d at frame f, frame g is skipped only while d minus the largest motion of
 // any point of B relative to A between f and g stays above the smallest clearance found
-// so far minus 0.1 mm — so the minimum over every recorded frame is exact to within
-// 0.1 mm, and a collision (distance 0) can never be skipped.
+// so far — a skipped frame is proven not to be closer, so the minimum over every recorded
+// frame is exact, and a collision (distance 0) can never be skipped.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -236,11 +236,18 @@ class Verifier {
     hinges();
     printability();
     v_.collisions = static_cast<int>(std::count_if(v_.pairs.begin(), v_.pairs.end(), [](const PairClearance& p) { return p.collision; }));
-    for (const PairClearance& p : v_.pairs)
+    for (const PairClearance& p : v_.pairs) {
+      const double t = traj_.frames[static_cast<std::size_t>(p.frame)].time_s;
       if (p.collision)
         v_.failures.push_back(fmt::format("{} and {} collide at frame {} (t = {:.3f} s), z = {:.2f} mm (level {})",
-                                          node_name(p.a), node_name(p.b), p.frame, traj_.frames[static_cast<std::size_t>(p.frame)].time_s,
-                                          p.z_mm, p.level));
+                                          node_name(p.a), node_name(p.b), p.frame, t, p.z_mm, p.level));
+      else if (p.deficit)
+        v_.failures.push_back(fmt::format("{} and {} come within {:.3f} mm of each other at frame {} (t = {:.3f} s), "
+                                          "z = {:.2f} mm (level {}): they must keep {:.2f} mm or they fuse when printed",
+                                          node_name(p.a), node_name(p.b), p.min_mm, p.frame, t, p.z_mm, p.level,
+                                          p.required_mm));
+    }
+    v_.clearance_deficits = static_cast<int>(std::count_if(v_.pairs.begin(), v_.pairs.end(), [](const PairClearance& p) { return p.deficit; }));
     return std::move(v_);
   }
 
@@ -292,12 +299,13 @@ class Verifier {
   // Smallest clearance between b and a at height z over every frame, measured in the frame
   // of the one with more edges (it goes in the grid; the other is moved into it).
   // After an exact measurement at frame f, frame g is skipped while no edge of the moved one
-  // can have come nearer than the best so far minus kTol: each edge near the grid (within
+  // can have come nearer than the best so far: each edge near the grid (within
   // cap + kFar) by its own distance at f minus its own largest displacement (a rigid motion
   // moves a segment's points no more than its ends), the far ones by the moved one's
   // farthest point's displacement.
   PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
-    constexpr double kFar = 2.0, kTol = 0.1;
+    constexpr double kFar = 2.0;
+    const double kExact = o_.exact_to_mm;
     PairClearance out{a.node, b.node, report_cap, 0, z, level_of(z), false, 0};
     const Slab* sa = slab_at(*a.slabs, z);
     const Slab* sb = slab_at(*b.slabs, z);
@@ -345,7 +353,7 @@ class Verifier {
         out.frame = static_cast<int>(f);
       }
       if (best <= 0.0) break;
-      const double floor_ = std::max(best - kTol, 0.5 * best);  // never skip past a collision
+      const double floor_ = best - kExact;  // only frames proven not to come closer are skipped
       std::size_t g = f + 1;
       for (; g < n; ++g) {
         const Rigid rg = rel_at(g);
@@ -382,7 +390,9 @@ class Verifier {
   void clearances() {
     const double cap = 3.0;  // clearances above this are not interesting
     v_.min_clearance_mm = cap;
-    v_.min_depth_gap_mm = std::numeric_limits<double>::infinity();
+    double depth_gap = std::numeric_limits<double>::infinity();
+    v_.clearance_mm = o_.geometry.clearance_mm;
+    v_.clearance_tolerance_mm = o_.clearance_tolerance_mm;
     // The work: every pair that can come near, each height both occupy — once per distinct
     // pair of cross-sections (prisms give the same section all along a slab).
     struct Job {
@@ -405,7 +415,7 @@ class Verifier {
           double gap = std::numeric_limits<double>::infinity();
           for (const Slab& s : *a.slabs)
             for (const Slab& t : *b.slabs) gap = std::min({gap, std::fabs(s.z0_mm - t.z1_mm), std::fabs(t.z0_mm - s.z1_mm)});
-          v_.min_depth_gap_mm = std::min(v_.min_depth_gap_mm, gap);
+          depth_gap = std::min(depth_gap, gap);
           continue;
         }
         std::set<std::pair<const Slab*, const Slab*>> seen;
@@ -440,15 +450,22 @@ class Verifier {
         it->second.frames_checked = fc;
       }
     }
-    for (const auto& [key, w] : worst)
+    std::set<std::pair<NodeId, NodeId>> in_contact;
+    for (const NodePair& c : obs_.contacts) in_contact.insert({std::min(c.a, c.b), std::max(c.a, c.b)});
+    for (auto [key, w] : worst)
       if (w.min_mm < cap) {
         v_.min_clearance_mm = std::min(v_.min_clearance_mm, w.min_mm);
+        const bool contact = in_contact.contains({std::min(w.a, w.b), std::max(w.a, w.b)});
+        w.required_mm = contact ? 0.5 * o_.geometry.clearance_mm : o_.geometry.clearance_mm;
+        w.deficit = w.collision || w.min_mm < w.required_mm - o_.clearance_tolerance_mm;
         v_.pairs.push_back(w);
       }
-    if (!std::isfinite(v_.min_depth_gap_mm)) v_.min_depth_gap_mm = 0.0;
-    else if (v_.min_depth_gap_mm < o_.geometry.spacing_mm - 1e-6)
-      v_.failures.push_back(fmt::format("two solids above one another are only {:.2f} mm apart in depth (spacing {:.2f} mm)",
-                                        v_.min_depth_gap_mm, o_.geometry.spacing_mm));
+    if (std::isfinite(depth_gap)) {
+      v_.min_depth_gap_mm = depth_gap;
+      if (depth_gap < o_.geometry.spacing_mm - 1e-6)
+        v_.failures.push_back(fmt::format("two solids above one another are only {:.2f} mm apart in depth (spacing {:.2f} mm)",
+                                          depth_gap, o_.geometry.spacing_mm));
+    }
   }
 
   const Body* body(NodeId n) const {

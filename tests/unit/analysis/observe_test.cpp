@@ -26,6 +26,23 @@ TEST(Observe, GearPairJointsAndContact) {
   EXPECT_TRUE(o.free_assemblies.empty());
 }
 
+// Parts on different collision layers that never overlap or touch, but pass closer than the
+// clearance (eagle's legs P9 and P13 come within 0.004 mm of the body P16 with the bulges
+// around their axles): near passes, in O so that the layout keeps them apart.
+TEST(Observe, PartsPassingCloserThanTheClearanceInteract) {
+  const Observations& o = example("eagle.phn").observations;
+  for (const NodeId leg : {9, 13}) {
+    EXPECT_TRUE(has_pair(o.near_passes, leg, 16)) << "P" << leg;
+    EXPECT_TRUE(has_pair(o.overlaps, leg, 16)) << "P" << leg;
+    EXPECT_FALSE(has_pair(o.contacts, leg, 16)) << "P" << leg;
+  }
+  // Gears that touch are contacts, not near passes.
+  const Observations& g = example("gear-pair.phn").observations;
+  EXPECT_TRUE(has_pair(g.contacts, 5, 6));
+  EXPECT_FALSE(has_pair(g.near_passes, 5, 6));
+  EXPECT_TRUE(o.invariant_violations.empty());
+}
+
 TEST(Observe, EraseAErasesB) {
   const Observations& o = example("erase.phn").observations;
   ASSERT_EQ(o.erasures.size(), 1u);

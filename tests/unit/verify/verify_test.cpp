@@ -2,6 +2,8 @@
 // (a solid whose carving was taken away is caught as a collision, with frame and level).
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <map>
 #include <memory>
 
@@ -36,7 +38,13 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
   EXPECT_EQ(v.lost_contacts, 0);
   EXPECT_EQ(v.bad_hinges, 0);
   EXPECT_TRUE(v.fits_bed);
-  EXPECT_GT(v.min_clearance_mm, 0.0);
+  EXPECT_EQ(v.clearance_deficits, 0) << (v.failures.empty() ? "" : v.failures.front());
+  const double clr = b->options.geometry.clearance_mm, tol = VerifyOptions{}.clearance_tolerance_mm;
+  EXPECT_GE(v.min_clearance_mm, 0.5 * clr - tol);
+  for (const PairClearance& p : v.pairs) {
+    EXPECT_TRUE(p.required_mm == clr || p.required_mm == 0.5 * clr) << node_name(p.a) << "-" << node_name(p.b);
+    EXPECT_GE(p.min_mm, p.required_mm - tol) << node_name(p.a) << "-" << node_name(p.b) << " at frame " << p.frame;
+  }
   for (const ContactCheck& c : v.contacts) EXPECT_TRUE(c.ok) << node_name(c.a) << "-" << node_name(c.b);
   int frames = 0;
   for (const PairClearance& p : v.pairs) frames += p.frames_checked;
@@ -92,6 +100,59 @@ TEST(Verify, CatchesASolidWhoseCarvingWasRemoved) {
   EXPECT_TRUE(said);
 }
 
+// Grow the crank of three-leg by 0.2 mm where it is a prism: nothing collides, but the crank
+// now comes closer to its neighbours than the clearance, which fails the verification with
+// the pair, frame and height named.
+TEST(Verify, CatchesAPairCloserThanTheClearance) {
+  auto b = build("three-leg.phn");
+  const Verification clean = verified("three-leg.phn", *b);
+  ASSERT_TRUE(clean.ok());
+  PartSolid& crank = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [](const PartSolid& p) { return p.node == 5; });
+  int grown = 0;
+  for (Slab& sl : crank.slabs)
+    if (sl.bottom == sl.top) {
+      sl.bottom = sl.top = offset(sl.bottom, 0.2, 0.01);
+      ++grown;
+    }
+  ASSERT_GT(grown, 0);
+  const Verification v = verified("three-leg.phn", *b);
+  EXPECT_FALSE(v.ok());
+  EXPECT_EQ(v.collisions, 0) << "0.2 mm more is still apart: a deficit, not a collision";
+  EXPECT_GT(v.clearance_deficits, 0);
+  const auto p = std::find_if(v.pairs.begin(), v.pairs.end(), [](const PairClearance& x) { return x.deficit; });
+  ASSERT_NE(p, v.pairs.end());
+  EXPECT_TRUE(p->a == 5 || p->b == 5);
+  EXPECT_LT(p->min_mm, p->required_mm - VerifyOptions{}.clearance_tolerance_mm);
+  EXPECT_GT(p->min_mm, 0.0);
+  const std::string said = fmt::format("{} and {} come within", node_name(p->a), node_name(p->b));
+  EXPECT_TRUE(std::any_of(v.failures.begin(), v.failures.end(), [&](const std::string& f) {
+    return f.find(said) != std::string::npos && f.find(fmt::format("frame {}", p->frame)) != std::string::npos;
+  })) << said;
+}
+
+// Frames are skipped only where a pair is proven no closer than its best so far minus
+// `exact_to_mm`: every pair's minimum agrees with a replay that skips nothing it cannot
+// prove (exact_to_mm = 0), to within that figure.
+TEST(Verify, SkippedFramesNeverHideACloserApproach) {
+  const auto& b = test::built_example("scissor.phn", test::Through::Chassis);
+  const auto& s = test::example("scissor.phn");
+  VerifyOptions exact = test::verify_options(b);
+  exact.exact_to_mm = 0.0;
+  const auto fast = verify(s.scene, s.trajectory, s.observations, b.geometry, b.chassis.present ? &b.chassis : nullptr,
+                           test::verify_options(b));
+  const auto slow = verify(s.scene, s.trajectory, s.observations, b.geometry, b.chassis.present ? &b.chassis : nullptr, exact);
+  ASSERT_TRUE(fast && slow);
+  ASSERT_EQ(fast->pairs.size(), slow->pairs.size());
+  int more = 0;
+  for (std::size_t k = 0; k < fast->pairs.size(); ++k) {
+    EXPECT_GE(fast->pairs[k].min_mm, slow->pairs[k].min_mm - 1e-12);
+    EXPECT_LE(fast->pairs[k].min_mm, slow->pairs[k].min_mm + VerifyOptions{}.exact_to_mm)
+        << node_name(fast->pairs[k].a) << "-" << node_name(fast->pairs[k].b);
+    more += slow->pairs[k].frames_checked > fast->pairs[k].frames_checked;
+  }
+  EXPECT_GT(more, 0) << "the default skips frames the exact replay measures";
+}
+
 TEST(Verify, RegionDistance) {
   const Region a{{{0, 0}, {10, 0}, {10, 10}, {0, 10}}};
   const Region b{{{13, 0}, {20, 0}, {20, 10}, {13, 10}}};
@@ -143,16 +204,19 @@ TEST(Verify, JointOverhangsAreCheckedAndAFlatCeilingIsCaught) {
 TEST(Verify, MeshingGearsKeepTheClearanceOnce) {
   auto b = build("gear-pair.phn");
   const Verification v = verified("gear-pair.phn", *b);
-  const double c = b->options.geometry.clearance_mm, step = b->options.geometry.sweep_step_mm;
+  const double c = b->options.geometry.clearance_mm, allowance = sweep_allowance_mm(b->options.geometry);
+  const double tol = VerifyOptions{}.clearance_tolerance_mm;
   const auto gears = std::find_if(v.pairs.begin(), v.pairs.end(), [](const PairClearance& p) {
     return std::min(p.a, p.b) == 5 && std::max(p.a, p.b) == 6;
   });
   ASSERT_NE(gears, v.pairs.end());
-  EXPECT_GE(gears->min_mm, c - 0.1) << "the verifier's tolerance is 0.1 mm";
+  EXPECT_GE(gears->min_mm, c - tol) << "meshing gears keep the whole clearance where they do not touch";
   ASSERT_EQ(v.contacts.size(), 1u);
   EXPECT_TRUE(v.contacts.front().ok);
-  EXPECT_GE(v.contacts.front().gap_mm, c - 0.1);
-  EXPECT_LE(v.contacts.front().gap_mm, c + 2.0 * step) << "both gears carved by the full clearance";
+  EXPECT_GE(v.contacts.front().gap_mm, c - tol);
+  // Each gear keeps half the clearance plus the sampling allowance from the other's path;
+  // both carved by the full clearance would leave 2 (c + allowance) at the contacts.
+  EXPECT_LE(v.contacts.front().gap_mm, c + 2.0 * allowance) << "both gears carved by the full clearance";
 }
 
 }  // namespace
