@@ -81,6 +81,9 @@ struct Pose2 {
 /// The region cut to a box (Sutherland–Hodgman, no clipper): the loops may come back with
 /// edges along the box, which the non-zero rule of the other operations fills correctly.
 [[nodiscard]] Region clipped_to_box(const Region& region, const Box2& box);
+/// A region's connected pieces: each outer loop with the holes whose smallest enclosing
+/// outer loop it is.
+[[nodiscard]] std::vector<Region> region_pieces(const Region& region);
 /// Axis-aligned bounds of a region.
 [[nodiscard]] Box2 bounds(const Region& region);
 /// Farthest loop point from the origin of the region's frame (0 for an empty region).

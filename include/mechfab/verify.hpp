@@ -66,10 +66,24 @@ struct HingeCheck {
   bool ok() const { return axle && attached && hole_clear && steep_faces == 0; }
 };
 
+/// A rigid body (one Algodoo body: a part and the partners fused to it) as printed, in the
+/// assembled pose: its solid pieces and which of them touch or overlap (face to face counts).
+struct BodyCheck {
+  std::vector<NodeId> parts;               ///< sorted
+  int pieces = 0;                          ///< connected solids; 1 when it prints in one piece
+  std::vector<std::string> piece_names;    ///< one per piece when more than one, e.g. "P10 (z 4.40–6.40 mm)"
+};
+
 struct Verification {
   std::vector<PairClearance> pairs;  ///< pairs that share a height and come near each other
   std::vector<ContactCheck> contacts;
   std::vector<HingeCheck> hinges;
+  std::vector<BodyCheck> bodies;     ///< every rigid body with a solid
+  int bodies_in_pieces = 0;          ///< bodies that would not print as one connected solid
+  /// The largest distance the simulation let the two anchors of a hinge drift apart (Box2D's
+  /// joint error under load). The printed axle holds them together, so a hinged pair is
+  /// replayed turning about its axle, without that drift.
+  double max_hinge_drift_mm = 0.0;
   double min_clearance_mm = 0.0;     ///< over all pairs
   /// Between solids above one another that come near in the plane; none when no solids
   /// are stacked that way.

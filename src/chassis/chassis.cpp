@@ -346,25 +346,6 @@ class Builder {
     return {};
   }
 
-  // A region's pieces: each outer loop with the holes inside it.
-  static std::vector<Region> pieces(const Region& r) {
-    std::vector<Region> out;
-    std::vector<const Loop*> holes;
-    for (const Loop& l : r) {
-      if (region_area({l}) > 0.0) out.push_back({l});
-      else holes.push_back(&l);
-    }
-    for (const Loop* h : holes) {
-      // The smallest outer loop around the hole owns it.
-      Region* owner = nullptr;
-      double best = 1e300;
-      for (Region& o : out)
-        if (inside_region(h->front(), {o.front()}) && region_area({o.front()}) < best) best = region_area({o.front()}), owner = &o;
-      if (owner) owner->push_back(*h);
-    }
-    return out;
-  }
-
   void shape(Chassis& c) {
     const int nx = c.nx, ny = c.ny;
     // 3x3 box smoothing of the element densities, then node values by averaging.
@@ -405,7 +386,7 @@ class Builder {
       if (region_area({l}) > 0.0) anchors.push_back(l.front());
     std::vector<Region> kept;
     int dropped = 0;
-    for (const Region& piece : pieces(union_of(solid))) {
+    for (const Region& piece : region_pieces(union_of(solid))) {
       const bool holds = std::any_of(anchors.begin(), anchors.end(), [&](Vec2 q) {
         return inside_region(q, piece) || region_area(intersection(piece, {circle(q, 0.05, 8)})) > 0.0;
       });

@@ -199,6 +199,16 @@ std::string summary_to_json(const BuildReport& report) {
                                {"attached", h.attached}, {"hole_clear", h.hole_clear},
                                {"steep_faces", h.steep_faces}});
     ve["hinges"] = std::move(hinges);
+    ve["bodies_in_pieces"] = v->bodies_in_pieces;
+    ve["max_hinge_drift_mm"] = v->max_hinge_drift_mm;
+    ordered bodies = ordered::array();  // the bodies of several parts, and any in pieces
+    for (const BodyCheck& b : v->bodies) {
+      if (b.parts.size() < 2 && b.pieces == 1) continue;
+      std::vector<std::string> parts;
+      for (const NodeId n : b.parts) parts.push_back(node_name(n));
+      bodies.push_back(ordered{{"parts", parts}, {"pieces", b.pieces}, {"piece_names", b.piece_names}});
+    }
+    ve["bodies"] = std::move(bodies);
     ve["failures"] = v->failures;
     doc["verification"] = std::move(ve);
   }

@@ -167,4 +167,22 @@ Region clipped_to_box(const Region& region, const Box2& box) {
   return out;
 }
 
+std::vector<Region> region_pieces(const Region& r) {
+  std::vector<Region> out;
+  std::vector<const Loop*> holes;
+  for (const Loop& l : r) {
+    if (region_area({l}) > 0.0) out.push_back({l});
+    else holes.push_back(&l);
+  }
+  for (const Loop* h : holes) {
+    // The smallest outer loop around the hole owns it.
+    Region* owner = nullptr;
+    double best = 1e300;
+    for (Region& o : out)
+      if (inside_region(h->front(), {o.front()}) && region_area({o.front()}) < best) best = region_area({o.front()}), owner = &o;
+    if (owner) owner->push_back(*h);
+  }
+  return out;
+}
+
 }  // namespace mechfab

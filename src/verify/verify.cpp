@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -231,9 +232,11 @@ class Verifier {
 
   Verification run() {
     bodies();
+    hinge_anchors();
     clearances();
     contacts();
     hinges();
+    bodies_whole();
     printability();
     v_.collisions = static_cast<int>(std::count_if(v_.pairs.begin(), v_.pairs.end(), [](const PairClearance& p) { return p.collision; }));
     for (const PairClearance& p : v_.pairs) {
@@ -288,6 +291,40 @@ class Verifier {
     }
   }
 
+  // Every hinge between two solids, by node pair (lower node first), each with its anchor in
+  // the two solids' frames (mm); and the largest distance the simulation let the two anchors
+  // of one hinge drift apart.
+  void hinge_anchors() {
+    const double k = o_.geometry.scale_mm_per_m;
+    std::map<GeomId, const Geom*> geom;
+    for (const Geom& g : scene_.geoms) geom[g.id] = &g;
+    std::map<NodeId, const Body*> solid;
+    for (const Body& b : bodies_) solid[b.node] = &b;
+    // A geom's node and the anchor in that node's frame (mm): the chassis' frame is the world.
+    auto side = [&](GeomId id, Vec2 anchor_m) -> std::optional<std::pair<NodeId, Vec2>> {
+      const Vec2 mm{anchor_m.x * k, anchor_m.y * k};
+      if (id == kBackgroundGeom) return std::pair{kChassisNode, mm};
+      const auto g = geom.find(id);
+      if (g == geom.end()) return std::nullopt;
+      if (g->second->body == 0)
+        return std::pair{kChassisNode, apply(Pose2{g->second->pos_m.x * k, g->second->pos_m.y * k, g->second->angle_rad}, mm)};
+      return std::pair{NodeId{id}, mm};
+    };
+    for (const Hinge& h : scene_.hinges) {
+      const auto a = side(h.geom0, h.anchor0_m), b = side(h.geom1, h.anchor1_m);
+      if (!a || !b || a->first == b->first || !solid.contains(a->first) || !solid.contains(b->first)) continue;
+      const bool a_first = a->first < b->first;
+      const auto& lo = a_first ? *a : *b;
+      const auto& hi = a_first ? *b : *a;
+      hinge_anchors_[{lo.first, hi.first}].push_back({lo.second, hi.second});
+      const Body &bl = *solid.at(lo.first), &bh = *solid.at(hi.first);
+      for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+        const Vec2 p = bl.motion_at(f)(lo.second), q = bh.motion_at(f)(hi.second);
+        v_.max_hinge_drift_mm = std::max(v_.max_hinge_drift_mm, std::hypot(p.x - q.x, p.y - q.y));
+      }
+    }
+  }
+
   bool must_not_touch(const Body& a, const Body& b) const {
     return !(a.scene_body > 0 && a.scene_body == b.scene_body);  // rigid partners are fused
   }
@@ -326,7 +363,25 @@ class Verifier {
     for (const Loop& l : rb)
       for (const Vec2& p : l) rb_max = std::max(rb_max, std::hypot(p.x, p.y));
     const std::size_t n = traj_.frames.size();
-    auto rel_at = [&](std::size_t f) { return relative(fixed.motion_at(f), moving.motion_at(f)); };
+    // Parts joined by one hinge turn about its axle in print: the simulation's joint error
+    // (the anchors drifting apart under load) is taken out of their relative pose.
+    const auto hinge = hinge_anchors_.find({std::min(fixed.node, moving.node), std::max(fixed.node, moving.node)});
+    const bool pinned = hinge != hinge_anchors_.end() && hinge->second.size() == 1;
+    Vec2 at_fixed, at_moving;
+    if (pinned) {
+      const bool fixed_first = fixed.node < moving.node;
+      at_fixed = fixed_first ? hinge->second.front().first : hinge->second.front().second;
+      at_moving = fixed_first ? hinge->second.front().second : hinge->second.front().first;
+    }
+    auto rel_at = [&](std::size_t f) {
+      Rigid r = relative(fixed.motion_at(f), moving.motion_at(f));
+      if (pinned) {
+        const Vec2 q = r(at_moving);
+        r.x += at_fixed.x - q.x;
+        r.y += at_fixed.y - q.y;
+      }
+      return r;
+    };
     double best = report_cap;
     std::size_t f = 0;
     std::vector<EdgeGrid::NearEdge> near;
@@ -477,7 +532,7 @@ class Verifier {
   // Contacts in C: at a frame where they touched in the simulation, both solids have
   // material at a common height within reach of each other.
   void contacts() {
-    const double reach = 2.0 * (o_.geometry.clearance_mm + o_.geometry.sweep_step_mm) + 0.3;
+    const double reach = 2.0 * (o_.geometry.clearance_mm + sweep_allowance_mm(o_.geometry)) + 0.3;
     std::map<GeomId, NodeId> node_of;
     for (const NodeId p : obs_.parts) node_of[p] = p;
     for (const NodePair& c : obs_.contacts) {
@@ -628,6 +683,119 @@ class Verifier {
     }
   }
 
+  // Every rigid body prints as one connected solid: the pieces of every slab of its parts
+  // (placed as assembled), joined where one slab sits on the next with common area, and
+  // across parts where two pieces at a common height overlap or touch face to face.
+  void bodies_whole() {
+    struct Piece {
+      NodeId part;
+      double z0, z1;
+      Region bottom, top;  // world, at rest
+    };
+    std::map<std::int64_t, std::vector<const PartSolid*>> groups;
+    for (const PartSolid& p : geo_.parts) {
+      if (p.mesh.triangles.empty()) continue;
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == p.node; });
+      const std::int64_t body = g == scene_.geoms.end() || g->body <= 0 ? -static_cast<std::int64_t>(p.node) : g->body;
+      groups[body].push_back(&p);
+    }
+    constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
+    constexpr double kTouch = 5e-3;  // mm: faces this close touch (the meshes are float32)
+    auto meets = [&](const Region& a, const Region& b, double grow) {
+      const Box2 ba = bounds(a), bb = bounds(b);
+      if (ba.max.x + grow < bb.min.x || bb.max.x + grow < ba.min.x || ba.max.y + grow < bb.min.y ||
+          bb.max.y + grow < ba.min.y)
+        return false;
+      return region_area(intersection(grow > 0 ? offset(a, grow, 1e-3) : a, b)) > kArea;
+    };
+    for (const auto& [body, parts] : groups) {
+      std::vector<Piece> pieces;
+      std::vector<std::pair<std::size_t, std::size_t>> slab_of;  // (part index, slab index) per piece
+      for (std::size_t i = 0; i < parts.size(); ++i)
+        for (std::size_t k = 0; k < parts[i]->slabs.size(); ++k) {
+          const Slab& s = parts[i]->slabs[k];
+          // Pieces by the bottom's loops; the top has the same loops, moved.
+          std::vector<std::vector<std::size_t>> loops;
+          for (std::size_t l = 0; l < s.bottom.size(); ++l)
+            if (region_area({s.bottom[l]}) > 0.0) loops.push_back({l});
+          for (std::size_t l = 0; l < s.bottom.size(); ++l) {
+            if (region_area({s.bottom[l]}) > 0.0) continue;
+            std::vector<std::size_t>* owner = nullptr;
+            double best = 1e300;
+            for (auto& o : loops) {
+              const double a = region_area({s.bottom[o.front()]});
+              if (a < best && inside_region(s.bottom[l].front(), {s.bottom[o.front()]})) best = a, owner = &o;
+            }
+            if (owner) owner->push_back(l);
+          }
+          for (const auto& o : loops) {
+            Piece pc{parts[i]->node, s.z0_mm, s.z1_mm, {}, {}};
+            for (const std::size_t l : o) {
+              pc.bottom.push_back(s.bottom[l]);
+              pc.top.push_back(s.top[l]);
+            }
+            pc.bottom = transformed(pc.bottom, parts[i]->rest_mm);
+            pc.top = transformed(pc.top, parts[i]->rest_mm);
+            pieces.push_back(std::move(pc));
+            slab_of.push_back({i, k});
+          }
+        }
+      std::vector<std::size_t> root(pieces.size());
+      for (std::size_t k = 0; k < root.size(); ++k) root[k] = k;
+      auto find = [&](std::size_t x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+      };
+      for (std::size_t a = 0; a < pieces.size(); ++a)
+        for (std::size_t b = a + 1; b < pieces.size(); ++b) {
+          if (find(a) == find(b)) continue;
+          const Piece &p = pieces[a], &q = pieces[b];
+          const bool same_part = p.part == q.part;
+          bool joined = false;
+          if (std::fabs(p.z1 - q.z0) < 1e-6) joined = meets(p.top, q.bottom, 0.0);
+          else if (std::fabs(q.z1 - p.z0) < 1e-6) joined = meets(q.top, p.bottom, 0.0);
+          else if (!same_part && std::min(p.z1, q.z1) - std::max(p.z0, q.z0) > 1e-6)
+            joined = meets(p.bottom, q.bottom, kTouch) || meets(p.top, q.top, kTouch);
+          if (joined) root[find(a)] = find(b);
+        }
+      BodyCheck check;
+      for (const PartSolid* p : parts) check.parts.push_back(p->node);
+      std::sort(check.parts.begin(), check.parts.end());
+      std::map<std::size_t, std::vector<std::size_t>> comps;
+      for (std::size_t k = 0; k < pieces.size(); ++k) comps[find(k)].push_back(k);
+      check.pieces = static_cast<int>(comps.size());
+      if (check.pieces > 1) {
+        ++v_.bodies_in_pieces;
+        for (const auto& [r, members] : comps) {
+          double z0 = 1e300, z1 = -1e300;
+          std::set<NodeId> names;
+          for (const std::size_t k : members) {
+            z0 = std::min(z0, pieces[k].z0), z1 = std::max(z1, pieces[k].z1);
+            names.insert(pieces[k].part);
+          }
+          std::string n;
+          for (const NodeId x : names) {
+            if (!n.empty()) n += '+';
+            n += node_name(x);
+          }
+          check.piece_names.push_back(fmt::format("{} (z {:.2f}–{:.2f} mm)", n, z0, z1));
+        }
+        std::string who, what;
+        for (const NodeId x : check.parts) {
+          if (!who.empty()) who += ", ";
+          who += node_name(x);
+        }
+        for (const std::string& n : check.piece_names) {
+          if (!what.empty()) what += "; ";
+          what += n;
+        }
+        v_.failures.push_back(fmt::format("{} would print in {} pieces that do not touch: {}",
+                                          check.parts.size() > 1 ? "the rigid body of " + who : who, check.pieces, what));
+      }
+      v_.bodies.push_back(std::move(check));
+    }
+  }
+
   void printability() {
     Box2 all;
     auto grow = [&](const Box2& b) {
@@ -653,6 +821,7 @@ class Verifier {
   const Chassis* chassis_;
   const VerifyOptions& o_;
   std::vector<Body> bodies_;
+  std::map<std::pair<NodeId, NodeId>, std::vector<std::pair<Vec2, Vec2>>> hinge_anchors_;
   Verification v_;
 };
 

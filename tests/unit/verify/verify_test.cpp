@@ -46,6 +46,8 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
     EXPECT_GE(p.min_mm, p.required_mm - tol) << node_name(p.a) << "-" << node_name(p.b) << " at frame " << p.frame;
   }
   for (const ContactCheck& c : v.contacts) EXPECT_TRUE(c.ok) << node_name(c.a) << "-" << node_name(c.b);
+  EXPECT_EQ(v.bodies_in_pieces, 0);
+  for (const BodyCheck& body : v.bodies) EXPECT_EQ(body.pieces, 1) << node_name(body.parts.front());
   int frames = 0;
   for (const PairClearance& p : v.pairs) frames += p.frames_checked;
   EXPECT_GT(frames, 0);
@@ -151,6 +153,39 @@ TEST(Verify, SkippedFramesNeverHideACloserApproach) {
     more += slow->pairs[k].frames_checked > fast->pairs[k].frames_checked;
   }
   EXPECT_GT(more, 0) << "the default skips frames the exact replay measures";
+}
+
+// frogger's P10 is welded to P8 and printed fused to it. Moved 30 mm away in its own frame,
+// it no longer touches P8: the body is in two pieces, named.
+TEST(Verify, CatchesARigidBodyInPieces) {
+  auto b = build("frogger.phn");
+  const Verification clean = verified("frogger.phn", *b);
+  const auto body = std::find_if(clean.bodies.begin(), clean.bodies.end(), [](const BodyCheck& x) {
+    return x.parts == std::vector<NodeId>{8, 10};
+  });
+  ASSERT_NE(body, clean.bodies.end()) << "P8 and P10 are one rigid body";
+  EXPECT_EQ(body->pieces, 1);
+  PartSolid& p10 = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [](const PartSolid& p) { return p.node == 10; });
+  for (Slab& sl : p10.slabs) {
+    sl.bottom = transformed(sl.bottom, Pose2{30.0, 0.0, 0.0});
+    sl.top = transformed(sl.top, Pose2{30.0, 0.0, 0.0});
+  }
+  const Verification v = verified("frogger.phn", *b);
+  EXPECT_FALSE(v.ok());
+  EXPECT_EQ(v.bodies_in_pieces, 1);
+  const auto broken = std::find_if(v.bodies.begin(), v.bodies.end(), [](const BodyCheck& x) {
+    return x.parts == std::vector<NodeId>{8, 10};
+  });
+  ASSERT_NE(broken, v.bodies.end());
+  // P8, and each shell of P10 on its own (P10 is cut in two where it crosses P8's path, each
+  // shell fused to P8 face to face).
+  const int expected = 1 + p10.components;
+  EXPECT_GE(p10.components, 1);
+  EXPECT_EQ(broken->pieces, expected);
+  ASSERT_EQ(broken->piece_names.size(), static_cast<std::size_t>(expected));
+  EXPECT_TRUE(std::any_of(v.failures.begin(), v.failures.end(), [&](const std::string& f) {
+    return f.find(fmt::format("the rigid body of P8, P10 would print in {} pieces", expected)) != std::string::npos;
+  }));
 }
 
 TEST(Verify, RegionDistance) {
