@@ -68,3 +68,22 @@ target_compile_definitions(mechfab_e2e_tests PRIVATE
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_e2e_tests mechfab)
 gtest_discover_tests(mechfab_e2e_tests PROPERTIES LABELS "e2e" TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
+
+# Pinned outcomes of whole builds (issues 13, 14), through the real binary: the bundled
+# examples against tests/golden/examples.json (label "golden") and the 51 real saves in
+# ../shared/scenes/algodoo against tests/golden/real_saves.json (label "real"). Whole-build
+# suites over many scenes run in the Release build only (too slow under ASan).
+if(NOT MECHFAB_SANITIZE)
+  foreach(suite golden real)
+    add_executable(mechfab_${suite}_tests e2e/outcomes_test.cpp)
+    target_link_libraries(mechfab_${suite}_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+    mechfab_warnings(mechfab_${suite}_tests)
+    target_compile_definitions(mechfab_${suite}_tests PRIVATE
+      MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+      MECHFAB_CLI="$<TARGET_FILE:mechfab>")
+    add_dependencies(mechfab_${suite}_tests mechfab)
+  endforeach()
+  gtest_discover_tests(mechfab_golden_tests TEST_FILTER "Examples/Golden*:GoldenLayering.*" PROPERTIES LABELS "golden" TIMEOUT 900 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(mechfab_real_tests TEST_FILTER "Shared/Real.*:Real.*" PROPERTIES LABELS "real" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+endif()

@@ -48,6 +48,10 @@ struct Slab {
 /// Every undirected edge is used by exactly two triangles, once in each direction, and no
 /// triangle has (near) zero area.
 [[nodiscard]] bool is_closed_manifold(const Mesh& mesh);
+/// The same, for the mesh as written to STL and 3MF: coordinates rounded to float32 and the
+/// vertices that then coincide merged; a triangle that collapses or has a zero float32
+/// normal fails it.
+[[nodiscard]] bool is_closed_manifold_as_float32(const Mesh& mesh);
 /// Enclosed volume (divergence theorem); positive for an outward-oriented closed mesh.
 [[nodiscard]] double mesh_volume(const Mesh& mesh);
 /// Connected pieces (triangles sharing a vertex).

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "mechfab/error.hpp"
+#include "mechfab/deadline.hpp"
 #include "mechfab/observations.hpp"
 
 namespace mechfab {
@@ -39,6 +40,8 @@ struct Orientation {
   int restarts = 0;           ///< contradictions resolved by layering
   /// Forced inclusions the orientation could not keep, with the contradiction as reason.
   std::vector<Rule> broken_forced;
+  /// The deadline passed before the orientation was done (the rules are then incomplete).
+  bool interrupted = false;
 };
 
 /// A rule the user forces (`--constraints FILE`, the paper's "user control by editing the
@@ -64,7 +67,8 @@ struct PresetLayering {
 /// to each part it has no H, O or C edge with, so that it includes everything it can.
 [[nodiscard]] Orientation orient_graph(const Observations& observations,
                                        const std::vector<PresetLayering>& preset = {},
-                                       const std::vector<ForcedRule>& forced = {});
+                                       const std::vector<ForcedRule>& forced = {},
+                                       const Deadline& deadline = {});
 
 struct Interval {
   int l = 0;
@@ -93,6 +97,9 @@ enum class DepthSolver {
 struct SolveOptions {
   double time_limit_s = 30.0;
   DepthSolver solver = DepthSolver::Z3;
+  /// The build's deadline (`--time-limit-s`): the orientation checks it per edge and
+  /// restart, and layout_mechanism returns TimeLimit once it has passed.
+  Deadline deadline;
 };
 
 /// Solves the depth problem (§4.4–4.5) on each independent component with Z3, tightening

@@ -224,7 +224,7 @@ class Builder {
     if (!mesh) return std::unexpected(mesh.error());
     c.mesh = std::move(*mesh);
     c.volume_mm3 = mesh_volume(c.mesh);
-    c.closed_manifold = is_closed_manifold(c.mesh);
+    c.closed_manifold = is_closed_manifold(c.mesh) && is_closed_manifold_as_float32(c.mesh);  // as written too
     c.components = mesh_components(c.mesh);
     if (!c.closed_manifold) c.problems.push_back("the chassis mesh is not a closed 2-manifold");
     if (c.components != 1) c.problems.push_back(fmt::format("the chassis is in {} pieces", c.components));

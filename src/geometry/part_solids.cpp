@@ -123,7 +123,7 @@ class Builder {
       if (!m) return std::unexpected(m.error());
       p.mesh = std::move(*m);
       p.volume_mm3 = mesh_volume(p.mesh);
-      p.closed_manifold = is_closed_manifold(p.mesh);
+      p.closed_manifold = is_closed_manifold(p.mesh) && is_closed_manifold_as_float32(p.mesh);  // as written too
       p.components = mesh_components(p.mesh);
       if (!p.closed_manifold && !p.mesh.triangles.empty()) p.problems.push_back("its mesh is not a closed 2-manifold");
       if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)]))

@@ -8,6 +8,7 @@
 // caps, snapped together within a snap distance), splitting any edge that passes within that
 // distance of a point. The caps are then triangulated on exactly those points.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -28,7 +29,9 @@ namespace {
 // together (and cancelling the zero-width pieces that folds into caps) keeps every edge
 // shared.
 // mesh_stack tries the smallest first and grows it only when the result is not closed.
-constexpr double kSnaps[] = {2e-8, 5e-7, 5e-6};
+// The largest is above float32's resolution at the size of a print (a few µm at 100 mm), so
+// that points that would coincide once written as float32 are one point already.
+constexpr double kSnaps[] = {2e-8, 5e-7, 5e-6, 5e-5};
 
 // Points of one interface, snapped together, with a uniform grid for edge queries.
 class PointSet {
@@ -169,7 +172,7 @@ Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
   Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");
   for (const double snap : kSnaps) {
     last = mesh_stack_once(input, snap);
-    if (last && is_closed_manifold(*last)) break;
+    if (last && is_closed_manifold(*last) && is_closed_manifold_as_float32(*last)) break;
   }
   return last;
 }
@@ -325,6 +328,36 @@ bool is_closed_manifold(const Mesh& mesh) {
     if (it == directed.end() || it->second != 1) return false;
   }
   return true;
+}
+
+bool is_closed_manifold_as_float32(const Mesh& mesh) {
+  // The mesh as STL and 3MF store it: every coordinate rounded to float32, vertices that
+  // round to one point merged.
+  std::map<std::array<float, 3>, int> index;
+  std::vector<int> remap(mesh.vertices.size());
+  Mesh f;
+  for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
+    const Vec3& v = mesh.vertices[k];
+    const std::array<float, 3> key{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+    auto [it, fresh] = index.try_emplace(key, static_cast<int>(f.vertices.size()));
+    if (fresh) f.vertices.push_back({key[0], key[1], key[2]});
+    remap[k] = it->second;
+  }
+  f.triangles.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    const std::array<int, 3> u{remap[static_cast<std::size_t>(t[0])], remap[static_cast<std::size_t>(t[1])],
+                               remap[static_cast<std::size_t>(t[2])]};
+    if (u[0] == u[1] || u[1] == u[2] || u[0] == u[2]) return false;  // collapsed when written
+    const Vec3 &a = f.vertices[static_cast<std::size_t>(u[0])], &b = f.vertices[static_cast<std::size_t>(u[1])],
+               &c = f.vertices[static_cast<std::size_t>(u[2])];
+    // The normal as a reader computes it from the float32 corners.
+    const float ux = static_cast<float>(b.x - a.x), uy = static_cast<float>(b.y - a.y), uz = static_cast<float>(b.z - a.z);
+    const float vx = static_cast<float>(c.x - a.x), vy = static_cast<float>(c.y - a.y), vz = static_cast<float>(c.z - a.z);
+    const float nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    if (nx == 0.0f && ny == 0.0f && nz == 0.0f) return false;
+    f.triangles.push_back(u);
+  }
+  return is_closed_manifold(f);
 }
 
 double mesh_volume(const Mesh& mesh) {

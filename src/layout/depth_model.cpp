@@ -130,7 +130,10 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
   const auto start = Clock::now();
   for (;;) {
     const auto t0 = Clock::now();
-    out.orientation = orient_graph(observations, preset, forced);
+    out.orientation = orient_graph(observations, preset, forced, options.deadline);
+    if (out.orientation.interrupted)
+      return make_error(ErrorCode::TimeLimit, fmt::format("stopped while orienting the graph, after {} restarts",
+                                                          out.orientation.restarts));
     if (!out.orientation.broken_forced.empty()) {
       // The user's rule cannot be kept: say so instead of silently layering it.
       out.layout = Layout{};

@@ -113,13 +113,17 @@ class Orienter {
     }
   }
 
-  Orientation run() {
+  Orientation run(const Deadline& deadline) {
     Orientation out;
     for (;;) {
       const auto order = ordered_edges();
       oriented_.clear();
       bool restarted = false;
       for (const Edge& e : order) {
+        if (deadline.expired()) {  // --time-limit-s: large scenes restart many times
+          out.interrupted = true;
+          return out;
+        }
         if (removed_.contains(key(e.a, e.b))) continue;
         std::string why_not[2];
         std::optional<std::pair<NodeId, NodeId>> best;
@@ -391,8 +395,8 @@ class Orienter {
 }  // namespace
 
 Orientation orient_graph(const Observations& observations, const std::vector<PresetLayering>& preset,
-                         const std::vector<ForcedRule>& forced) {
-  return Orienter(observations, preset, forced).run();
+                         const std::vector<ForcedRule>& forced, const Deadline& deadline) {
+  return Orienter(observations, preset, forced).run(deadline);
 }
 
 void add_background_axle_sides(const Observations& observations, Orientation& o) {

@@ -240,6 +240,16 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
         v->min_depth_gap_mm ? fmt::format("smallest gap in depth between stacked solids: {:.2f} mm", *v->min_depth_gap_mm)
                             : std::string("no solids are stacked above one another"),
         v->footprint_mm.x, v->footprint_mm.y, v->fits_bed ? "fits" : "does not fit"));
+    int multi = 0;
+    for (const BodyCheck& b : v->bodies) multi += b.parts.size() > 1;
+    d.verification.push_back(fmt::format(
+        "Rigid bodies: {} of {} print as one connected solid ({} of them fused from several parts).",
+        static_cast<int>(v->bodies.size()) - v->bodies_in_pieces, v->bodies.size(), multi));
+    if (v->max_hinge_drift_mm > 0.5 * v->clearance_mm)
+      d.verification.push_back(fmt::format(
+          "The simulation let a hinge stretch by up to {:.2f} mm under load; the verification holds hinged parts on "
+          "their axle, as the print does.",
+          v->max_hinge_drift_mm));
   }
   if (!report.trajectory || !report.geometry) return d;
   const Trajectory& t = *report.trajectory;
@@ -359,9 +369,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     // Z3 and CBC take a time limit: the solver's own, or what is left of the build's.
     const bool build_bound = deadline.remaining_s() < so.time_limit_s;
     so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
+    so.deadline = deadline;
     auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced);
     report.layout_mode = options.layout_mode;
-    if (!result && result.error().code == ErrorCode::TimeLimit && build_bound)
+    if (!result && result.error().code == ErrorCode::TimeLimit && (build_bound || deadline.expired()))
       return std::unexpected(out_of_time("layout", result.error().message));
     if (!result && result.error().code == ErrorCode::TimeLimit) {
       Error e = result.error();

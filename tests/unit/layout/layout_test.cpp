@@ -105,7 +105,7 @@ Orientation tiny(std::vector<Rule> rules) {
 TEST(Layout, SameSideKeepsBothPartsOnOneSideOfThePivot) {
   const Rule side{RuleKind::SameSide, 2, 3, "t", false, 1};
   for (const DepthSolver solver : {DepthSolver::Z3, DepthSolver::Cbc}) {
-    const SolveOptions opt{10.0, solver};
+    const SolveOptions opt{10.0, solver, {}};
     // Both beside 1 by hinge (adjacent levels) and apart from each other: only possible on
     // opposite sides of 1, so the side rule makes it infeasible.
     const std::vector<Rule> adjacent = {{RuleKind::LayerHinge, 1, 2, "t"}, {RuleKind::LayerHinge, 1, 3, "t"},

@@ -99,6 +99,16 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   EXPECT_EQ(summary.at("stages").at(6).at("status"), "done");
   EXPECT_TRUE(summary.at("verification").at("ok").get<bool>());
   EXPECT_EQ(summary.at("verification").at("collisions"), 0);
+  // The contract keys stay; the checks of issue 13 add theirs.
+  for (const char* key : {"ok", "collisions", "lost_contacts", "bad_hinges", "min_clearance_mm", "min_depth_gap_mm",
+                          "footprint_mm", "fits_bed", "pairs", "contacts", "hinges", "failures", "clearance_deficits",
+                          "bodies_in_pieces", "max_hinge_drift_mm"})
+    EXPECT_TRUE(summary.at("verification").contains(key)) << key;
+  EXPECT_EQ(summary.at("verification").at("clearance_deficits"), 0);
+  EXPECT_EQ(summary.at("verification").at("bodies_in_pieces"), 0);
+  const auto& gap = summary.at("verification").at("min_depth_gap_mm");
+  EXPECT_TRUE(gap.is_null() || gap.get<double>() >= 0.4 - 1e-6) << "a figure only when solids are stacked";
+  EXPECT_TRUE(summary.at("observations").contains("near_passes"));
   for (const char* key : {"orient", "solve"}) EXPECT_TRUE(summary.at("timings_ms").contains(key)) << key;
   EXPECT_EQ(summary.at("status"), "done");
   for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json",

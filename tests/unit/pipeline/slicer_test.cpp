@@ -3,7 +3,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdlib>
+#include <cstring>
+#include <map>
 #include <filesystem>
 #include <sstream>
 
@@ -40,6 +43,43 @@ int count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// A binary STL as a reader sees it (independent of the writer): float32 corners, a vertex
+// being its exact float32 coordinates. Counts the triangles that collapse or have a zero
+// normal, and whether every directed edge appears once with its reverse once (a strict
+// closed 2-manifold, with no repair).
+struct StlCheck {
+  std::size_t triangles = 0, degenerate = 0;
+  bool strictly_closed = false;
+};
+
+StlCheck check_stl(const fs::path& p) {
+  const std::string b = test::read_text(p);
+  StlCheck out;
+  if (b.size() < 84) return out;
+  std::uint32_t n = 0;
+  std::memcpy(&n, b.data() + 80, 4);
+  if (b.size() < 84 + 50ull * n) return out;
+  std::map<std::array<float, 3>, int> ids;
+  std::map<std::pair<int, int>, int> directed;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    std::array<std::array<float, 3>, 3> c;
+    std::memcpy(c.data(), b.data() + 84 + 50ull * t + 12, 36);
+    std::array<int, 3> v;
+    for (int k = 0; k < 3; ++k) v[k] = ids.try_emplace(c[k], static_cast<int>(ids.size())).first->second;
+    const float ux = c[1][0] - c[0][0], uy = c[1][1] - c[0][1], uz = c[1][2] - c[0][2];
+    const float wx = c[2][0] - c[0][0], wy = c[2][1] - c[0][1], wz = c[2][2] - c[0][2];
+    const bool zero = uy * wz - uz * wy == 0.0f && uz * wx - ux * wz == 0.0f && ux * wy - uy * wx == 0.0f;
+    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2] || zero) ++out.degenerate;
+    for (int k = 0; k < 3; ++k) ++directed[{v[k], v[(k + 1) % 3]}];
+  }
+  out.triangles = n;
+  out.strictly_closed = n > 0 && std::all_of(directed.begin(), directed.end(), [&](const auto& e) {
+    const auto r = directed.find({e.first.second, e.first.first});
+    return e.second == 1 && r != directed.end() && r->second == 1;
+  });
+  return out;
+}
+
 class Slicer : public ::testing::TestWithParam<const char*> {
  protected:
   void SetUp() override {
@@ -71,12 +111,19 @@ TEST_P(Slicer, ExampleMeshesAreManifoldAndSlice) {
     ++parts;
     const fs::path stl = out / "parts" / (name + ".stl");
     ASSERT_TRUE(fs::exists(stl)) << stl;
+    // As written, before any repair: no degenerate triangle, every edge paired.
+    const StlCheck f32 = check_stl(stl);
+    EXPECT_GT(f32.triangles, 0u) << name;
+    EXPECT_EQ(f32.degenerate, 0u) << name;
+    EXPECT_TRUE(f32.strictly_closed) << name;
     const Outcome info = slicer("--info " + q(stl));
     ASSERT_EQ(info.code, 0) << info.output;
     EXPECT_EQ(count(info.output, "manifold = yes"), 1) << name << "\n" << info.output;
   }
   EXPECT_GT(parts, 0);
 
+  // The assembly in one file: the parts placed, each corner rounded where it lands.
+  EXPECT_EQ(check_stl(out / "mechanism.stl").degenerate, 0u) << "mechanism.stl";
   const Outcome info = slicer("--info " + q(out / "mechanism.3mf"));
   ASSERT_EQ(info.code, 0) << info.output;
   EXPECT_EQ(count(info.output, "manifold = yes"), 1) << info.output;
@@ -101,6 +148,9 @@ TEST_P(Slicer, ExampleMeshesAreManifoldAndSlice) {
     lowest = std::min(lowest, (t + s) * summary.at("chassis").at("levels").at(0).get<int>());
     highest = std::max(highest, (t + s) * (summary.at("chassis").at("levels").at(1).get<int>() + 1) - s);
     EXPECT_TRUE(fs::exists(out / "parts" / "chassis.stl"));
+    const StlCheck f32 = check_stl(out / "parts" / "chassis.stl");
+    EXPECT_EQ(f32.degenerate, 0u) << "chassis";
+    EXPECT_TRUE(f32.strictly_closed) << "chassis";
   }
   EXPECT_GT(top_layer, highest - lowest - 0.5) << "the parts were not sliced at their own heights";
   EXPECT_LT(top_layer, highest - lowest + 0.5);

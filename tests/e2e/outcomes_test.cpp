@@ -1,0 +1,268 @@
+// Pinned outcomes of whole builds through the real `mechfab build` binary (issues 13, 14):
+//
+// - `Golden/Example.*` (label `golden`): every bundled example, compared with
+//   tests/golden/examples.json: observation counts, the layout (status, levels, thickness,
+//   objective), every solid's volume, and the verification (outcome, counts, smallest
+//   clearance, each pair's smallest clearance). Counts and statuses are exact; volumes and
+//   clearances within the file's named tolerances.
+// - `Real/Save.*` (label `real`): every real Algodoo save in ../shared/scenes/algodoo, with
+//   the exit code and the class of the reason pinned in tests/golden/real_saves.json, each
+//   run bounded by --time-limit-s and timeout(1).
+//
+// An intended change that moves a result updates the golden file in the same commit, and
+// the commit says why: `MECHFAB_UPDATE_GOLDEN=1 ctest --test-dir build -L 'golden|real' -j1`
+// rewrites the entries of the tests that ran (one at a time: they share the file).
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../unit/test_support.hpp"
+
+namespace mechfab {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+struct BuildRun {
+  int code = -1;
+  std::string err;
+  json summary;  // null when none was written
+};
+
+// `mechfab build SCENE -o OUT ARGS` under timeout(1).
+BuildRun build(const fs::path& scene, const std::string& args, double hang_s) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-outcome-{}-{}", ::getpid(), scene.stem().string());
+  fs::remove_all(out);
+  const fs::path err = out.string() + ".err";
+  const std::string cmd = fmt::format("timeout -k 10 {:.0f} '{}' build '{}' -o '{}' {} >/dev/null 2>'{}'", hang_s,
+                                      MECHFAB_CLI, scene.string(), out.string(), args, err.string());
+  const int status = std::system(cmd.c_str());
+  BuildRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::read_text(err);
+  if (fs::exists(out / "summary.json")) r.summary = json::parse(test::read_text(out / "summary.json"));
+  fs::remove_all(out);
+  fs::remove(err);
+  return r;
+}
+
+bool updating() { return std::getenv("MECHFAB_UPDATE_GOLDEN") != nullptr; }
+
+ordered_json load(const fs::path& p) { return ordered_json::parse(test::read_text(p)); }
+
+void store(const fs::path& p, const std::string& section, const std::string& key, const ordered_json& value) {
+  ordered_json doc = load(p);
+  doc[section][key] = value;
+  std::ofstream(p) << doc.dump(1) << "\n";
+}
+
+// ---- the bundled examples -----------------------------------------------------------------
+
+fs::path examples_golden() { return test::source_dir() / "tests" / "golden" / "examples.json"; }
+
+// What is pinned of one example's build.
+ordered_json record(const BuildRun& r) {
+  ordered_json out;
+  out["exit"] = r.code;
+  const json& s = r.summary;
+  if (s.is_null()) return out;
+  if (s.contains("observations")) {
+    ordered_json o;
+    for (const char* k : {"joints", "overlaps", "contacts", "erasures", "detachments", "free_assemblies", "near_passes"})
+      o[k] = s["observations"].value(k, -1);
+    out["observations"] = o;
+  }
+  if (s.contains("layout")) {
+    const json& l = s["layout"];
+    out["layout"] = ordered_json{{"status", l["status"]}, {"levels", l["levels"]}, {"total_thickness", l["total_thickness"]},
+                                 {"objective", l.value("objective", json())}};
+  }
+  if (s.contains("geometry")) {
+    ordered_json v;
+    for (const auto& [name, part] : s["geometry"]["parts"].items()) v[name] = part["volume_mm3"];
+    if (s.contains("chassis") && s["chassis"].value("present", false)) v["chassis"] = s["chassis"]["volume_mm3"];
+    out["volumes_mm3"] = v;
+  }
+  if (s.contains("verification")) {
+    const json& v = s["verification"];
+    ordered_json pairs;
+    for (const json& p : v["pairs"]) pairs[p["a"].get<std::string>() + "-" + p["b"].get<std::string>()] = p["min_mm"];
+    out["verification"] = ordered_json{{"ok", v["ok"]},
+                                       {"collisions", v["collisions"]},
+                                       {"clearance_deficits", v["clearance_deficits"]},
+                                       {"lost_contacts", v["lost_contacts"]},
+                                       {"bad_hinges", v["bad_hinges"]},
+                                       {"bodies_in_pieces", v["bodies_in_pieces"]},
+                                       {"min_clearance_mm", v["min_clearance_mm"]},
+                                       {"pairs_min_mm", pairs}};
+  }
+  return out;
+}
+
+// Numbers under `tolerance_key`-named fields compare within the tolerance, the rest exactly.
+void compare(const ordered_json& want, const ordered_json& got, const ordered_json& tol, const std::string& where) {
+  if (want.is_number() && got.is_number()) {  // integers read back may be unsigned: compare values
+    const double a = want.get<double>(), b = got.get<double>();
+    if (!want.is_number_float() && !got.is_number_float())
+      EXPECT_EQ(b, a) << where;
+    else if (where.find("volumes_mm3") != std::string::npos)
+      EXPECT_NEAR(b, a, tol["volume_relative"].get<double>() * std::max(1.0, std::fabs(a))) << where;
+    else if (where.find("_mm") != std::string::npos)
+      EXPECT_NEAR(b, a, tol["clearance_mm"].get<double>()) << where;
+    else
+      EXPECT_EQ(b, a) << where;
+    return;
+  }
+  ASSERT_EQ(want.type(), got.type()) << where << ": " << want.dump() << " vs " << got.dump();
+  if (want.is_object()) {
+    for (const auto& [k, v] : want.items()) {
+      if (!got.contains(k)) {
+        ADD_FAILURE() << where << "." << k << " is missing";
+        continue;
+      }
+      compare(v, got[k], tol, where + "." + k);
+    }
+    for (const auto& [k, v] : got.items())
+      if (!want.contains(k)) ADD_FAILURE() << where << "." << k << " is new: " << v.dump();
+    return;
+  }
+  EXPECT_EQ(want, got) << where;
+}
+
+class Golden : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Golden, Example) {
+  const fs::path scene = test::source_dir() / "examples" / GetParam();
+  const BuildRun r = build(scene, "", 600);
+  const ordered_json got = record(r);
+  if (updating()) {
+    store(examples_golden(), "examples", GetParam(), got);
+    GTEST_SKIP() << "golden entry rewritten";
+  }
+  const ordered_json doc = load(examples_golden());
+  ASSERT_TRUE(doc["examples"].contains(GetParam())) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
+  compare(doc["examples"][GetParam()], got, doc["tolerances"], GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, Golden,
+                         ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
+                                           "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn",
+                                           "four-bars.phn"),
+                         [](const auto& p) { return test::example_test_name(p.param); });
+
+// The prior-work baseline the paper compares with (every joint layered, the layering
+// fallback of the method) is built end to end on every example: where its layout exists it
+// either prints and verifies, or is refused before the verification for a reason of its
+// own (wheel: its chassis axle would be cut on both sides, which prior work does not
+// guard) — never a print that fails the verification. Its results are pinned too.
+class GoldenLayering : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GoldenLayering, Example) {
+  const fs::path scene = test::source_dir() / "examples" / GetParam();
+  const BuildRun r = build(scene, "--layout layering", 600);
+  const ordered_json got = record(r);
+  const std::string key = std::string(GetParam()) + " --layout layering";
+  ASSERT_TRUE(r.code == 0 || r.code == 3) << r.err;
+  if (r.code == 0) {
+    EXPECT_TRUE(r.summary["verification"]["ok"].get<bool>());
+  } else {
+    EXPECT_FALSE(r.summary.contains("verification")) << r.summary["not_fabricable"].get<std::string>();
+  }
+  if (updating()) {
+    store(examples_golden(), "examples", key, got);
+    GTEST_SKIP() << "golden entry rewritten";
+  }
+  const ordered_json doc = load(examples_golden());
+  ASSERT_TRUE(doc["examples"].contains(key)) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
+  compare(doc["examples"][key], got, doc["tolerances"], key);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GoldenLayering,
+                         ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
+                                           "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"),
+                         [](const auto& p) { return test::example_test_name(p.param); });
+
+// The layering fallback on hinges, end to end: scissor's baseline layout layers every hinge
+// between two parts, which the geometry builds as interlocking conical axles between
+// adjacent levels, and the result verifies.
+TEST(GoldenLayering, LayeredHingesPrintAndVerify) {
+  const BuildRun r = build(test::source_dir() / "examples" / "scissor.phn", "--layout layering", 600);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json& s = r.summary;
+  EXPECT_LT(s["layout"]["hinges_supported_both_sides"].get<int>(), s["layout"]["hinges_total"].get<int>());
+  EXPECT_GT(s["geometry"]["interlocking_axles"].get<int>(), 0);
+  EXPECT_TRUE(s["verification"]["ok"].get<bool>());
+  EXPECT_EQ(s["verification"]["bad_hinges"].get<int>(), 0);
+}
+
+// ---- the real saves -----------------------------------------------------------------------
+
+fs::path real_golden() { return test::source_dir() / "tests" / "golden" / "real_saves.json"; }
+
+// The class of an outcome: "fabricated", "bad input", "time limit", or the first clause of
+// the reason a design is refused ("no layout exists", "the verification over the motion
+// failed", ...).
+std::string outcome_class(const BuildRun& r) {
+  if (r.code == 0) return "fabricated";
+  if (r.code == 1) return "bad input";
+  if (r.code == 5) return "time limit";
+  if (r.code == 3 && r.summary.is_object() && r.summary.contains("not_fabricable")) {
+    const std::string why = r.summary["not_fabricable"].get<std::string>();
+    return why.substr(0, why.find_first_of(":\n"));
+  }
+  return fmt::format("exit {}", r.code);
+}
+
+std::vector<std::string> real_saves() {
+  std::vector<std::string> out;
+  const fs::path root = test::shared_dir() / "scenes" / "algodoo";
+  if (!fs::exists(root)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.path().extension() == ".phz" || e.path().extension() == ".phn")
+      out.push_back(fs::relative(e.path(), test::shared_dir()).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class Real : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Real, Save) {
+  constexpr double kLimitS = 60.0;  // --time-limit-s: every build ends within a minute
+  const BuildRun r = build(test::shared_dir() / GetParam(), fmt::format("--time-limit-s {:.0f}", kLimitS), kLimitS + 60.0);
+  const ordered_json got{{"exit", r.code}, {"outcome", outcome_class(r)}};
+  EXPECT_TRUE(r.code != -1 && r.code != 124) << "killed by timeout(1): the build ignored --time-limit-s";
+  EXPECT_NE(r.code, 4) << "internal error: " << r.err;
+  if (updating()) {
+    store(real_golden(), "saves", GetParam(), got);
+    GTEST_SKIP() << "golden entry rewritten";
+  }
+  const ordered_json doc = load(real_golden());
+  ASSERT_TRUE(doc["saves"].contains(GetParam())) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
+  EXPECT_EQ(doc["saves"][GetParam()], got) << r.err;
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, Real, ::testing::ValuesIn(real_saves()), [](const auto& p) {
+  std::string n = fs::path(p.param).stem().string();
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
+
+TEST(Real, TheSharedSavesAreThere) {
+  ASSERT_EQ(real_saves().size(), 51u) << "../shared/scenes/algodoo holds the 51 real saves";
+  const ordered_json doc = load(real_golden());
+  EXPECT_EQ(doc["saves"].size(), 51u);
+}
+
+}  // namespace
+}  // namespace mechfab
