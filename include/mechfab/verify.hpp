@@ -63,7 +63,12 @@ struct HingeCheck {
   /// joint that look down more than 45° from vertical, which print as unsupported overhangs.
   int steep_faces = 0;
   int joint_faces = 0;      ///< faces inside the joint that were looked at
-  bool ok() const { return axle && attached && hole_clear && steep_faces == 0; }
+  int cone_faces = 0;       ///< layered hinges: faces of the axle's 45° head inside the part below
+  /// Nothing lets the part slide off its axle along z: for an inclusion the owner's material
+  /// on both sides of it, for a layered hinge the axle's conical head inside the part below
+  /// (and the owner above), for a background hinge the chassis walls on both sides.
+  bool held = false;
+  bool ok() const { return axle && attached && hole_clear && steep_faces == 0 && held; }
 };
 
 /// A rigid body (one Algodoo body: a part and the partners fused to it) as printed, in the
@@ -96,6 +101,7 @@ struct Verification {
   double clearance_tolerance_mm = 0.0;  ///< ... less this tolerance
   int lost_contacts = 0;
   int bad_hinges = 0;
+  int unheld_axles = 0;              ///< hinges whose part could slide off its axle along z
   std::vector<std::string> failures;  ///< in words: what failed, where
   bool ok() const { return failures.empty(); }
 };

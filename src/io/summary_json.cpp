@@ -197,9 +197,10 @@ std::string summary_to_json(const BuildReport& report) {
     for (const HingeCheck& h : v->hinges)
       hinges.push_back(ordered{{"owner", node_name(h.owner)}, {"part", node_name(h.other)}, {"axle", h.axle},
                                {"attached", h.attached}, {"hole_clear", h.hole_clear},
-                               {"steep_faces", h.steep_faces}});
+                               {"steep_faces", h.steep_faces}, {"held", h.held}});
     ve["hinges"] = std::move(hinges);
     ve["bodies_in_pieces"] = v->bodies_in_pieces;
+    ve["unheld_axles"] = v->unheld_axles;
     ve["max_hinge_drift_mm"] = v->max_hinge_drift_mm;
     ordered bodies = ordered::array();  // the bodies of several parts, and any in pieces
     for (const BodyCheck& b : v->bodies) {

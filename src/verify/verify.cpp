@@ -641,7 +641,17 @@ class Verifier {
       }
       if (j.kind == JointKind::LayeredHinge)
         for (const PartSolid* p : {owner, other})
-          if (p) overhangs(*p, j, h);
+          if (p) overhangs(*p, j, h, p == owner);
+      // Held along z (judged on the slabs and, for the cone, on the owner's mesh).
+      if (j.kind == JointKind::IncludedHinge) {
+        h.held = h.axle && h.attached;
+      } else if (j.kind == JointKind::LayeredHinge) {
+        h.held = h.axle && h.attached && h.cone_faces > 0;
+      } else if (j.kind == JointKind::Background) {
+        h.held = h.axle && h.attached && chassis_ && chassis_->present && chassis_->lo < other->lo &&
+                 chassis_->hi > other->hi;
+      }
+      if (!h.held) ++v_.unheld_axles;
       std::string crossing;
       if (j.kind == JointKind::Background && !h.axle && chassis_ && chassis_->present)
         for (const ChassisAxle& a : chassis_->axles)
@@ -655,9 +665,10 @@ class Verifier {
       } else if (!h.ok()) {
         ++v_.bad_hinges;
         v_.failures.push_back(fmt::format(
-            "the hinge of {} on {}: {}{}{}{}", node_name(j.other), node_name(j.owner), h.axle ? "" : "no axle through it; ",
+            "the hinge of {} on {}: {}{}{}{}{}", node_name(j.other), node_name(j.owner), h.axle ? "" : "no axle through it; ",
             h.attached ? "" : "the axle is not attached to its owner; ", h.hole_clear ? "" : "its hole does not leave the clearance; ",
-            h.steep_faces == 0 ? "" : fmt::format("{} faces inside the joint overhang more than 45°", h.steep_faces)));
+            h.steep_faces == 0 ? "" : fmt::format("{} faces inside the joint overhang more than 45°; ", h.steep_faces),
+            h.held ? "" : "nothing keeps it on its axle along z"));
       }
       v_.hinges.push_back(h);
     }
@@ -665,7 +676,7 @@ class Verifier {
 
   // Faces of p's mesh within reach of the joint's axle and strictly inside its depth range
   // (the axle's end and the matching hole): none may look down more than 45° from vertical.
-  void overhangs(const PartSolid& p, const BuiltJoint& j, HingeCheck& h) const {
+  void overhangs(const PartSolid& p, const BuiltJoint& j, HingeCheck& h, bool is_owner) const {
     const double reach = o_.geometry.axle_mm / 2.0 + 1.0 + 1.5 * o_.geometry.clearance_mm + 0.05;
     const Vec2 c = apply(inverse(p.rest_mm), j.world_mm);
     for (const auto& t : p.mesh.triangles) {
@@ -680,6 +691,11 @@ class Verifier {
       if (len <= 0.0) continue;
       ++h.joint_faces;
       if (n.z / len < -std::sqrt(0.5) - 1e-6) ++h.steep_faces;
+      // The axle's head, a frustum widest at its foot: faces of the owner below its own levels
+      // looking up and out at 45° (within 5°), under the matching conical ceiling of the part below.
+      if (is_owner && m.z < level_bottom_mm(p.lo, o_.geometry) && n.z / len > std::cos(50.0 * std::numbers::pi / 180.0) &&
+          n.z / len < std::cos(40.0 * std::numbers::pi / 180.0))
+        ++h.cone_faces;
     }
   }
 

@@ -47,6 +47,8 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
   }
   for (const ContactCheck& c : v.contacts) EXPECT_TRUE(c.ok) << node_name(c.a) << "-" << node_name(c.b);
   EXPECT_EQ(v.bodies_in_pieces, 0);
+  EXPECT_EQ(v.unheld_axles, 0);
+  for (const HingeCheck& h : v.hinges) EXPECT_TRUE(h.held) << node_name(h.other) << " on " << node_name(h.owner);
   for (const BodyCheck& body : v.bodies) EXPECT_EQ(body.pieces, 1) << node_name(body.parts.front());
   int frames = 0;
   for (const PairClearance& p : v.pairs) frames += p.frames_checked;
@@ -188,6 +190,43 @@ TEST(Verify, CatchesARigidBodyInPieces) {
   }));
 }
 
+// A layered hinge is held along z by the conical head of the upper part's axle. Take the
+// head's faces out of one joint (as if the axle ended flat): that part could slide off, and
+// the verification says so.
+TEST(Verify, AnAxleWithoutItsHeadIsNotHeld) {
+  auto b = build("scissor.phn", LayoutMode::Layering);
+  const Verification clean = verified("scissor.phn", *b);
+  ASSERT_TRUE(clean.ok()) << (clean.failures.empty() ? "" : clean.failures.front());
+  const BuiltJoint& j = *std::find_if(b->geometry.joints.begin(), b->geometry.joints.end(),
+                                      [](const BuiltJoint& x) { return x.kind == JointKind::LayeredHinge; });
+  PartSolid& owner = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(),
+                                   [&](const PartSolid& p) { return p.node == j.owner; });
+  const Vec2 c = apply(inverse(owner.rest_mm), j.world_mm);
+  const double below = level_bottom_mm(owner.lo, b->options.geometry);
+  std::size_t before = owner.mesh.triangles.size();
+  std::erase_if(owner.mesh.triangles, [&](const std::array<int, 3>& t) {
+    const Vec3 &p = owner.mesh.vertices[static_cast<std::size_t>(t[0])], &q = owner.mesh.vertices[static_cast<std::size_t>(t[1])],
+               &r = owner.mesh.vertices[static_cast<std::size_t>(t[2])];
+    const double mx = (p.x + q.x + r.x) / 3 - c.x, my = (p.y + q.y + r.y) / 3 - c.y, mz = (p.z + q.z + r.z) / 3;
+    const Vec3 u{q.x - p.x, q.y - p.y, q.z - p.z}, w{r.x - p.x, r.y - p.y, r.z - p.z};
+    const double nz = u.x * w.y - u.y * w.x, len = std::hypot(u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, nz);
+    return std::hypot(mx, my) < 5.0 && mz < below && len > 0 && nz / len > 0.5 && nz / len < 0.9;
+  });
+  ASSERT_LT(owner.mesh.triangles.size(), before) << "the head's faces were found";
+  const Verification v = verified("scissor.phn", *b);
+  const auto h = std::find_if(v.hinges.begin(), v.hinges.end(),
+                              [&](const HingeCheck& x) { return x.owner == j.owner && x.other == j.other; });
+  ASSERT_NE(h, v.hinges.end());
+  EXPECT_EQ(h->cone_faces, 0);
+  EXPECT_FALSE(h->held);
+  EXPECT_GE(v.unheld_axles, 1);
+  EXPECT_FALSE(v.ok());
+  EXPECT_TRUE(std::any_of(v.failures.begin(), v.failures.end(), [&](const std::string& f) {
+    return f.find(fmt::format("the hinge of {} on {}", node_name(j.other), node_name(j.owner))) != std::string::npos &&
+           f.find("nothing keeps it on its axle along z") != std::string::npos;
+  }));
+}
+
 TEST(Verify, RegionDistance) {
   const Region a{{{0, 0}, {10, 0}, {10, 10}, {0, 10}}};
   const Region b{{{13, 0}, {20, 0}, {20, 10}, {13, 10}}};
@@ -209,6 +248,8 @@ TEST(Verify, JointOverhangsAreCheckedAndAFlatCeilingIsCaught) {
     ++layered;
     EXPECT_GT(h.joint_faces, 0) << node_name(h.other);
     EXPECT_EQ(h.steep_faces, 0) << node_name(h.other);
+    EXPECT_GT(h.cone_faces, 0) << node_name(h.other) << ": the axle's head holds it along z";
+    EXPECT_TRUE(h.held) << node_name(h.other);
   }
   ASSERT_GE(layered, 3);
   const BuiltJoint& j = *std::find_if(b->geometry.joints.begin(), b->geometry.joints.end(),
