@@ -58,6 +58,9 @@ struct Slab {
 [[nodiscard]] int mesh_components(const Mesh& mesh);
 /// Whether two non-adjacent triangles intersect (CGAL, exact predicates).
 [[nodiscard]] bool mesh_self_intersects(const Mesh& mesh);
+/// Whether two closed meshes meet (a face of each intersects, or one encloses the other):
+/// CGAL, exact predicates. The verification's independent check of its slab replay.
+[[nodiscard]] bool meshes_intersect(const Mesh& a, const Mesh& b);
 /// The mesh moved by a planar pose (x, y in mm; angle about z).
 [[nodiscard]] Mesh posed(const Mesh& mesh, const Pose2& pose_mm);
 

@@ -102,6 +102,10 @@ struct Verification {
   int lost_contacts = 0;
   int bad_hinges = 0;
   int unheld_axles = 0;              ///< hinges whose part could slide off its axle along z
+  /// The independent check (CGAL, exact): pairs placed as meshes at the frame where they came
+  /// closest, and how many of those disagree with the slab replay (a disagreement fails).
+  int mesh_check_frames = 0;
+  int mesh_check_disagreements = 0;
   std::vector<std::string> failures;  ///< in words: what failed, where
   bool ok() const { return failures.empty(); }
 };

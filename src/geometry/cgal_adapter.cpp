@@ -9,6 +9,7 @@
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/intersection.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
@@ -80,8 +81,10 @@ std::optional<std::vector<std::array<int, 3>>> triangulate_edges(const std::vect
   return out;
 }
 
-bool self_intersects(const Mesh& mesh) {
-  using SM = CGAL::Surface_mesh<K::Point_3>;
+using SM = CGAL::Surface_mesh<K::Point_3>;
+
+// The mesh as a CGAL surface; nullopt when it is not a valid one (a face CGAL refuses).
+std::optional<SM> surface(const Mesh& mesh) {
   SM sm;
   std::vector<SM::Vertex_index> v;
   v.reserve(mesh.vertices.size());
@@ -89,9 +92,23 @@ bool self_intersects(const Mesh& mesh) {
   for (const auto& t : mesh.triangles) {
     const auto f = sm.add_face(v[static_cast<std::size_t>(t[0])], v[static_cast<std::size_t>(t[1])],
                                v[static_cast<std::size_t>(t[2])]);
-    if (f == SM::null_face()) return true;  // not a valid surface: treat as broken
+    if (f == SM::null_face()) return std::nullopt;
   }
-  return CGAL::Polygon_mesh_processing::does_self_intersect(sm);
+  return sm;
+}
+
+bool self_intersects(const Mesh& mesh) {
+  const auto sm = surface(mesh);
+  if (!sm) return true;  // not a valid surface: treat as broken
+  return CGAL::Polygon_mesh_processing::does_self_intersect(*sm);
+}
+
+bool meshes_intersect(const Mesh& a, const Mesh& b) {
+  const auto sa = surface(a), sb = surface(b);
+  if (!sa || !sb) return true;  // not valid surfaces: cannot be told apart, report a meeting
+  const bool closed = CGAL::is_closed(*sa) && CGAL::is_closed(*sb);
+  return CGAL::Polygon_mesh_processing::do_intersect(
+      *sa, *sb, CGAL::parameters::do_overlap_test_of_bounded_sides(closed), CGAL::parameters::default_values());
 }
 
 }  // namespace mechfab::cgal

@@ -1,6 +1,6 @@
 #pragma once
 // The one file that includes CGAL (cgal_adapter.cpp): constrained triangulation of planar
-// caps and the self-intersection test of meshes.
+// caps, the self-intersection test of meshes and the intersection test of two meshes.
 #include <array>
 #include <optional>
 #include <vector>
@@ -24,5 +24,9 @@ struct IdPoint {
 /// Whether two triangles that share no vertex intersect, or two that do share one meet
 /// elsewhere (CGAL's polygon mesh processing, exact predicates).
 [[nodiscard]] bool self_intersects(const Mesh& mesh);
+
+/// Whether two closed meshes meet: a face of one intersects a face of the other, or one
+/// encloses the other (CGAL's polygon mesh processing, exact predicates).
+[[nodiscard]] bool meshes_intersect(const Mesh& a, const Mesh& b);
 
 }  // namespace mechfab::cgal

@@ -397,6 +397,8 @@ int mesh_components(const Mesh& mesh) {
 
 bool mesh_self_intersects(const Mesh& mesh) { return cgal::self_intersects(mesh); }
 
+bool meshes_intersect(const Mesh& a, const Mesh& b) { return cgal::meshes_intersect(a, b); }
+
 Mesh posed(const Mesh& mesh, const Pose2& pose) {
   Mesh out = mesh;
   for (Vec3& v : out.vertices) {

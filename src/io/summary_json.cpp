@@ -201,6 +201,8 @@ std::string summary_to_json(const BuildReport& report) {
     ve["hinges"] = std::move(hinges);
     ve["bodies_in_pieces"] = v->bodies_in_pieces;
     ve["unheld_axles"] = v->unheld_axles;
+    ve["mesh_check_frames"] = v->mesh_check_frames;
+    ve["mesh_check_disagreements"] = v->mesh_check_disagreements;
     ve["max_hinge_drift_mm"] = v->max_hinge_drift_mm;
     ordered bodies = ordered::array();  // the bodies of several parts, and any in pieces
     for (const BodyCheck& b : v->bodies) {

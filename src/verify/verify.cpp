@@ -16,6 +16,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -178,6 +179,7 @@ struct Body {
   NodeId node = 0;
   std::int64_t scene_body = -1;  // Algodoo body (rigid partners share it); -1 chassis
   const std::vector<Slab>* slabs = nullptr;
+  const Mesh* mesh = nullptr;    // its final mesh, in its own frame
   std::vector<Pose2> poses;      // per frame; one entry for the chassis (identity)
   std::vector<Rigid> rigid;      // the same, rotations evaluated
   double radius = 0.0;           // farthest material point from the frame origin
@@ -234,6 +236,7 @@ class Verifier {
     bodies();
     hinge_anchors();
     clearances();
+    mesh_check();
     contacts();
     hinges();
     bodies_whole();
@@ -266,6 +269,7 @@ class Verifier {
       auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == p.node; });
       b.scene_body = g == scene_.geoms.end() ? -2 : g->body;
       b.slabs = &p.slabs;
+      b.mesh = &p.mesh;
       for (const Frame& f : traj_.frames) {
         Pose2 q = f.poses[at.at(p.node)];
         q.x_m *= k;
@@ -282,6 +286,7 @@ class Verifier {
       Body b;
       b.node = kChassisNode;
       b.slabs = &chassis_->slabs;
+      b.mesh = &chassis_->mesh;
       b.poses = {Pose2{}};
       b.rigid = {rigid(Pose2{})};
       b.radius = radius_of(chassis_->slabs);
@@ -325,6 +330,66 @@ class Verifier {
     }
   }
 
+  // Parts joined by one hinge turn about its axle in print: the simulation's joint error
+  // (the anchors drifting apart under load) is taken out of their relative pose. The
+  // anchors in `fixed`'s and `moving`'s frames, when they are so joined.
+  std::optional<std::pair<Vec2, Vec2>> pin(const Body& fixed, const Body& moving) const {
+    const auto hinge = hinge_anchors_.find({std::min(fixed.node, moving.node), std::max(fixed.node, moving.node)});
+    if (hinge == hinge_anchors_.end() || hinge->second.size() != 1) return std::nullopt;
+    const auto& [lo, hi] = hinge->second.front();
+    return fixed.node < moving.node ? std::pair{lo, hi} : std::pair{hi, lo};
+  }
+  // Where `moving`'s frame lies in `fixed`'s at frame f, pinned at their hinge if any.
+  static Rigid relative_at(const Body& fixed, const Body& moving, const std::optional<std::pair<Vec2, Vec2>>& pinned,
+                           std::size_t f) {
+    Rigid r = relative(fixed.motion_at(f), moving.motion_at(f));
+    if (pinned) {
+      const Vec2 q = r(pinned->second);
+      r.x += pinned->first.x - q.x;
+      r.y += pinned->first.y - q.y;
+    }
+    return r;
+  }
+
+  // The independent check: the real meshes placed in 3D at the frame where each pair came
+  // closest (the closest `kMeshPairs` pairs and every collision), intersected exactly (CGAL).
+  // They meet exactly when the slab replay found a collision there; anything else is a
+  // disagreement between the two checks.
+  void mesh_check() {
+    constexpr std::size_t kMeshPairs = 16;
+    std::vector<const PairClearance*> closest, sample;
+    for (const PairClearance& p : v_.pairs) closest.push_back(&p);
+    std::sort(closest.begin(), closest.end(), [](const PairClearance* x, const PairClearance* y) {
+      return std::tie(x->min_mm, x->a, x->b) < std::tie(y->min_mm, y->a, y->b);
+    });
+    for (std::size_t k = 0; k < closest.size(); ++k)
+      if (k < kMeshPairs || closest[k]->collision) sample.push_back(closest[k]);
+    std::vector<int> meets(sample.size(), -1);
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < sample.size();) {
+        const Body *a = body(sample[k]->a), *b = body(sample[k]->b);
+        if (!a || !b || !a->mesh || !b->mesh) continue;
+        const Rigid r = relative_at(*a, *b, pin(*a, *b), static_cast<std::size_t>(sample[k]->frame));
+        meets[k] = meshes_intersect(*a->mesh, posed(*b->mesh, Pose2{r.x, r.y, r.angle})) ? 1 : 0;
+      }
+    };
+    std::thread helper(work);
+    work();
+    helper.join();
+    for (std::size_t k = 0; k < sample.size(); ++k) {
+      if (meets[k] < 0) continue;
+      ++v_.mesh_check_frames;
+      const PairClearance& p = *sample[k];
+      if ((meets[k] == 1) == p.collision) continue;
+      ++v_.mesh_check_disagreements;
+      v_.failures.push_back(fmt::format(
+          "the exact mesh check disagrees with the slab replay on {} and {} at frame {}: the meshes {}, the slabs are {}",
+          node_name(p.a), node_name(p.b), p.frame, meets[k] == 1 ? "meet" : "do not meet",
+          p.collision ? "in collision" : fmt::format("{:.3f} mm apart", p.min_mm)));
+    }
+  }
+
   bool must_not_touch(const Body& a, const Body& b) const {
     return !(a.scene_body > 0 && a.scene_body == b.scene_body);  // rigid partners are fused
   }
@@ -363,25 +428,8 @@ class Verifier {
     for (const Loop& l : rb)
       for (const Vec2& p : l) rb_max = std::max(rb_max, std::hypot(p.x, p.y));
     const std::size_t n = traj_.frames.size();
-    // Parts joined by one hinge turn about its axle in print: the simulation's joint error
-    // (the anchors drifting apart under load) is taken out of their relative pose.
-    const auto hinge = hinge_anchors_.find({std::min(fixed.node, moving.node), std::max(fixed.node, moving.node)});
-    const bool pinned = hinge != hinge_anchors_.end() && hinge->second.size() == 1;
-    Vec2 at_fixed, at_moving;
-    if (pinned) {
-      const bool fixed_first = fixed.node < moving.node;
-      at_fixed = fixed_first ? hinge->second.front().first : hinge->second.front().second;
-      at_moving = fixed_first ? hinge->second.front().second : hinge->second.front().first;
-    }
-    auto rel_at = [&](std::size_t f) {
-      Rigid r = relative(fixed.motion_at(f), moving.motion_at(f));
-      if (pinned) {
-        const Vec2 q = r(at_moving);
-        r.x += at_fixed.x - q.x;
-        r.y += at_fixed.y - q.y;
-      }
-      return r;
-    };
+    const auto pinned = pin(fixed, moving);
+    auto rel_at = [&](std::size_t f) { return relative_at(fixed, moving, pinned, f); };
     double best = report_cap;
     std::size_t f = 0;
     std::vector<EdgeGrid::NearEdge> near;

@@ -102,7 +102,8 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   // The contract keys stay; the checks of issue 13 add theirs.
   for (const char* key : {"ok", "collisions", "lost_contacts", "bad_hinges", "min_clearance_mm", "min_depth_gap_mm",
                           "footprint_mm", "fits_bed", "pairs", "contacts", "hinges", "failures", "clearance_deficits",
-                          "bodies_in_pieces", "max_hinge_drift_mm", "unheld_axles"})
+                          "bodies_in_pieces", "max_hinge_drift_mm", "unheld_axles", "mesh_check_frames",
+                          "mesh_check_disagreements"})
     EXPECT_TRUE(summary.at("verification").contains(key)) << key;
   EXPECT_EQ(summary.at("verification").at("clearance_deficits"), 0);
   EXPECT_EQ(summary.at("verification").at("bodies_in_pieces"), 0);

@@ -49,6 +49,8 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
   EXPECT_EQ(v.bodies_in_pieces, 0);
   EXPECT_EQ(v.unheld_axles, 0);
   for (const HingeCheck& h : v.hinges) EXPECT_TRUE(h.held) << node_name(h.other) << " on " << node_name(h.owner);
+  EXPECT_GT(v.mesh_check_frames, 0);
+  EXPECT_EQ(v.mesh_check_disagreements, 0);
   for (const BodyCheck& body : v.bodies) EXPECT_EQ(body.pieces, 1) << node_name(body.parts.front());
   int frames = 0;
   for (const PairClearance& p : v.pairs) frames += p.frames_checked;
@@ -102,6 +104,61 @@ TEST(Verify, CatchesASolidWhoseCarvingWasRemoved) {
   bool said = false;
   for (const std::string& f : v.failures) said = said || (f.find("P5 and P6 collide") != std::string::npos);
   EXPECT_TRUE(said);
+}
+
+// The crank's mesh remade from its uncarved slabs: the exact mesh check (CGAL) finds the
+// meshes meeting where the slab replay found the collision, so the two agree.
+TEST(Verify, TheMeshCheckAgreesOnACollision) {
+  auto b = build("three-leg.phn");
+  const auto& s = test::example("three-leg.phn");
+  const Geom& g = *std::find_if(s.scene.geoms.begin(), s.scene.geoms.end(), [](const Geom& x) { return x.id == 5; });
+  Region outline;
+  for (const Loop& l : local_outline(g, 96)) {
+    Loop m;
+    for (const Vec2& p : l) m.push_back({p.x * b->options.geometry.scale_mm_per_m, p.y * b->options.geometry.scale_mm_per_m});
+    outline.push_back(m);
+  }
+  PartSolid& crank = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [](const PartSolid& p) { return p.node == 5; });
+  for (Slab& sl : crank.slabs)
+    if (sl.bottom == sl.top) sl.bottom = sl.top = outline;
+  auto mesh = mesh_stack(crank.slabs);
+  ASSERT_TRUE(mesh);
+  crank.mesh = std::move(*mesh);
+  const Verification v = verified("three-leg.phn", *b);
+  EXPECT_GT(v.collisions, 0);
+  EXPECT_GT(v.mesh_check_frames, 0);
+  EXPECT_EQ(v.mesh_check_disagreements, 0) << (v.failures.empty() ? "" : v.failures.back());
+}
+
+// A mesh that is not the one the slabs describe (a leg's mesh swapped for the crank's,
+// placed where the crank is at the pair's closest frame) is caught as a disagreement.
+TEST(Verify, TheMeshCheckCatchesAMeshTheSlabsDoNotDescribe) {
+  auto b = build("three-leg.phn");
+  const Verification clean = verified("three-leg.phn", *b);
+  ASSERT_TRUE(clean.ok());
+  EXPECT_GT(clean.mesh_check_frames, 0);
+  EXPECT_EQ(clean.mesh_check_disagreements, 0);
+  const auto& s = test::example("three-leg.phn");
+  const auto pair = std::find_if(clean.pairs.begin(), clean.pairs.end(), [](const PairClearance& p) {
+    return (p.a == 5 || p.b == 5) && p.a != kChassisNode && p.b != kChassisNode;
+  });
+  ASSERT_NE(pair, clean.pairs.end());
+  const NodeId other = pair->a == 5 ? pair->b : pair->a;
+  const double k = b->options.geometry.scale_mm_per_m;
+  auto pose_mm = [&](NodeId n) {
+    const auto at = std::find(s.trajectory.geoms.begin(), s.trajectory.geoms.end(), n) - s.trajectory.geoms.begin();
+    Pose2 q = s.trajectory.frames[static_cast<std::size_t>(pair->frame)].poses[static_cast<std::size_t>(at)];
+    return Pose2{q.x_m * k, q.y_m * k, q.angle_rad};
+  };
+  PartSolid& crank = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [](const PartSolid& p) { return p.node == 5; });
+  PartSolid& leg = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [&](const PartSolid& p) { return p.node == other; });
+  leg.mesh = posed(crank.mesh, compose(inverse(pose_mm(other)), pose_mm(5)));
+  const Verification v = verified("three-leg.phn", *b);
+  EXPECT_GE(v.mesh_check_disagreements, 1);
+  EXPECT_FALSE(v.ok());
+  EXPECT_TRUE(std::any_of(v.failures.begin(), v.failures.end(), [](const std::string& f) {
+    return f.find("the exact mesh check disagrees with the slab replay") != std::string::npos;
+  }));
 }
 
 // Grow the crank of three-leg by 0.2 mm where it is a prism: nothing collides, but the crank
