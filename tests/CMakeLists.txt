@@ -34,6 +34,7 @@ add_executable(mechfab_scene_tests
   unit/chassis/chassis_test.cpp
   unit/verify/verify_test.cpp
   unit/pipeline/deadline_test.cpp
+  unit/io/stage_io_test.cpp
 )
 target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_scene_tests)

@@ -1,6 +1,8 @@
 #pragma once
 /// Deterministic dumps of stage outputs (JSON, SVG) written by `build`.
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
@@ -24,6 +26,15 @@ namespace mechfab {
 
 /// `layout.json` (mechfab.layout/1): intervals, every rule with its provenance, solver status.
 [[nodiscard]] std::string layout_to_json(const Orientation& orientation, const Layout& layout);
+
+/// Readers of the JSON dumps above: `X_from_json(X_to_json(x))` gives back x as dumped (a
+/// dump of what is read is byte-identical to the text). BadInput (with the key) when the
+/// text is not such a dump.
+[[nodiscard]] Result<Trajectory> trajectory_from_json(std::string_view text);
+[[nodiscard]] Result<Observations> observations_from_json(std::string_view text);
+/// The layout dump holds the orientation's rules and restarts (not its free-choice marks)
+/// and the layout; the orientation's nodes are the intervals' nodes.
+[[nodiscard]] Result<std::pair<Orientation, Layout>> layout_from_json(std::string_view text);
 
 /// `depth.svg`: each part's interval as a bar over the levels.
 [[nodiscard]] std::string depth_to_svg(const Orientation& orientation, const Layout& layout, const Scene& scene);

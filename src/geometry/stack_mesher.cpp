@@ -340,7 +340,7 @@ bool is_closed_manifold_as_float32(const Mesh& mesh) {
     const Vec3& v = mesh.vertices[k];
     const std::array<float, 3> key{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
     auto [it, fresh] = index.try_emplace(key, static_cast<int>(f.vertices.size()));
-    if (fresh) f.vertices.push_back({key[0], key[1], key[2]});
+    if (fresh) f.vertices.push_back({static_cast<double>(key[0]), static_cast<double>(key[1]), static_cast<double>(key[2])});
     remap[k] = it->second;
   }
   f.triangles.reserve(mesh.triangles.size());

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab/stage_io.hpp"
+#include "node_names.hpp"
 
 namespace mechfab {
 namespace {
@@ -21,7 +22,53 @@ std::string_view kind_name(RuleKind k) {
   return "?";
 }
 
+using io::node_of;
+
+Rule rule_of(const nlohmann::json& j) {
+  Rule r;
+  const std::string kind = j.at("kind");
+  bool known = false;
+  for (const RuleKind k : {RuleKind::Include, RuleKind::LayerOverlap, RuleKind::LayerHinge, RuleKind::Interact, RuleKind::SameSide})
+    if (kind_name(k) == kind) r.kind = k, known = true;
+  if (!known) throw std::invalid_argument("rule kind " + kind);
+  r.a = node_of(j.at("a"));
+  r.b = node_of(j.at("b"));
+  if (r.kind == RuleKind::SameSide) r.pivot = node_of(j.at("pivot"));
+  r.reason = j.at("reason");
+  return r;
+}
+
 }  // namespace
+
+Result<std::pair<Orientation, Layout>> layout_from_json(std::string_view text) {
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(text);
+    if (doc.at("schema") != "mechfab.layout/1") return make_error(ErrorCode::BadInput, "layout: not mechfab.layout/1");
+    Orientation o;
+    Layout l;
+    const std::string status = doc.at("status");
+    bool known = false;
+    for (const LayoutStatus s : {LayoutStatus::Optimal, LayoutStatus::Feasible, LayoutStatus::Infeasible})
+      if (to_string(s) == status) l.status = s, known = true;
+    if (!known) return make_error(ErrorCode::BadInput, "layout: status " + status);
+    l.objective = doc.at("objective");
+    l.bound = doc.at("bound");
+    l.components = doc.at("components");
+    l.solve_ms = doc.at("solve_ms");
+    o.restarts = doc.at("orientation_restarts");
+    for (const auto& [name, iv] : doc.at("intervals").items()) {
+      const NodeId n = node_of(nlohmann::json(name));
+      l.intervals[n] = {iv.at(0), iv.at(1)};
+      o.nodes.push_back(n);
+    }
+    std::sort(o.nodes.begin(), o.nodes.end());
+    for (const auto& r : doc.at("rules")) o.rules.push_back(rule_of(r));
+    for (const auto& r : doc.at("conflict")) l.conflict.push_back(rule_of(r));
+    return std::pair{std::move(o), std::move(l)};
+  } catch (const std::exception& e) {  // nlohmann's, or a name that is not a node's
+    return make_error(ErrorCode::BadInput, std::string("layout: ") + e.what());
+  }
+}
 
 std::string layout_to_json(const Orientation& o, const Layout& l) {
   using ordered = nlohmann::ordered_json;

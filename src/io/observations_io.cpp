@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab/stage_io.hpp"
+#include "node_names.hpp"
 
 namespace mechfab {
 namespace {
@@ -59,6 +60,52 @@ std::string observations_to_json(const Observations& o, const Scene&) {
   doc["free_assemblies"] = std::move(fa);
   doc["invariant_violations"] = o.invariant_violations;
   return doc.dump(2) + "\n";
+}
+
+namespace {
+
+using io::node_of;
+
+std::vector<NodeId> nodes_of(const nlohmann::json& j) {
+  std::vector<NodeId> out;
+  for (const auto& n : j) out.push_back(node_of(n));
+  return out;
+}
+
+std::vector<NodePair> pairs_of(const nlohmann::json& j) {
+  std::vector<NodePair> out;
+  for (const auto& p : j) out.push_back({node_of(p.at("a")), node_of(p.at("b")), p.at("first_frame")});
+  return out;
+}
+
+}  // namespace
+
+Result<Observations> observations_from_json(std::string_view text) {
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(text);
+    if (doc.at("schema") != "mechfab.observations/1")
+      return make_error(ErrorCode::BadInput, "observations: not mechfab.observations/1");
+    Observations o;
+    o.parts = nodes_of(doc.at("parts"));
+    o.joints = pairs_of(doc.at("joints"));
+    o.overlaps = pairs_of(doc.at("overlaps"));
+    o.contacts = pairs_of(doc.at("contacts"));
+    o.near_passes = pairs_of(doc.at("near_passes"));
+    for (const auto& e : doc.at("erasures")) o.erasures.push_back({node_of(e.at("eraser")), node_of(e.at("erased"))});
+    for (const auto& c : doc.at("cumulative_erasures"))
+      o.cumulative_erasures.push_back({nodes_of(c.at("erasers")), node_of(c.at("erased"))});
+    for (const auto& d : doc.at("detachments"))
+      o.detachments.push_back({node_of(d.at("detacher")), node_of(d.at("a")), node_of(d.at("b")), d.at("axle"),
+                               d.at("first_frame")});
+    for (const auto& a : doc.at("axles"))
+      o.axles.push_back({{a.at("rest_m").at(0), a.at("rest_m").at(1)}, a.at("joints").get<std::vector<int>>(),
+                         nodes_of(a.at("parts")), a.at("fixed")});
+    for (const auto& f : doc.at("free_assemblies")) o.free_assemblies.push_back(nodes_of(f));
+    o.invariant_violations = doc.at("invariant_violations").get<std::vector<std::string>>();
+    return o;
+  } catch (const std::exception& e) {  // nlohmann's, or a name that is not a node's
+    return make_error(ErrorCode::BadInput, std::string("observations: ") + e.what());
+  }
 }
 
 std::string graph_to_svg(const Observations& o, const Scene& scene, const Orientation* orientation) {

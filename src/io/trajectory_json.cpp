@@ -54,4 +54,39 @@ std::string trajectory_to_json(const Trajectory& t) {
   return out;
 }
 
+Result<Trajectory> trajectory_from_json(std::string_view text) {
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(text);
+    if (doc.at("schema") != "mechfab.trajectory/1") return make_error(ErrorCode::BadInput, "trajectory: not mechfab.trajectory/1");
+    Trajectory t;
+    t.geoms = doc.at("geoms").get<std::vector<GeomId>>();
+    for (const auto& j : doc.at("joints")) {
+      const std::string kind = j.at("kind");
+      if (kind != "hinge" && kind != "fixjoint") return make_error(ErrorCode::BadInput, "trajectory: joint kind " + kind);
+      t.joints.push_back({kind == "hinge" ? TrajectoryJoint::Kind::Hinge : TrajectoryJoint::Kind::Fixed, j.at("index"),
+                          j.at("geom0"), j.at("geom1"), j.at("background")});
+    }
+    t.duration_s = doc.at("duration_s");
+    t.period_found = doc.at("period_found");
+    t.period_start_s = doc.at("period_start_s");
+    t.stop_reason = doc.at("stop_reason");
+    t.max_relative_step_m = doc.at("max_relative_step_m");
+    t.moved = doc.at("moved");
+    for (const auto& f : doc.at("frames")) {
+      Frame fr;
+      fr.time_s = f.at("t");
+      for (const auto& p : f.at("poses")) fr.poses.push_back({p.at(0), p.at(1), p.at(2)});
+      if (fr.poses.size() != t.geoms.size()) return make_error(ErrorCode::BadInput, "trajectory: a frame's poses do not match the geoms");
+      for (const auto& c : f.at("contacts")) fr.contacts.push_back({c.at(0), c.at(1)});
+      for (const auto& l : f.at("loads"))
+        fr.loads.push_back({l.at("joint"), {l.at("force_n").at(0), l.at("force_n").at(1)},
+                            {l.at("point_m").at(0), l.at("point_m").at(1)}});
+      t.frames.push_back(std::move(fr));
+    }
+    return t;
+  } catch (const nlohmann::json::exception& e) {
+    return make_error(ErrorCode::BadInput, std::string("trajectory: ") + e.what());
+  }
+}
+
 }  // namespace mechfab
