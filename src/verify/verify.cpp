@@ -774,35 +774,14 @@ class Verifier {
     };
     for (const auto& [body, parts] : groups) {
       std::vector<Piece> pieces;
-      std::vector<std::pair<std::size_t, std::size_t>> slab_of;  // (part index, slab index) per piece
       for (std::size_t i = 0; i < parts.size(); ++i)
         for (std::size_t k = 0; k < parts[i]->slabs.size(); ++k) {
           const Slab& s = parts[i]->slabs[k];
-          // Pieces by the bottom's loops; the top has the same loops, moved.
-          std::vector<std::vector<std::size_t>> loops;
-          for (std::size_t l = 0; l < s.bottom.size(); ++l)
-            if (region_area({s.bottom[l]}) > 0.0) loops.push_back({l});
-          for (std::size_t l = 0; l < s.bottom.size(); ++l) {
-            if (region_area({s.bottom[l]}) > 0.0) continue;
-            std::vector<std::size_t>* owner = nullptr;
-            double best = 1e300;
-            for (auto& o : loops) {
-              const double a = region_area({s.bottom[o.front()]});
-              if (a < best && inside_region(s.bottom[l].front(), {s.bottom[o.front()]})) best = a, owner = &o;
-            }
-            if (owner) owner->push_back(l);
-          }
-          for (const auto& o : loops) {
-            Piece pc{parts[i]->node, s.z0_mm, s.z1_mm, {}, {}};
-            for (const std::size_t l : o) {
-              pc.bottom.push_back(s.bottom[l]);
-              pc.top.push_back(s.top[l]);
-            }
-            pc.bottom = transformed(pc.bottom, parts[i]->rest_mm);
-            pc.top = transformed(pc.top, parts[i]->rest_mm);
-            pieces.push_back(std::move(pc));
-            slab_of.push_back({i, k});
-          }
+          // A ruled slab's top has the bottom's loops, moved: the same pieces, in the same order.
+          const std::vector<Region> bottoms = region_pieces(s.bottom), tops = region_pieces(s.top);
+          for (std::size_t q = 0; q < bottoms.size(); ++q)
+            pieces.push_back({parts[i]->node, s.z0_mm, s.z1_mm, transformed(bottoms[q], parts[i]->rest_mm),
+                              transformed(q < tops.size() ? tops[q] : bottoms[q], parts[i]->rest_mm)});
         }
       std::vector<std::size_t> root(pieces.size());
       for (std::size_t k = 0; k < root.size(); ++k) root[k] = k;

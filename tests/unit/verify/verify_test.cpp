@@ -27,6 +27,18 @@ Verification verified(const std::string& name, const Built& b) {
   return *v;
 }
 
+// A part's outline as drawn (part frame, mm): what it would be without any carving.
+Region uncarved(const Scene& scene, GeomId id, double scale_mm_per_m) {
+  const Geom& g = *std::find_if(scene.geoms.begin(), scene.geoms.end(), [&](const Geom& x) { return x.id == id; });
+  Region outline;
+  for (const Loop& l : local_outline(g, 96)) {
+    Loop m;
+    for (const Vec2& p : l) m.push_back({p.x * scale_mm_per_m, p.y * scale_mm_per_m});
+    outline.push_back(m);
+  }
+  return outline;
+}
+
 class Verified : public ::testing::TestWithParam<const char*> {};
 
 // Every buildable example (four-bars.phn is refused by the layout, see the CLI tests).
@@ -67,13 +79,7 @@ INSTANTIATE_TEST_SUITE_P(Examples, Verified,
 TEST(Verify, CatchesASolidWhoseCarvingWasRemoved) {
   auto b = build("three-leg.phn");
   const auto& s = test::example("three-leg.phn");
-  const Geom& g = *std::find_if(s.scene.geoms.begin(), s.scene.geoms.end(), [](const Geom& x) { return x.id == 5; });
-  Region outline;
-  for (const Loop& l : local_outline(g, 96)) {
-    Loop m;
-    for (const Vec2& p : l) m.push_back({p.x * b->options.geometry.scale_mm_per_m, p.y * b->options.geometry.scale_mm_per_m});
-    outline.push_back(m);
-  }
+  const Region outline = uncarved(s.scene, 5, b->options.geometry.scale_mm_per_m);
   PartSolid* crank = nullptr;
   const PartSolid* leg = nullptr;
   for (PartSolid& p : b->geometry.parts) {
@@ -111,13 +117,7 @@ TEST(Verify, CatchesASolidWhoseCarvingWasRemoved) {
 TEST(Verify, TheMeshCheckAgreesOnACollision) {
   auto b = build("three-leg.phn");
   const auto& s = test::example("three-leg.phn");
-  const Geom& g = *std::find_if(s.scene.geoms.begin(), s.scene.geoms.end(), [](const Geom& x) { return x.id == 5; });
-  Region outline;
-  for (const Loop& l : local_outline(g, 96)) {
-    Loop m;
-    for (const Vec2& p : l) m.push_back({p.x * b->options.geometry.scale_mm_per_m, p.y * b->options.geometry.scale_mm_per_m});
-    outline.push_back(m);
-  }
+  const Region outline = uncarved(s.scene, 5, b->options.geometry.scale_mm_per_m);
   PartSolid& crank = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(), [](const PartSolid& p) { return p.node == 5; });
   for (Slab& sl : crank.slabs)
     if (sl.bottom == sl.top) sl.bottom = sl.top = outline;
