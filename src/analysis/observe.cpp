@@ -259,7 +259,6 @@ class Analysis {
           // Parts that push each other but pass closer than the clearance where they do not
           // touch: in contact for the layout and the geometry (added to C below).
           if (rest_only || near_found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
-          if (ga.body != 0 && ga.body == gb.body) continue;  // one rigid body: fused, not apart
           if (auto r = in_time("near passes", p); !r) return r;
           for (std::size_t f = 0; f < traj_.frames.size(); ++f)
             if (passes_near(f, A, B)) {
@@ -270,7 +269,7 @@ class Analysis {
         }
         if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
         if (auto r = in_time("overlaps", p); !r) return r;
-        const bool near_known = near_found.contains(key) || (ga.body != 0 && ga.body == gb.body);
+        const bool one_body = ga.body != 0 && ga.body == gb.body;  // fused: never apart
         for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
           if (!near(f, A, B, opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
           const Region ra = transformed(A.local, pose(f, A.geom));
@@ -282,7 +281,7 @@ class Analysis {
             found[key] = static_cast<int>(f);
             break;
           }
-          if (!near_known && !near_found.contains(key) && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
+          if (!one_body && !near_found.contains(key) && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
         }
       }
     }
