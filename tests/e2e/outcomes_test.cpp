@@ -248,7 +248,15 @@ TEST_P(Real, Save) {
   }
   const ordered_json doc = load(real_golden());
   ASSERT_TRUE(doc["saves"].contains(GetParam())) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
-  EXPECT_EQ(doc["saves"][GetParam()], got) << r.err;
+  ordered_json want = doc["saves"][GetParam()];
+  // An outcome that depends on the machine's speed is pinned with the one other outcome it
+  // may end in and the reason (`speed_dependent`), never silently.
+  if (want.contains("speed_dependent")) {
+    const ordered_json other = want["speed_dependent"]["or"];
+    want.erase("speed_dependent");
+    if (got == other) return;
+  }
+  EXPECT_EQ(want, got) << r.err;
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, Real, ::testing::ValuesIn(real_saves()), [](const auto& p) {
