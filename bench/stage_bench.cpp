@@ -152,8 +152,8 @@ int run(int argc, char** argv) {
   std::optional<Trajectory> trajectory;
   if (wanted(Stage::Simulate)) {
     t0 = Clock::now();
-    auto rest = check_rest_pose(scene, summary.scale_mm_per_m);
-    auto t = rest ? simulate(scene, so.simulate, diag) : Result<Trajectory>(std::unexpected(rest.error()));
+    SettledStart start;
+    auto t = simulate_settled(scene, so.simulate, summary.scale_mm_per_m, start, diag);
     const double ms = ms_since(t0);
     if (!t) {
       stages.push_back(stage_json("simulate", ms, "failed: " + t.error().message));

@@ -98,11 +98,28 @@ struct AnalyzeOptions {
 /// "P5" for part 5, "chassis" for the chassis node.
 [[nodiscard]] std::string node_name(NodeId node);
 
-/// BadInput when two outlines that collide with each other interpenetrate at rest by more
-/// than 1 mm² of print (meshing gears drawn into each other): checked before simulating.
-[[nodiscard]] Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m);
+/// Two outlines that push each other but interpenetrate in a pose (gears drawn into each
+/// other): the common region, world coordinates in scene metres, and its area at print scale.
+struct RestOverlap {
+  GeomId a = 0;  ///< a < b
+  GeomId b = 0;
+  double area_mm2 = 0.0;
+  Region region_m;
+};
 
-/// Computes the observation sets. BadInput when parts that collide interpenetrate at rest.
+/// The pairs of outlines that collide with each other and interpenetrate by more than 1 mm²
+/// of print in `poses` (one per geom, scene order; the scene's own when empty). Real saves
+/// have them often: Algodoo pushes such parts apart in its first steps, and so does the
+/// pipeline (simulate's `settle_pairs`) before it records the motion.
+[[nodiscard]] Result<std::vector<RestOverlap>> rest_overlaps(const Scene& scene, double scale_mm_per_m,
+                                                             const std::vector<Pose2>& poses = {});
+
+/// The refusal (NotFabricable) for overlaps at rest, naming the geoms in the maker's words;
+/// `settled`: they stayed after the settling phase.
+[[nodiscard]] Error rest_overlap_error(const Scene& scene, const std::vector<RestOverlap>& overlaps, bool settled);
+
+/// Computes the observation sets. NotFabricable when parts that collide interpenetrate in
+/// the trajectory's first frame.
 [[nodiscard]] Result<Observations> observe(const Scene& scene, const Trajectory& trajectory,
                                            const AnalyzeOptions& options, Diagnostics& diagnostics);
 

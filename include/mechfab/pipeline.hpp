@@ -128,6 +128,10 @@ struct BuildReport {
   std::vector<StageReport> stages;
   std::vector<std::string> outputs;   ///< files written, relative to the output folder
   std::optional<Error> not_fabricable;  ///< set when the scene cannot be fabricated (exit 3)
+  /// Colliding outlines that interpenetrated at rest and were settled apart before the
+  /// motion (the trajectory's `settled` says how far), or that stayed (then `not_fabricable`).
+  std::vector<RestOverlap> rest_overlaps;
+  bool rest_overlaps_stay = false;
   std::optional<Trajectory> trajectory;      ///< simulate
   std::optional<Observations> observations;  ///< analyze
   std::optional<Orientation> orientation;    ///< layout (graph orientation)
@@ -147,6 +151,21 @@ struct BuildReport {
   double total_ms = 0.0;
   double export_ms = 0.0;
 };
+
+/// What the settling phase found: the colliding outlines that interpenetrated at rest, and
+/// whether they stayed so after settling (then the simulation is refused).
+struct SettledStart {
+  std::vector<RestOverlap> overlaps;
+  bool stay = false;
+};
+
+/// The simulate stage as the build runs it: outlines that push each other but overlap at
+/// rest (rest_overlaps) are settled apart first, and the motion starts from the settled poses,
+/// with a warning naming them and how far each geom moved. Overlaps that stay are
+/// NotFabricable (rest_overlap_error); `start` says which, in either case.
+[[nodiscard]] Result<Trajectory> simulate_settled(const Scene& scene, const SimulateOptions& options,
+                                                  double scale_mm_per_m, SettledStart& start,
+                                                  Diagnostics& diagnostics);
 
 /// Runs the stages and writes `out_dir/summary.json` and each stage's outputs, every file
 /// under a temporary name renamed when complete. Bad input: an error and no file at all.

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mechfab/deadline.hpp"
@@ -27,6 +28,19 @@ struct SimulateOptions {
   std::size_t max_frames = 60000;
   /// The build's deadline (`--time-limit-s`), checked every physics step: TimeLimit once passed.
   Deadline deadline;
+  /// Geom pairs that push each other but interpenetrate at rest (observations'
+  /// `rest_overlaps`). When any is given, the scene settles first, as Algodoo does in its
+  /// first steps: gravity and motors off, velocities zeroed every step, Box2D pushes the
+  /// pairs apart. The motion is recorded from the settled poses.
+  std::vector<std::pair<GeomId, GeomId>> settle_pairs;
+  double settle_max_s = 2.0;  ///< the settling phase ends here at the latest
+};
+
+/// How far the settling phase moved one geom (its farthest outline point), scene metres.
+struct SettleMove {
+  GeomId geom = 0;
+  double moved_m = 0.0;
+  friend bool operator==(const SettleMove&, const SettleMove&) = default;
 };
 
 /// A touching contact between two geoms in one frame.
@@ -70,6 +84,10 @@ struct Trajectory {
   double max_relative_step_m = 0.0;       ///< largest relative motion between consecutive frames
   bool moved = false;                     ///< some part moved more than `sample_m`
   std::string stop_reason;                ///< "period", "max_time", "at_rest" or "max_frames"
+  /// The settling phase before frame 0 (SimulateOptions::settle_pairs): its length and the
+  /// geoms it moved by more than 1 µm of print, farthest first. Empty when it did not settle.
+  double settle_s = 0.0;
+  std::vector<SettleMove> settled;
 };
 
 /// Runs the simulation. Errors: NotFabricable when the simulation explodes (non-finite or

@@ -56,16 +56,20 @@ class Analysis {
       : scene_(s), traj_(t), opt_(o), diag_(d) {}
 
   // Colliding outlines that interpenetrate at rest (gears drawn into each other).
-  Result<void> rest_only() {
+  Result<std::vector<RestOverlap>> rest_only() {
     collect_items();
-    if (auto r = joints_and_axles(); !r) return r;
-    return overlaps_and_rest_check(/*rest_only=*/true);
+    if (auto r = joints_and_axles(); !r) return std::unexpected(r.error());
+    if (auto r = overlaps_and_rest_check(/*rest_only=*/true); !r) return std::unexpected(r.error());
+    return std::move(rest_overlaps_);
   }
 
   Result<Observations> run() {
     collect_items();
     if (auto r = joints_and_axles(); !r) return std::unexpected(r.error());
     if (auto r = overlaps_and_rest_check(); !r) return std::unexpected(r.error());
+    // The pipeline settles such overlaps before simulating (simulate's settle_pairs) and
+    // refuses those that stay; a trajectory from elsewhere that still has one is refused here.
+    if (!rest_overlaps_.empty()) return std::unexpected(rest_overlap_error(scene_, rest_overlaps_, true));
     contacts();
     if (auto r = erasures(); !r) return std::unexpected(r.error());
     if (auto r = detachments(); !r) return std::unexpected(r.error());
@@ -247,15 +251,13 @@ class Analysis {
           collide_nodes_.insert(key);
           // Colliding outlines cannot overlap in the simulation; overlapping at rest is bad input.
           if (!near(0, A, B)) continue;
-          const double area = region_area(intersection(transformed(A.local, pose(0, A.geom)),
-                                                       transformed(B.local, pose(0, B.geom))));
-          if (area > rest_tol)
-            return make_error(ErrorCode::BadInput,
-                              fmt::format("geoms {} and {} collide with each other but overlap at rest ({:.3g} mm² at "
-                                          "print scale): parts that push each other, such as meshing gears, must not "
-                                          "interpenetrate in the design",
-                                          ga.id, gb.id, area * opt_.scale_mm_per_m * opt_.scale_mm_per_m),
-                              ga.location);
+          Region common = intersection(transformed(A.local, pose(0, A.geom)), transformed(B.local, pose(0, B.geom)));
+          const double area = region_area(common);
+          if (area > rest_tol) {
+            rest_overlaps_.push_back({std::min(ga.id, gb.id), std::max(ga.id, gb.id),
+                                      area * opt_.scale_mm_per_m * opt_.scale_mm_per_m, std::move(common)});
+            continue;
+          }
           // Parts that push each other but pass closer than the clearance where they do not
           // touch: in contact for the layout and the geometry (added to C below).
           if (rest_only || near_found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
@@ -510,6 +512,7 @@ class Analysis {
   std::map<std::size_t, Region> grown_;                 // per geom: its footprint grown by the clearance
   std::set<std::pair<NodeId, NodeId>> collide_nodes_;   // node pairs with geoms that push each other
   std::map<std::pair<NodeId, NodeId>, int> near_contacts_;  // of those, pairs that only pass near
+  std::vector<RestOverlap> rest_overlaps_;                  // colliding outlines interpenetrating in frame 0
   Observations out_;
 };
 
@@ -517,12 +520,16 @@ class Analysis {
 
 std::string node_name(NodeId node) { return node == kChassisNode ? "chassis" : fmt::format("P{}", node); }
 
-Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m) {
+Result<std::vector<RestOverlap>> rest_overlaps(const Scene& scene, double scale_mm_per_m,
+                                               const std::vector<Pose2>& poses) {
+  if (!poses.empty() && poses.size() != scene.geoms.size())
+    return make_error(ErrorCode::Internal, "rest_overlaps: one pose per geom is needed");
   Trajectory rest;
   Frame f;
-  for (const Geom& g : scene.geoms) {
+  for (std::size_t i = 0; i < scene.geoms.size(); ++i) {
+    const Geom& g = scene.geoms[i];
     rest.geoms.push_back(g.id);
-    f.poses.push_back({g.pos_m.x, g.pos_m.y, g.angle_rad});
+    f.poses.push_back(poses.empty() ? Pose2{g.pos_m.x, g.pos_m.y, g.angle_rad} : poses[i]);
   }
   rest.frames.push_back(std::move(f));
   for (std::size_t k = 0; k < scene.hinges.size(); ++k)
@@ -533,6 +540,23 @@ Result<void> check_rest_pose(const Scene& scene, double scale_mm_per_m) {
   o.scale_mm_per_m = scale_mm_per_m;
   Diagnostics ignored;
   return Analysis(scene, rest, o, ignored).rest_only();
+}
+
+Error rest_overlap_error(const Scene& scene, const std::vector<RestOverlap>& overlaps, bool settled) {
+  std::string pairs;
+  for (std::size_t k = 0; k < overlaps.size() && k < 5; ++k)
+    pairs += fmt::format("{}geoms {} and {} ({:.3g} mm²)", k ? (k + 1 == overlaps.size() ? " and " : ", ") : "",
+                         overlaps[k].a, overlaps[k].b, overlaps[k].area_mm2);
+  if (overlaps.size() > 5) pairs += fmt::format(" and {} more pair{}", overlaps.size() - 5, overlaps.size() > 6 ? "s" : "");
+  SourceLocation at;
+  for (const Geom& g : scene.geoms)
+    if (!overlaps.empty() && g.id == overlaps.front().a) at = g.location;
+  return Error{ErrorCode::NotFabricable,
+               fmt::format("parts that push each other overlap at rest{}: {} at print scale. Printed, they would "
+                           "be one piece; move them apart in Algodoo (or put them in different collision layers "
+                           "if they are not meant to touch)",
+                           settled ? " and do not come apart when the scene settles" : "", pairs),
+               at};
 }
 
 Result<Observations> observe(const Scene& scene, const Trajectory& trajectory, const AnalyzeOptions& options,

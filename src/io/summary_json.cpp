@@ -65,8 +65,18 @@ std::string summary_to_json(const BuildReport& report) {
     sim["moved"] = t->moved;
     sim["sample_mm"] = report.sample_mm;
     sim["max_relative_step_mm"] = t->max_relative_step_m * report.summary.scale_mm_per_m;
+    sim["settle_s"] = t->settle_s;
+    ordered settled = ordered::array();
+    for (const SettleMove& m : t->settled)
+      settled.push_back(ordered{{"geom", m.geom}, {"moved_mm", m.moved_m * report.summary.scale_mm_per_m}});
+    sim["settled"] = std::move(settled);
     doc["simulation"] = std::move(sim);
   }
+  // Colliding outlines that interpenetrated at rest: settled apart, or staying (exit 3).
+  ordered overlaps = ordered::array();
+  for (const RestOverlap& o : report.rest_overlaps)
+    overlaps.push_back(ordered{{"geoms", ordered::array({o.a, o.b})}, {"area_mm2", o.area_mm2}, {"stays", report.rest_overlaps_stay}});
+  doc["rest_overlaps"] = std::move(overlaps);
   if (const auto& o = report.observations) {
     ordered obs;
     obs["joints"] = o->joints.size();

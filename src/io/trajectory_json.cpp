@@ -25,6 +25,12 @@ std::string trajectory_to_json(const Trajectory& t) {
   doc["stop_reason"] = t.stop_reason;
   doc["max_relative_step_m"] = t.max_relative_step_m;
   doc["moved"] = t.moved;
+  if (!t.settled.empty() || t.settle_s > 0) {  // only scenes that settled: older dumps stay as they were
+    doc["settle_s"] = t.settle_s;
+    ordered settled = ordered::array();
+    for (const SettleMove& m : t.settled) settled.push_back(ordered{{"geom", m.geom}, {"moved_m", m.moved_m}});
+    doc["settled"] = std::move(settled);
+  }
   // The frames are dumped one by one after the rest: one document of every frame would hold
   // each number as a JSON node (1000 parts over 6000 frames: 4 GB for a 500 MB file). The
   // text is the same as the whole document's dump, "frames" being its last key.
@@ -72,6 +78,10 @@ Result<Trajectory> trajectory_from_json(std::string_view text) {
     t.stop_reason = doc.at("stop_reason");
     t.max_relative_step_m = doc.at("max_relative_step_m");
     t.moved = doc.at("moved");
+    if (doc.contains("settle_s")) {
+      t.settle_s = doc.at("settle_s");
+      for (const auto& m : doc.at("settled")) t.settled.push_back({m.at("geom"), m.at("moved_m")});
+    }
     for (const auto& f : doc.at("frames")) {
       Frame fr;
       fr.time_s = f.at("t");

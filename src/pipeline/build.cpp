@@ -184,7 +184,7 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
 namespace {
 
 // The scene at rest as SVG (the fabricated geoms in their colours), mm at print scale.
-std::string scene_svg(const Scene& scene, double scale) {
+std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOverlap>& overlaps, bool stay) {
   Box2 box;
   std::string paths;
   for (const Geom& g : scene.geoms) {
@@ -205,10 +205,61 @@ std::string scene_svg(const Scene& scene, double scale) {
                          "stroke-width=\"0.3\"><title>{}</title></path>\n",
                          d, ch(0), ch(1), ch(2), g.body == 0 ? "background" : node_name(g.id));
   }
+  // Overlaps at rest: red where they stay (the refusal), an orange outline where settled.
+  for (const RestOverlap& o : overlaps) {
+    std::string d;
+    for (const Loop& l : o.region_m) {
+      for (std::size_t i = 0; i < l.size(); ++i) d += fmt::format("{}{:.2f} {:.2f} ", i ? "L" : "M", l[i].x * scale, -l[i].y * scale);
+      d += "Z ";
+    }
+    paths += fmt::format("<path class=\"rest-overlap\" d=\"{}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"0.6\">"
+                         "<title>geoms {} and {} overlap at rest ({:.3g} mm²{})</title></path>\n",
+                         d, stay ? "#e00000" : "none", stay ? "#900000" : "#ff8c00", o.a, o.b, o.area_mm2,
+                         stay ? ", they stay after settling" : ", settled apart before the motion");
+  }
   if (box.empty()) return "";
   return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.2f} {:.2f} {:.2f} {:.2f}\">\n{}</svg>\n",
                      box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, paths);
 }
+
+// The warning for overlaps at rest that the settling phase resolved, in mm of print.
+std::string settled_warning(const std::vector<RestOverlap>& overlaps, const Trajectory& t, double scale) {
+  std::string pairs, moves;
+  for (std::size_t k = 0; k < overlaps.size() && k < 5; ++k)
+    pairs += fmt::format("{}{} and {} ({:.3g} mm²)", k ? ", " : "", overlaps[k].a, overlaps[k].b, overlaps[k].area_mm2);
+  if (overlaps.size() > 5) pairs += fmt::format(" and {} more pair{}", overlaps.size() - 5, overlaps.size() > 6 ? "s" : "");
+  for (std::size_t k = 0; k < t.settled.size() && k < 5; ++k)
+    moves += fmt::format("{}geom {} by {:.2f} mm", k ? ", " : "", t.settled[k].geom, t.settled[k].moved_m * scale);
+  if (t.settled.size() > 5) moves += fmt::format(" and {} more geom{}", t.settled.size() - 5, t.settled.size() > 6 ? "s" : "");
+  return fmt::format("geoms {} push each other but overlap at rest; the scene settled for {:.2f} s first, as Algodoo "
+                     "does, and the motion starts from the settled poses: {}",
+                     pairs, t.settle_s, moves.empty() ? "nothing moved by more than 1 µm" : "moved " + moves);
+}
+
+}  // namespace
+
+Result<Trajectory> simulate_settled(const Scene& scene, const SimulateOptions& options, double scale_mm_per_m,
+                                    SettledStart& start, Diagnostics& diagnostics) {
+  auto overlaps = rest_overlaps(scene, scale_mm_per_m);
+  if (!overlaps) return std::unexpected(overlaps.error());
+  SimulateOptions sim = options;
+  for (const RestOverlap& o : *overlaps) sim.settle_pairs.push_back({o.a, o.b});
+  auto traj = simulate(scene, sim, diagnostics);
+  if (!traj || overlaps->empty()) return traj;
+  // Settled: what is left of the overlaps in the first recorded frame.
+  auto left = rest_overlaps(scene, scale_mm_per_m, traj->frames.front().poses);
+  if (!left) return std::unexpected(left.error());
+  if (!left->empty()) {
+    start.overlaps = std::move(*left);
+    start.stay = true;
+    return std::unexpected(rest_overlap_error(scene, start.overlaps, true));
+  }
+  start.overlaps = std::move(*overlaps);
+  diagnostics.warn("simulate", settled_warning(start.overlaps, *traj, scale_mm_per_m));
+  return traj;
+}
+
+namespace {
 
 // What the report shows: the solids moving through (at most 600 of) the frames.
 ReportData report_data(const BuildReport& report, const std::string& summary) {
@@ -216,7 +267,7 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   d.title = report.input.filename().string();
   d.summary_json = summary;
   const double scale = report.summary.scale_mm_per_m;
-  d.scene_svg = scene_svg(report.scene, scale);
+  d.scene_svg = scene_svg(report.scene, scale, report.rest_overlaps, report.rest_overlaps_stay);
   if (report.observations)
     d.graph_svg = graph_to_svg(*report.observations, report.scene, report.orientation ? &*report.orientation : nullptr);
   if (report.orientation && report.layout) d.depth_svg = depth_to_svg(*report.orientation, *report.layout, report.scene);
@@ -336,10 +387,12 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
 
   if (wanted(Stage::Simulate)) {
     const auto t0 = Clock::now();
-    if (auto r = check_rest_pose(report.scene, scale); !r) return std::unexpected(r.error());
     if (auto e = over("simulate")) return std::unexpected(*e);
     report.sample_mm = options.sample_mm;
-    auto traj = simulate(report.scene, stage.simulate, diagnostics);
+    SettledStart start;
+    auto traj = simulate_settled(report.scene, stage.simulate, scale, start, diagnostics);
+    report.rest_overlaps = std::move(start.overlaps);
+    report.rest_overlaps_stay = start.stay;
     if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
     if (!traj) {
       report.not_fabricable = traj.error();

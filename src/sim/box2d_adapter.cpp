@@ -401,6 +401,7 @@ class Simulation {
     const float inv_dt = static_cast<float>(1.0 / dt);
     const double bound = opt_.sample_m;
     const double match_tol = 2.5 * bound;
+    if (auto r = settle(); !r) return std::unexpected(r.error());
     std::vector<Pose2> prev = current_poses();
     const std::vector<Pose2> rest = prev;
     out_.frames.push_back(make_frame(0.0, prev, inv_dt));
@@ -475,6 +476,77 @@ class Simulation {
                                          "--max-time-s if the mechanism does more later)",
                                          opt_.max_time_s, opt_.max_time_s));
     return std::move(out_);
+  }
+
+  // Deepest interpenetration among the touching contacts of the settle pairs, Box2D units.
+  double deepest(const std::set<std::pair<GeomId, GeomId>>& pairs) const {
+    double worst = 0;
+    for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
+      if (!c->IsTouching() || !c->IsEnabled()) continue;
+      const auto ia = c->GetFixtureA()->GetUserData().pointer, ib = c->GetFixtureB()->GetUserData().pointer;
+      if (ia == 0 || ib == 0) continue;
+      const GeomId a = scene_.geoms[ia - 1].id, b = scene_.geoms[ib - 1].id;
+      if (!pairs.contains({std::min(a, b), std::max(a, b)})) continue;
+      b2WorldManifold m;
+      c->GetWorldManifold(&m);
+      for (int k = 0; k < c->GetManifold()->pointCount; ++k) worst = std::max(worst, -dbl(m.separations[k]));
+    }
+    return worst;
+  }
+
+  // The settling phase (SimulateOptions::settle_pairs), before anything is recorded: with
+  // gravity and motors off and every velocity zeroed after each step, only Box2D's position
+  // correction acts, and it pushes interpenetrating outlines apart (joints held) as Algodoo
+  // does in its first steps. Ends when those contacts penetrate no deeper than Box2D leaves
+  // them (it stops correcting at 3 slops), when nothing moves any more, or at settle_max_s.
+  Result<void> settle() {
+    if (opt_.settle_pairs.empty()) return {};
+    std::set<std::pair<GeomId, GeomId>> pairs;
+    for (const auto& [a, b] : opt_.settle_pairs) pairs.insert({std::min(a, b), std::max(a, b)});
+    const std::vector<Pose2> before = current_poses();
+    const b2Vec2 gravity = world_->GetGravity();
+    world_->SetGravity(b2Vec2(0.0f, 0.0f));
+    std::vector<std::pair<b2RevoluteJoint*, bool>> motors;
+    for (b2Joint* j : b2joints_)
+      if (j && j->GetType() == e_revoluteJoint) {
+        auto* r = static_cast<b2RevoluteJoint*>(j);
+        motors.push_back({r, r->IsMotorEnabled()});
+        r->EnableMotor(false);
+      }
+    const double dt = opt_.step_s;
+    const long max_steps = std::max(1L, static_cast<long>(std::ceil(opt_.settle_max_s / dt)));
+    std::vector<Pose2> last = before;
+    long s = 0, still = 0;
+    while (s < max_steps) {
+      if (opt_.deadline.expired())
+        return make_error(ErrorCode::TimeLimit, fmt::format("stopped while the scene settled ({} steps)", s));
+      world_->Step(static_cast<float>(dt), 10, 8);
+      ++s;
+      for (b2Body* b = world_->GetBodyList(); b; b = b->GetNext()) {
+        b->SetLinearVelocity(b2Vec2(0.0f, 0.0f));
+        b->SetAngularVelocity(0.0f);
+      }
+      std::vector<Pose2> now = current_poses();
+      if (auto r = check_finite(now, 0.0); !r) return r;
+      // The contacts were last updated at the start of this step: one more step settles them.
+      if (deepest(pairs) <= 4.0 * dbl(b2_linearSlop)) break;
+      const double moved = relative_motion(last, now) * L_;  // mm of print
+      still = moved < 1e-4 ? still + 1 : 0;
+      if (still >= 10) break;
+      last = std::move(now);
+    }
+    world_->SetGravity(gravity);
+    for (const auto& [j, on] : motors) j->EnableMotor(on);
+    out_.settle_s = s * dt;
+    const std::vector<Pose2> after = current_poses();
+    for (const std::size_t i : moving_) {
+      const double d = len(after[i].x_m - before[i].x_m, after[i].y_m - before[i].y_m) +
+                       std::fabs(after[i].angle_rad - before[i].angle_rad) * infos_[i].radius_m;
+      if (d > 0.001 / opt_.scale_mm_per_m) out_.settled.push_back({scene_.geoms[i].id, d});
+    }
+    std::stable_sort(out_.settled.begin(), out_.settled.end(),
+                     [](const SettleMove& x, const SettleMove& y) { return x.moved_m > y.moved_m; });
+    return {};
   }
 
   // The configuration of the last frame equals an earlier one after at least one full turn

@@ -124,16 +124,75 @@ TEST(Simulate, StillMechanismIsReported) {
   EXPECT_NE(d.warnings.back().message.find("does not move"), std::string::npos);
 }
 
-TEST(Simulate, InterpenetratingGearsAtRestAreBadInput) {
+TEST(Simulate, InterpenetratingOutlinesAtRestAreFound) {
   const Scene scene = tiny(
       "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
       "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
       "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
       "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };");
-  auto r = check_rest_pose(scene, summarize_scene(scene, 150.0).scale_mm_per_m);
-  ASSERT_FALSE(r.has_value());
-  EXPECT_EQ(r.error().code, ErrorCode::BadInput);
-  EXPECT_NE(r.error().message.find("overlap at rest"), std::string::npos);
+  const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
+  auto r = rest_overlaps(scene, scale);
+  ASSERT_TRUE(r.has_value()) << to_string(r.error());
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_EQ((*r)[0].a, 1);
+  EXPECT_EQ((*r)[0].b, 2);
+  // Two unit discs 1.5 apart share a lens of 2 acos(0.75) - 0.75 sqrt(4 - 1.5²) = 0.4532 m²
+  // (the outlines are 96-gons: within 1 %).
+  EXPECT_NEAR((*r)[0].area_mm2, 0.4532 * scale * scale, 0.01 * 0.4532 * scale * scale);
+  const Error e = rest_overlap_error(scene, *r, true);
+  EXPECT_EQ(e.code, ErrorCode::NotFabricable);
+  EXPECT_NE(e.message.find("geoms 1 and 2"), std::string::npos) << e.message;
+  EXPECT_NE(e.message.find("do not come apart"), std::string::npos) << e.message;
+}
+
+// Both discs turn about fixed axles: settling cannot part them, and they stay overlapping.
+TEST(Simulate, SettlingCannotPartDiscsOnFixedAxles) {
+  const Scene scene = tiny(
+      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
+      "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
+      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };");
+  const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
+  SimulateOptions o = test::sim_options(summarize_scene(scene, 150.0));
+  o.max_time_s = 0.5;
+  o.settle_pairs = {{1, 2}};
+  Diagnostics d;
+  auto t = simulate(scene, o, d);
+  ASSERT_TRUE(t.has_value()) << to_string(t.error());
+  EXPECT_GT(t->settle_s, 0.0);
+  auto left = rest_overlaps(scene, scale, t->frames.front().poses);
+  ASSERT_TRUE(left.has_value());
+  EXPECT_EQ(left->size(), 1u);
+}
+
+// A free box dropped into a fixed one (no gravity): settling pushes it out, the motion starts
+// from where it ended, and the trajectory says how far it moved.
+TEST(Simulate, SettlingPushesAFreePartOutOfAFixedOne) {
+  const Scene scene = tiny(
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addBox { geomID := 1; body := 0; pos := [0, 0]; size := [2, 1] };\n"
+      "Scene.addBox { geomID := 2; body := 2; pos := [0, 0.95]; size := [1, 1] };\n"
+      "Scene.addCircle { geomID := 3; body := 3; pos := [3, 0]; radius := 0.5 };\n"
+      "Scene.addHinge { geom0 := 3; geom1 := 0; geom0pos := [0, 0]; geom1pos := [3, 0]; motor := true };");
+  const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
+  auto before = rest_overlaps(scene, scale);
+  ASSERT_TRUE(before.has_value());
+  ASSERT_EQ(before->size(), 1u);
+  SimulateOptions o = test::sim_options(summarize_scene(scene, 150.0));
+  o.max_time_s = 0.5;
+  o.settle_pairs = {{1, 2}};
+  Diagnostics d;
+  auto t = simulate(scene, o, d);
+  ASSERT_TRUE(t.has_value()) << to_string(t.error());
+  auto left = rest_overlaps(scene, scale, t->frames.front().poses);
+  ASSERT_TRUE(left.has_value());
+  EXPECT_TRUE(left->empty());
+  ASSERT_FALSE(t->settled.empty());
+  EXPECT_EQ(t->settled.front().geom, 2);
+  // Pushed up by the 0.05 m overlap, within Box2D's slop (a few µm of print).
+  EXPECT_NEAR(t->frames.front().poses[1].y_m, 1.0, 0.03 / scale);
+  EXPECT_NEAR(t->settled.front().moved_m, 0.05, 0.03 / scale);
+  EXPECT_LT(t->settle_s, 1.0);
 }
 
 class RealSceneSim : public ::testing::TestWithParam<const char*> {};
