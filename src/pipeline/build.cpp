@@ -546,7 +546,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
 
   const auto t_export = Clock::now();
   if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
-  const bool with_report = report.trajectory.has_value();
+  // A report once there is motion to show, or overlaps at rest to draw (a refusal).
+  const bool with_report = report.trajectory.has_value() || !report.rest_overlaps.empty();
   report.outputs = out.names();
   if (with_report) report.outputs.push_back("report.html");
   report.outputs.push_back("summary.json");

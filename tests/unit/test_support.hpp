@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the test suites.
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,6 +34,25 @@ inline Scene scene_of(std::string_view text) {
   auto s = scene_from_thyme(text, "test.phn", d);
   if (!s) throw std::runtime_error(to_string(s.error()));
   return *s;
+}
+
+// Decodes standard base64 (the report embeds its images and meshes so).
+inline std::string unbase64(const std::string& s) {
+  auto digit = [](char c) -> std::uint32_t {
+    if (c >= 'A' && c <= 'Z') return static_cast<std::uint32_t>(c - 'A');
+    if (c >= 'a' && c <= 'z') return static_cast<std::uint32_t>(c - 'a' + 26);
+    if (c >= '0' && c <= '9') return static_cast<std::uint32_t>(c - '0' + 52);
+    return c == '+' ? 62u : 63u;
+  };
+  std::string out;
+  for (std::size_t i = 0; i + 3 < s.size(); i += 4) {
+    const std::uint32_t v = digit(s[i]) << 18 | digit(s[i + 1]) << 12 | (s[i + 2] == '=' ? 0 : digit(s[i + 2]) << 6) |
+                            (s[i + 3] == '=' ? 0 : digit(s[i + 3]));
+    out += static_cast<char>(v >> 16);
+    if (s[i + 2] != '=') out += static_cast<char>((v >> 8) & 0xFF);
+    if (s[i + 3] != '=') out += static_cast<char>(v & 0xFF);
+  }
+  return out;
 }
 
 }  // namespace mechfab::test

@@ -182,6 +182,54 @@ TEST_F(Cli, NothingToFabricateExitsThreeWithASummary) {
   EXPECT_EQ(summary.at("status"), "not_fabricable");
 }
 
+// A bar hinged above a motor disc, drawn 0.05 m into it: the scene settles as Algodoo's
+// does (the bar swings out) and the motion starts from there, with a warning.
+TEST_F(Cli, AnOverlapAtRestSettlesAndIsNamed) {
+  const fs::path scene = write("settle.phn",
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true; motorSpeed := 1 };\n"
+      "Scene.addBox { geomID := 2; body := 2; pos := [1.05, 1]; size := [0.2, 2.2] };\n"
+      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 1]; geom1pos := [1.05, 2] };\n");
+  const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
+  EXPECT_NE(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("geoms 1 and 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("settled"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
+  ASSERT_EQ(summary.at("rest_overlaps").size(), 1u);
+  EXPECT_EQ(summary.at("rest_overlaps").at(0).at("geoms"), nlohmann::json::array({1, 2}));
+  EXPECT_FALSE(summary.at("rest_overlaps").at(0).at("stays").get<bool>());
+  ASSERT_EQ(summary.at("simulation").at("settled").size(), 1u);
+  EXPECT_EQ(summary.at("simulation").at("settled").at(0).at("geom"), 2);
+  EXPECT_GT(summary.at("simulation").at("settled").at(0).at("moved_mm").get<double>(), 0.5);
+}
+
+// Two discs on fixed axles drawn into each other cannot come apart: exit 3 naming them, and
+// the report draws the overlap.
+TEST_F(Cli, AnOverlapThatStaysIsRefusedAndDrawn) {
+  const fs::path scene = write("stay.phn",
+      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
+      "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
+      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };\n");
+  const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("geoms 1 and 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("do not come apart"), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(summary.at("status"), "not_fabricable");
+  ASSERT_EQ(summary.at("rest_overlaps").size(), 1u);
+  EXPECT_TRUE(summary.at("rest_overlaps").at(0).at("stays").get<bool>());
+  const std::string html = test::read_text(dir_ / "out" / "report.html");
+  const std::string img = "alt=\"The 2D scene\" src=\"data:image/svg+xml;base64,";
+  const auto at = html.find(img);
+  ASSERT_NE(at, std::string::npos);
+  const auto from = at + img.size();
+  const std::string svg = test::unbase64(html.substr(from, html.find('"', from) - from));
+  EXPECT_NE(svg.find("class=\"rest-overlap\""), std::string::npos) << svg;
+  EXPECT_NE(svg.find("geoms 1 and 2 overlap at rest"), std::string::npos) << svg;
+}
+
 TEST_F(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("frobnicate x").code, 2);

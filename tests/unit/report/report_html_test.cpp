@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab/report.hpp"
+#include "../test_support.hpp"
 #include "report_fixture.hpp"
 
 namespace mechfab {
@@ -47,24 +48,6 @@ json embedded_data(const std::string& html) {
   const std::string open = "<script type=\"application/json\" id=\"mechfab-data\">";
   const auto start = html.find(open) + open.size();
   return json::parse(html.substr(start, html.find("</script>", start) - start));
-}
-
-std::string unbase64(const std::string& s) {
-  auto digit = [](char c) -> std::uint32_t {
-    if (c >= 'A' && c <= 'Z') return static_cast<std::uint32_t>(c - 'A');
-    if (c >= 'a' && c <= 'z') return static_cast<std::uint32_t>(c - 'a' + 26);
-    if (c >= '0' && c <= '9') return static_cast<std::uint32_t>(c - '0' + 52);
-    return c == '+' ? 62u : 63u;
-  };
-  std::string out;
-  for (std::size_t i = 0; i + 3 < s.size(); i += 4) {
-    const std::uint32_t v = digit(s[i]) << 18 | digit(s[i + 1]) << 12 | (s[i + 2] == '=' ? 0 : digit(s[i + 2]) << 6) |
-                            (s[i + 3] == '=' ? 0 : digit(s[i + 3]));
-    out += static_cast<char>(v >> 16);
-    if (s[i + 2] != '=') out += static_cast<char>((v >> 8) & 0xFF);
-    if (s[i + 3] != '=') out += static_cast<char>(v & 0xFF);
-  }
-  return out;
 }
 
 std::uint32_t u32_at(const std::string& b, std::size_t i) {
@@ -197,14 +180,14 @@ TEST(ReportHtml, MeshesAndPosesRoundTrip) {
   for (std::size_t p = 0; p < 4; ++p) {
     const ReportPart& part = d.parts[p];
     const json& q = j["parts"][p];
-    const std::string pos = unbase64(q["positions"]);
+    const std::string pos = test::unbase64(q["positions"]);
     ASSERT_EQ(pos.size(), part.mesh.vertices.size() * 12) << p;
     for (std::size_t v = 0; v < part.mesh.vertices.size(); v += 997) {
       EXPECT_EQ(f32_at(pos, 3 * v), static_cast<float>(part.mesh.vertices[v].x));
       EXPECT_EQ(f32_at(pos, 3 * v + 1), static_cast<float>(part.mesh.vertices[v].y));
       EXPECT_EQ(f32_at(pos, 3 * v + 2), static_cast<float>(part.mesh.vertices[v].z));
     }
-    const std::string idx = unbase64(q["indices"]);
+    const std::string idx = test::unbase64(q["indices"]);
     const std::size_t width = q["index_bytes"];
     EXPECT_EQ(width, p == 3 ? 4u : 2u);
     const std::size_t kept = p == 0 ? part.mesh.triangles.size() - 1 : part.mesh.triangles.size();
@@ -214,7 +197,7 @@ TEST(ReportHtml, MeshesAndPosesRoundTrip) {
       for (std::size_t k = 0; k < 3; ++k)
         EXPECT_EQ(width == 2 ? u16_at(idx, 3 * t + k) : u32_at(idx, 3 * t + k),
                   static_cast<std::uint32_t>(part.mesh.triangles[t][k]));
-    const std::string poses = unbase64(q["poses"]);
+    const std::string poses = test::unbase64(q["poses"]);
     ASSERT_EQ(poses.size(), part.poses.size() * 12);
     for (std::size_t f = 0; f < part.poses.size(); ++f) {
       EXPECT_EQ(f32_at(poses, 3 * f), static_cast<float>(part.poses[f].x_m));
