@@ -4,7 +4,9 @@
 // measured ones in shared/scenes/algodoo/FORMAT_NOTES.md; where the notes say a fact is
 // inferred, the code says so too.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <set>
 
@@ -180,16 +182,16 @@ class Builder {
     if (verb == "addplane") return plane(obj);
     if (verb == "addhinge") return hinge(obj, where);
     if (verb == "addfixjoint") return fixjoint(obj, where);
-    if (verb == "addspring") return unsupported("spring", where, "springs"), Result<void>{};
+    if (verb == "addspring") return attached(obj, "spring", where);
     if (verb == "addwater") return unsupported("water", where, "water particles"), Result<void>{};
-    if (verb == "addthruster") return unsupported("thruster", where, "thrusters"), Result<void>{};
-    if (verb == "addlaserpen" || verb == "addlaser")
-      return unsupported("laser", where, "lasers"), Result<void>{};
-    if (verb == "addpen" || verb == "addtracer") return unsupported("pen", where, "pens (tracers)"), Result<void>{};
+    if (verb == "addthruster") return attached(obj, "thruster", where);
+    if (verb == "addlaserpen" || verb == "addlaser") return attached(obj, "laser", where);
+    if (verb == "addpen" || verb == "addtracer") return attached(obj, "pen", where);
+    if (verb == "addlineendpoint") return end_point(obj);
     if (verb == "addwidget") return unsupported("widget", where, "widgets"), Result<void>{};
-    // Bookkeeping without mechanical meaning: layers, selection groups, spring end points
-    // (the springs themselves are reported), the solver's contact cache, saved velocities.
-    if (verb == "addlayer" || verb == "addgroup" || verb == "addlineendpoint" || verb == "addcontact" ||
+    // Bookkeeping without mechanical meaning: layers, selection groups, the solver's
+    // contact cache, saved velocities.
+    if (verb == "addlayer" || verb == "addgroup" || verb == "addcontact" ||
         verb == "setbodyattrib")
       return {};
     const std::string kind(verb);
@@ -463,6 +465,107 @@ class Builder {
     return {};
   }
 
+  // Springs, thrusters, lasers and pens are not simulated or fabricated: each is kept with
+  // the geoms it acts on (a spring's ends are line end points, read by entityID) and named
+  // in one warning per kind once the whole file is read (see attached_warnings).
+  Result<void> attached(const ThymeValue& obj, std::string kind, const SourceLocation& where) {
+    ++scene_.unsupported[kind];
+    Attached a{std::move(kind), {}, {}, where};
+    if (a.kind == "spring") {
+      for (const char* name : {"lineendpoint0", "lineendpoint1"}) {
+        auto id = integer(obj, name, -1);
+        if (!id) return std::unexpected(id.error());
+        a.end_points.push_back(*id);
+      }
+    } else {
+      auto g = integer(obj, "geom", -1);
+      auto rel = vec2(obj, "relpoint", {});
+      if (!g) return std::unexpected(g.error());
+      if (!rel) return std::unexpected(rel.error());
+      a.ends.push_back({*g, *rel});
+    }
+    attached_.push_back(std::move(a));
+    return {};
+  }
+
+  Result<void> end_point(const ThymeValue& obj) {
+    auto id = integer(obj, "entityid", -1);
+    auto g = integer(obj, "geom", -1);
+    auto rel = vec2(obj, "relpoint", {});
+    if (!id) return std::unexpected(id.error());
+    if (!g) return std::unexpected(g.error());
+    if (!rel) return std::unexpected(rel.error());
+    end_points_[*id] = {*g, *rel};
+    return {};
+  }
+
+  // One warning per kind of attached object: which geoms, where (world, scene metres), and
+  // whether the motion in Algodoo depends on them (they act on a moving geom).
+  void attached_warnings() {
+    static constexpr std::array<std::array<std::string_view, 4>, 4> kKinds{{
+        {"spring", "springs", "it pulls on", "they pull on"},
+        {"thruster", "thrusters", "it pushes", "they push"},
+        {"laser", "lasers", "", ""},
+        {"pen", "pens (tracers)", "", ""},
+    }};
+    auto geom_at = [&](GeomId id) -> const Geom* {
+      for (const Geom& g : scene_.geoms)
+        if (g.id == id) return &g;
+      return nullptr;
+    };
+    for (const auto& [kind, plural, acts_one, acts_many] : kKinds) {
+      std::vector<const Attached*> of;
+      for (const Attached& a : attached_)
+        if (a.kind == kind) of.push_back(&a);
+      if (of.empty()) continue;
+      std::string list;
+      std::set<GeomId> moving;
+      for (std::size_t k = 0; k < of.size(); ++k) {
+        Attached a = *of[k];
+        for (const std::int64_t e : a.end_points)
+          if (auto it = end_points_.find(e); it != end_points_.end()) a.ends.push_back(it->second);
+        std::vector<std::string> where;
+        for (const auto& [id, rel] : a.ends) {
+          const Geom* g = geom_at(id);
+          if (!g) {
+            where.push_back(id == 0 ? "the background" : fmt::format("geom {} (absent)", id));
+            continue;
+          }
+          const double c = std::cos(g->angle_rad), s = std::sin(g->angle_rad);
+          const Vec2 w{g->pos_m.x + c * rel.x - s * rel.y, g->pos_m.y + s * rel.x + c * rel.y};
+          where.push_back(fmt::format("geom {} at ({:.3g}, {:.3g}) m", id, w.x, w.y));
+          if (!is_background(*g)) moving.insert(id);
+        }
+        if (k < 5) {
+          std::string one = where.empty() ? "unattached" : where.front();
+          for (std::size_t i = 1; i < where.size(); ++i) one += " and " + where[i];
+          list += fmt::format("{}{}{}", k ? "; " : "", kind == "spring" ? "between " : "on ", one);
+        }
+      }
+      if (of.size() > 5) list += fmt::format("; and {} more", of.size() - 5);
+      std::string msg = of.size() == 1 ? fmt::format("a {} is not simulated or fabricated: {}", kind, list)
+                                       : fmt::format("{} {} are not simulated or fabricated: {}", of.size(), plural, list);
+      const bool one = of.size() == 1;
+      if (!acts_one.empty() && !moving.empty()) {
+        std::string ids;
+        std::size_t n = 0;
+        for (const GeomId id : moving)
+          if (n++ < 8) ids += fmt::format("{}{}", n > 1 ? ", " : "", id);
+        if (moving.size() > 8) ids += fmt::format(" and {} more", moving.size() - 8);
+        msg += fmt::format(". The motion in Algodoo depends on {}: {} moving geom{} {}, which here move{} without "
+                           "{}, so the printed mechanism may not move as the scene does in Algodoo",
+                           one ? "it" : "them", one ? acts_one : acts_many, moving.size() == 1 ? "" : "s", ids,
+                           moving.size() == 1 ? "s" : "", one ? "it" : "them");
+      } else if (acts_one.empty()) {
+        msg += one ? "; it does not change the motion" : "; they do not change the motion";
+      } else {
+        msg += one ? "; it acts on the background only and does not change the motion"
+                   : "; they act on the background only and do not change the motion";
+      }
+      diag_.warn("read", msg, of.front()->where);
+    }
+  }
+
   // Joints may name a plane (part of the background): rewrite them onto geom 0 with the
   // anchor in world coordinates, which is how Algodoo stores background anchors.
   void finish() {
@@ -491,12 +594,22 @@ class Builder {
     };
     fix(scene_.hinges, "hinge");
     fix(scene_.fixjoints, "fixjoint");
+    attached_warnings();
   }
+
+  struct Attached {
+    std::string kind;                                  // "spring", "thruster", "laser", "pen"
+    std::vector<std::pair<GeomId, Vec2>> ends;         // geom and local point it acts at
+    std::vector<std::int64_t> end_points;              // springs: line end point entityIDs
+    SourceLocation where;
+  };
 
   std::string_view file_;
   Diagnostics& diag_;
   Scene scene_;
   std::set<std::string> unknown_kinds_;
+  std::vector<Attached> attached_;
+  std::map<std::int64_t, std::pair<GeomId, Vec2>> end_points_;  // line end points by entityID
 };
 
 }  // namespace

@@ -97,9 +97,41 @@ TEST(AlgodooScene, UnsupportedKindsWarnOncePerKind) {
   EXPECT_EQ(s->unsupported.at("spring"), 2);
   for (const char* k : {"water", "thruster", "laser", "pen", "widget"}) EXPECT_EQ(s->unsupported.at(k), 1) << k;
   EXPECT_EQ(s->unsupported.at("script"), 2);  // Scene.my.v and the onClick closure; empty update is not one
-  // spring, water, thruster, laser, pen, widget, script, unknown kind: one warning each.
+  // spring, water, thruster, laser, pen, widget, script, unknown kind: one warning each, at
+  // the first object of its kind (springs and the attached kinds once the file is read).
   EXPECT_EQ(d.warnings.size(), 8u);
-  EXPECT_EQ(d.warnings.front().location.line, 1);
+  const auto springs = std::find_if(d.warnings.begin(), d.warnings.end(),
+                                    [](const Warning& w) { return w.message.find("2 springs") != std::string::npos; });
+  ASSERT_NE(springs, d.warnings.end());
+  EXPECT_EQ(springs->location.line, 1);
+}
+
+// Springs, thrusters and pens are named with the geoms they act on, and the warning says
+// when the motion depends on them (they act on a moving geom).
+TEST(AlgodooScene, AttachedObjectsAreNamedWithTheirGeoms) {
+  Diagnostics d;
+  auto s = scene_from_thyme(
+      "Scene.addBox { geomID := 1; body := 0; pos := [0, 0]; size := [1, 1] };\n"
+      "Scene.addBox { geomID := 2; body := 2; pos := [2, 0]; angle := 1.5707963; size := [1, 1] };\n"
+      "Scene.addLineEndPoint { entityID := 10; geom := 1; relPoint := [0.5, 0] };\n"
+      "Scene.addLineEndPoint { entityID := 11; geom := 2; relPoint := [0.5, 0] };\n"
+      "Scene.addSpring { lineEndPoint0 := 10; lineEndPoint1 := 11; length := 1 };\n"
+      "Scene.addPen { geom := 1; relPoint := [0, 0] };\n"
+      "Scene.addThruster { geom := 1; relPoint := [0, 0] };",
+      "a.phn", d);
+  ASSERT_TRUE(s.has_value()) << to_string(s.error());
+  auto find = [&](std::string_view what) -> std::string {
+    for (const Warning& w : d.warnings)
+      if (w.message.find(what) != std::string::npos) return w.message;
+    return "";
+  };
+  const std::string spring = find("a spring");
+  EXPECT_NE(spring.find("between geom 1 at (0.5, 0) m and geom 2 at (2, 0.5) m"), std::string::npos) << spring;
+  EXPECT_NE(spring.find("depends on it: it pulls on moving geom 2"), std::string::npos) << spring;
+  const std::string pen = find("a pen");
+  EXPECT_NE(pen.find("on geom 1 at (0, 0) m; it does not change the motion"), std::string::npos) << pen;
+  const std::string thruster = find("a thruster");
+  EXPECT_NE(thruster.find("acts on the background only"), std::string::npos) << thruster;
 }
 
 TEST(AlgodooScene, WrongValueTypesAreErrorsWithLocation) {
