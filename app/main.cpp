@@ -6,9 +6,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <mutex>
+#include <stop_token>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -18,6 +22,7 @@
 namespace {
 
 using namespace mechfab;
+using Clock = std::chrono::steady_clock;
 
 int exit_code(ErrorCode code) {
   switch (code) {
@@ -132,20 +137,58 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
                                     stop_after),
                         {}});
   }
-  // A live line per stage on a terminal; nothing when stderr is a file or a pipe.
+  // Progress on stderr, stage by stage as each ends (its line and the warnings so far), so
+  // a long build says where it is. On a terminal a live line also shows the running stage
+  // and its time, redrawn twice a second.
   const bool tty = ::isatty(2) == 1;
-  if (tty)
-    options.progress = [](Stage stage) { fmt::print(stderr, "\r\x1b[K  {:<9} running...", to_string(stage)); };
   Diagnostics diag;
-  auto report = run_build(options, diag);
-  if (tty) fmt::print(stderr, "\r\x1b[K");
-  if (!report) return fail(report.error());
-  print_warnings(report->warnings);
-  for (const StageReport& s : report->stages)
+  std::mutex mu;
+  std::size_t warned = 0;
+  std::string running;
+  Clock::time_point since = Clock::now();
+  const auto flush_warnings = [&] {
+    for (; warned < diag.warnings.size(); ++warned) {
+      const Warning& w = diag.warnings[warned];
+      const std::string where = to_string(w.location);
+      fmt::print(stderr, "warning: {}\n", where.empty() ? w.message : fmt::format("{}: {}", where, w.message));
+    }
+  };
+  options.progress = [&](Stage stage) {
+    const std::lock_guard lock(mu);
+    running = to_string(stage);
+    since = Clock::now();
+    if (tty) fmt::print(stderr, "\r\x1b[K  {:<9} running...", running);
+  };
+  options.stage_done = [&](const StageReport& s) {
+    const std::lock_guard lock(mu);
+    running.clear();
+    if (tty) fmt::print(stderr, "\r\x1b[K");
+    flush_warnings();
     if (s.status == StageStatus::Done)
       fmt::print(stderr, "  {:<9} done ({:.1f} ms)\n", to_string(s.stage), s.time_ms);
     else
       fmt::print(stderr, "  {:<9} {}: {}\n", to_string(s.stage), to_string(s.status), s.message);
+    std::fflush(stderr);
+  };
+  std::jthread ticker;
+  if (tty)
+    ticker = std::jthread([&](std::stop_token stop) {
+      while (!stop.stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        const std::lock_guard lock(mu);
+        if (!running.empty())
+          fmt::print(stderr, "\r\x1b[K  {:<9} running... {:.0f} s", running,
+                     std::chrono::duration<double>(Clock::now() - since).count());
+      }
+    });
+  auto report = run_build(options, diag);
+  if (ticker.joinable()) {
+    ticker.request_stop();
+    ticker.join();
+  }
+  if (tty) fmt::print(stderr, "\r\x1b[K");
+  flush_warnings();
+  if (!report) return fail(report.error());
   fmt::print("wrote {}:\n", options.out_dir.string());
   for (const std::string& f : report->outputs) fmt::print("  {}\n", (options.out_dir / f).string());
   if (report->not_fabricable) return fail(*report->not_fabricable);

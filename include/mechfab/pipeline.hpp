@@ -96,6 +96,9 @@ struct BuildOptions {
   double chassis_res_mm = 2.0;      ///< `--chassis-res-mm`: topology optimisation grid
   /// Called as each stage starts (the CLI draws a progress line on a terminal).
   std::function<void(Stage)> progress;
+  /// Called as each stage ends, with its report (the CLI prints it, and the warnings so
+  /// far, at once: a long build shows where it is).
+  std::function<void(const StageReport&)> stage_done;
   double bed_x_mm = 200.0;          ///< `--bed-mm X[xY]`: the printer's bed
   double bed_y_mm = 200.0;
   /// `--time-limit-s`: bound on the whole build (0 = none). When it runs out the build stops

@@ -330,6 +330,11 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   const auto t_total = Clock::now();
   const Deadline deadline = Deadline::after(options.time_limit_s);
   BuildReport report;
+  // Each stage's report as it ends, to the caller at once (the CLI prints it then).
+  const auto stage_ended = [&](StageReport r) {
+    report.stages.push_back(std::move(r));
+    if (options.stage_done) options.stage_done(report.stages.back());
+  };
   report.input = options.load.input;
   const SourceLocation input{options.load.input.string(), 0, 0};
 
@@ -359,7 +364,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   report.format = loaded->format;
   report.scene = std::move(loaded->scene);
   report.summary = summarize_scene(report.scene, options.load.size_mm);
-  report.stages.push_back({Stage::Read, StageStatus::Done, "", ms_since(t_read)});
+  stage_ended({Stage::Read, StageStatus::Done, "", ms_since(t_read)});
   if (report.summary.parts == 0)
     report.not_fabricable = Error{ErrorCode::NotFabricable,
                                   "nothing to fabricate: the scene has no moving part (every geom is background, "
@@ -396,10 +401,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
     if (!traj) {
       report.not_fabricable = traj.error();
-      report.stages.push_back({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
+      stage_ended({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
     } else {
       report.trajectory = std::move(*traj);
-      report.stages.push_back({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
+      stage_ended({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
       if (auto r = out.add("trajectory.json", trajectory_to_json(*report.trajectory)); !r) return std::unexpected(r.error());
     }
     if (auto e = over("simulate")) return std::unexpected(*e);
@@ -409,7 +414,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     auto obs = observe(report.scene, *report.trajectory, stage.analyze, diagnostics);
     if (!obs) return stage_error("analyze", obs.error());
     report.observations = std::move(*obs);
-    report.stages.push_back({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
+    stage_ended({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
     if (auto r = out.add("observations.json", observations_to_json(*report.observations, report.scene)); !r)
       return std::unexpected(r.error());
     if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
@@ -450,9 +455,9 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       std::string why = "no layout exists: these rules cannot hold together:";
       for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      report.stages.push_back({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
+      stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
     } else {
-      report.stages.push_back({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
+      stage_ended({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
     }
     if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r)
       return std::unexpected(r.error());
@@ -477,9 +482,9 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       // Never write a mesh that would print broken: the summary says which part and why.
       report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
                                     SourceLocation{options.load.input.string(), 0, 0}};
-      report.stages.push_back({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
+      stage_ended({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
     } else {
-      report.stages.push_back({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
+      stage_ended({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
     }
   }
   if (wanted(Stage::Chassis)) {
@@ -494,9 +499,9 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       std::string why = "the chassis cannot be printed as built:";
       for (const std::string& p : c.problems) why += "\n  - " + p;
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      report.stages.push_back({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
+      stage_ended({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
     } else {
-      report.stages.push_back({Stage::Chassis, StageStatus::Done, c.present ? "" : c.absent_reason, ms_since(t0)});
+      stage_ended({Stage::Chassis, StageStatus::Done, c.present ? "" : c.absent_reason, ms_since(t0)});
     }
     if (c.present) {
       if (auto r = out.add("chassis.svg", chassis_to_svg(c)); !r) return std::unexpected(r.error());
@@ -516,9 +521,9 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       std::string why = "the verification over the motion failed:";
       for (const std::string& f : report.verification->failures) why += "\n  - " + f;
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      report.stages.push_back({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
+      stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
     } else {
-      report.stages.push_back({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
+      stage_ended({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
     }
   }
   // The meshes, once every solid is known and printable: never a partial mechanism.

@@ -230,6 +230,26 @@ TEST_F(Cli, AnOverlapThatStaysIsRefusedAndDrawn) {
   EXPECT_NE(svg.find("geoms 1 and 2 overlap at rest"), std::string::npos) << svg;
 }
 
+// Progress goes to stderr as each stage ends, not once the build is over: a build that runs
+// out of time later still shows the stages it finished, in order, before the reason.
+TEST_F(Cli, StagesArePrintedAsTheyEnd) {
+  const CliRun r = run("build " + q(test::source_dir() / "examples" / "frogger.phn") + " -o " + q(dir_ / "out") +
+                       " --time-limit-s 1");
+  ASSERT_EQ(r.code, 5) << r.err;
+  const auto read = r.err.find("  read      done ("), reason = r.err.find("mechfab: ");
+  ASSERT_NE(read, std::string::npos) << r.err;
+  ASSERT_NE(reason, std::string::npos) << r.err;
+  EXPECT_LT(read, reason) << r.err;
+  const CliRun ok = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(dir_ / "ok"));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  std::size_t at = 0;
+  for (const char* stage : {"read", "simulate", "analyze", "layout", "geometry", "chassis", "verify"}) {
+    const auto next = ok.err.find(fmt::format("  {:<9} done (", stage), at);
+    ASSERT_NE(next, std::string::npos) << stage << "\n" << ok.err;
+    at = next;
+  }
+}
+
 TEST_F(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("frobnicate x").code, 2);
