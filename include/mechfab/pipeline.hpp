@@ -151,6 +151,7 @@ struct BuildReport {
   double spacing_mm = 0.4;
   double sample_mm = 0.0;
   double clearance_mm = 0.4;
+  double min_wall_mm = 0.8;
   double total_ms = 0.0;
   double export_ms = 0.0;
 };

@@ -84,6 +84,16 @@ struct Pose2 {
 /// A region's connected pieces: each outer loop with the holes whose smallest enclosing
 /// outer loop it is.
 [[nodiscard]] std::vector<Region> region_pieces(const Region& region);
+/// Whether the region has a feature (wall, tooth, spike, neck) thinner than `width`: an
+/// opening by a disc of that diameter (shrink by width/2, grow back) leaves a piece of more
+/// than `min_area` of the region uncovered. Monotone in `width`. A wall of width t and
+/// length L is a piece of t·L once width > t; a convex corner of angle θ leaves
+/// (width/2)²·(cot(θ/2) − (π − θ)/2), so corners count only once that exceeds `min_area`.
+[[nodiscard]] bool has_feature_thinner_than(const Region& region, double width, double min_area);
+/// The widest w ≤ `cap` with no feature thinner than w (bisection to within cap / 128);
+/// `cap` when there is none thinner than that. Same length unit as the region.
+[[nodiscard]] double thinnest_feature(const Region& region, double cap, double min_area);
+
 /// Axis-aligned bounds of a region.
 [[nodiscard]] Box2 bounds(const Region& region);
 /// Farthest loop point from the origin of the region's frame (0 for an empty region).

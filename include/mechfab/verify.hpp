@@ -26,7 +26,18 @@ struct VerifyOptions {
   /// Frames are skipped only where the pair is proven no closer than the smallest distance
   /// found so far minus this: each pair's minimum is exact to within it.
   double exact_to_mm = 0.01;
+  /// A part whose thinnest feature is narrower than `--min-wall-mm` less this fails.
+  double feature_tolerance_mm = 0.05;
   Deadline deadline;        ///< `--time-limit-s`: checked per pair and height (TimeLimit once passed)
+};
+
+/// A part's thinnest feature (wall, tooth, spike, neck) on its sections, with its rigid
+/// partners (`thinnest_feature` in polygon.hpp: an opening by a disc that wide leaves no
+/// more than 3 (min_wall/2)² uncovered), measured up to twice `--min-wall-mm`.
+struct PartFeature {
+  NodeId part = 0;
+  double thinnest_mm = 0.0;  ///< 2 × min_wall when nothing is thinner than that
+  double z_mm = 0.0;         ///< where (when thinner than the cap)
 };
 
 /// The smallest distance between two solids over the motion, at a height both occupy.
@@ -102,6 +113,9 @@ struct Verification {
   int lost_contacts = 0;
   int bad_hinges = 0;
   int unheld_axles = 0;              ///< hinges whose part could slide off its axle along z
+  std::vector<PartFeature> features; ///< per part with a mesh
+  std::optional<double> thinnest_feature_mm;  ///< over all parts (none without parts)
+  int thin_features = 0;             ///< parts with a feature thinner than `--min-wall-mm`
   /// The independent check (CGAL, exact): pairs placed as meshes at the frame where they came
   /// closest, and how many of those disagree with the slab replay (a disagreement fails).
   int mesh_check_frames = 0;

@@ -16,6 +16,7 @@
 // Levels: level k spans z in [(t+s)k, (t+s)k + t]; a part on [l, h] spans
 // [(t+s)l, (t+s)(h+1) - s], the gaps between its own levels included.
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -555,6 +556,26 @@ class Builder {
     return cache[cache_key] = std::move(r);
   }
 
+  // Slivers that the carving and the holes leave, thinner than a wall (has_feature_thinner_than: a
+  // piece of more than 3 (w/2)² that an opening by a disc of diameter w does not cover), would
+  // not print: each is cut off, unless that splits the part (a thin neck, which the wall
+  // check reports). Cutting only widens the gaps the sweeps made.
+  Region without_slivers(Region r) const {
+    const double w = o_.min_wall_mm - 0.02, h = 0.5 * w, min_area = 3.0 * 0.25 * o_.min_wall_mm * o_.min_wall_mm;
+    const Region opened = offset(offset(r, -h, 0.01 * h), h, 0.01 * h);
+    const std::vector<Region> thin = region_pieces(difference(r, opened));
+    std::size_t pieces = region_pieces(r).size();
+    for (const Region& t : thin) {
+      if (region_area(t) <= min_area) continue;
+      Region cut = difference(r, offset(t, 1e-4, kArcTol));
+      const std::size_t left = region_pieces(cut).size();
+      if (left > pieces) continue;
+      r = std::move(cut);
+      pieces = left;
+    }
+    return r;
+  }
+
   PartSolid solid(std::size_t index) {
     Part& p = parts_[index];
     const Geom& g = scene_.geoms[p.geom];
@@ -625,6 +646,9 @@ class Builder {
         }
       }
       if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));
+      // A hole near a cut (a path carves beside a joint at some levels) can leave a crescent
+      // thinner than a wall around it: cut off, as is every sliver.
+      if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism));
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
       // (holes) or apart from it (solids), which the bulges provide.

@@ -211,6 +211,11 @@ std::string summary_to_json(const BuildReport& report) {
     ve["hinges"] = std::move(hinges);
     ve["bodies_in_pieces"] = v->bodies_in_pieces;
     ve["unheld_axles"] = v->unheld_axles;
+    ve["thinnest_feature_mm"] = v->thinnest_feature_mm ? ordered(*v->thinnest_feature_mm) : ordered(nullptr);
+    ve["thin_features"] = v->thin_features;
+    ordered features = ordered::object();  // measured up to twice --min-wall-mm
+    for (const PartFeature& f : v->features) features[node_name(f.part)] = ordered{{"thinnest_mm", f.thinnest_mm}, {"z_mm", f.z_mm}};
+    ve["features"] = std::move(features);
     ve["mesh_check_frames"] = v->mesh_check_frames;
     ve["mesh_check_disagreements"] = v->mesh_check_disagreements;
     ve["max_hinge_drift_mm"] = v->max_hinge_drift_mm;

@@ -296,6 +296,11 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
     d.verification.push_back(fmt::format(
         "Rigid bodies: {} of {} print as one connected solid ({} of them fused from several parts).",
         static_cast<int>(v->bodies.size()) - v->bodies_in_pieces, v->bodies.size(), multi));
+    if (v->thinnest_feature_mm)
+      d.verification.push_back(fmt::format(
+          "Thinnest wall, tooth or spike: {:.2f} mm{} ({} part{} thinner than the {:.2f} mm a wall needs).",
+          *v->thinnest_feature_mm, *v->thinnest_feature_mm >= 2.0 * report.min_wall_mm - 1e-9 ? " or more" : "",
+          v->thin_features, v->thin_features == 1 ? "" : "s", report.min_wall_mm));
     if (v->max_hinge_drift_mm > 0.5 * v->clearance_mm)
       d.verification.push_back(fmt::format(
           "The simulation let a hinge stretch by up to {:.2f} mm under load; the verification holds hinged parts on "
@@ -475,6 +480,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto e = over("geometry")) return std::unexpected(*e);
     report.geometry = std::move(*geo);
     report.clearance_mm = options.clearance_mm;
+    report.min_wall_mm = options.min_wall_mm;
     std::string problems;
     for (const PartSolid& p : report.geometry->parts)
       for (const std::string& why : p.problems) problems += fmt::format("\n  - {}: {}", p.name, why);

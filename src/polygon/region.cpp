@@ -185,4 +185,24 @@ std::vector<Region> region_pieces(const Region& r) {
   return out;
 }
 
+bool has_feature_thinner_than(const Region& region, double width, double min_area) {
+  if (region.empty() || !(width > 0.0)) return false;
+  const double r = 0.5 * width;
+  const double arc = 0.01 * r;  // round joins within 1 % of the radius: few vertices
+  const Region opened = offset(offset(region, -r, arc), r, arc);
+  for (const Region& piece : region_pieces(difference(region, opened)))
+    if (region_area(piece) > min_area) return true;
+  return false;
+}
+
+double thinnest_feature(const Region& region, double cap, double min_area) {
+  if (region.empty() || !has_feature_thinner_than(region, cap, min_area)) return cap;
+  double lo = 0.0, hi = cap;  // no feature thinner than lo; one thinner than hi
+  for (int k = 0; k < 7; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (has_feature_thinner_than(region, mid, min_area) ? hi : lo) = mid;
+  }
+  return lo;
+}
+
 }  // namespace mechfab

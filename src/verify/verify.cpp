@@ -8,6 +8,7 @@
 // so far — a skipped frame is proven not to be closer, so the minimum over every recorded
 // frame is exact, and a collision (distance 0) can never be skipped.
 #include <algorithm>
+#include <cstdlib>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -240,6 +241,7 @@ class Verifier {
     contacts();
     hinges();
     bodies_whole();
+    features();
     printability();
     v_.collisions = static_cast<int>(std::count_if(v_.pairs.begin(), v_.pairs.end(), [](const PairClearance& p) { return p.collision; }));
     for (const PairClearance& p : v_.pairs) {
@@ -747,6 +749,61 @@ class Verifier {
     }
   }
 
+  // The parts with a mesh, grouped by rigid body (a part of the background alone).
+  std::map<std::int64_t, std::vector<const PartSolid*>> body_groups() const {
+    std::map<std::int64_t, std::vector<const PartSolid*>> groups;
+    for (const PartSolid& p : geo_.parts) {
+      if (p.mesh.triangles.empty()) continue;
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == p.node; });
+      const std::int64_t body = g == scene_.geoms.end() || g->body <= 0 ? -static_cast<std::int64_t>(p.node) : g->body;
+      groups[body].push_back(&p);
+    }
+    return groups;
+  }
+
+  // No wall, tooth or spike thinner than --min-wall-mm: each part's sections at the bottom
+  // and top of every slab, with its rigid partners' sections at that height (a sliver fused
+  // to a partner is not a feature), placed as assembled.
+  void features() {
+    const double w = o_.geometry.min_wall_mm;
+    if (!(w > 0.0)) return;
+    const double cap = 2.0 * w, min_area = 3.0 * 0.25 * w * w;
+    auto section = [](const PartSolid& p, double z) -> const Region* {
+      for (const Slab& s : p.slabs)
+        if (z >= s.z0_mm - 1e-9 && z <= s.z1_mm + 1e-9) return z - s.z0_mm < s.z1_mm - z ? &s.bottom : &s.top;
+      return nullptr;
+    };
+    for (const auto& [body, parts] : body_groups()) {
+      for (const PartSolid* p : parts) {
+        PartFeature f{p->node, cap, 0.0};
+        std::vector<Region> seen;  // sections already measured (slabs repeat: a prism's top is its bottom)
+        for (const Slab& s : p->slabs) {
+          const double eps = std::min(1e-3, 0.25 * (s.z1_mm - s.z0_mm));
+          for (const double z : {s.z0_mm + eps, s.z1_mm - eps}) {
+            std::vector<Region> at;
+            for (const PartSolid* q : parts)
+              if (const Region* r = section(*q, z)) at.push_back(transformed(*r, q->rest_mm));
+            Region whole = at.size() == 1 ? std::move(at.front()) : union_of(at);
+            if (std::find(seen.begin(), seen.end(), whole) != seen.end()) continue;
+            seen.push_back(whole);
+            if (!has_feature_thinner_than(whole, f.thinnest_mm, min_area)) continue;
+            f.thinnest_mm = thinnest_feature(whole, f.thinnest_mm, min_area);
+            f.z_mm = z;
+          }
+        }
+        v_.features.push_back(f);
+        if (f.thinnest_mm < w - o_.feature_tolerance_mm) {
+          ++v_.thin_features;
+          v_.failures.push_back(fmt::format("{} has a feature {:.2f} mm thin at z = {:.2f} mm, thinner than --min-wall-mm "
+                                            "{:.2f}: a wall, tooth or spike that thin may not print",
+                                            node_name(p->node), f.thinnest_mm, f.z_mm, w));
+        }
+      }
+    }
+    for (const PartFeature& f : v_.features)
+      v_.thinnest_feature_mm = std::min(v_.thinnest_feature_mm.value_or(cap), f.thinnest_mm);
+  }
+
   // Every rigid body prints as one connected solid: the pieces of every slab of its parts
   // (placed as assembled), joined where one slab sits on the next with common area, and
   // across parts where two pieces at a common height overlap or touch face to face.
@@ -756,13 +813,7 @@ class Verifier {
       double z0, z1;
       Region bottom, top;  // world, at rest
     };
-    std::map<std::int64_t, std::vector<const PartSolid*>> groups;
-    for (const PartSolid& p : geo_.parts) {
-      if (p.mesh.triangles.empty()) continue;
-      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == p.node; });
-      const std::int64_t body = g == scene_.geoms.end() || g->body <= 0 ? -static_cast<std::int64_t>(p.node) : g->body;
-      groups[body].push_back(&p);
-    }
+    const auto groups = body_groups();
     constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
     constexpr double kTouch = 5e-3;  // mm: faces this close touch (the meshes are float32)
     auto meets = [&](const Region& a, const Region& b, double grow) {

@@ -57,6 +57,13 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   const fs::path out = dir_ / "out";
   const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(out));
   ASSERT_EQ(r.code, 0) << r.err;
+  // One line per stage on stderr, in order, as each ends.
+  std::size_t at = 0;
+  for (const char* stage : {"read", "simulate", "analyze", "layout", "geometry", "chassis", "verify"}) {
+    const auto next = r.err.find(fmt::format("  {:<9} done (", stage), at);
+    ASSERT_NE(next, std::string::npos) << stage << "\n" << r.err;
+    at = next;
+  }
   const auto summary = nlohmann::json::parse(test::read_text(out / "summary.json"));
   EXPECT_EQ(summary.at("schema"), "mechfab.summary/1");
   EXPECT_EQ(summary.at("input").at("format"), "phn");
@@ -103,8 +110,10 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   for (const char* key : {"ok", "collisions", "lost_contacts", "bad_hinges", "min_clearance_mm", "min_depth_gap_mm",
                           "footprint_mm", "fits_bed", "pairs", "contacts", "hinges", "failures", "clearance_deficits",
                           "bodies_in_pieces", "max_hinge_drift_mm", "unheld_axles", "mesh_check_frames",
-                          "mesh_check_disagreements"})
+                          "mesh_check_disagreements", "thinnest_feature_mm", "thin_features", "features"})
     EXPECT_TRUE(summary.at("verification").contains(key)) << key;
+  EXPECT_EQ(summary.at("verification").at("thin_features"), 0);
+  EXPECT_GE(summary.at("verification").at("thinnest_feature_mm").get<double>(), 0.8 - 0.05);
   EXPECT_EQ(summary.at("verification").at("clearance_deficits"), 0);
   EXPECT_EQ(summary.at("verification").at("bodies_in_pieces"), 0);
   const auto& gap = summary.at("verification").at("min_depth_gap_mm");
@@ -240,14 +249,6 @@ TEST_F(Cli, StagesArePrintedAsTheyEnd) {
   ASSERT_NE(read, std::string::npos) << r.err;
   ASSERT_NE(reason, std::string::npos) << r.err;
   EXPECT_LT(read, reason) << r.err;
-  const CliRun ok = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(dir_ / "ok"));
-  ASSERT_EQ(ok.code, 0) << ok.err;
-  std::size_t at = 0;
-  for (const char* stage : {"read", "simulate", "analyze", "layout", "geometry", "chassis", "verify"}) {
-    const auto next = ok.err.find(fmt::format("  {:<9} done (", stage), at);
-    ASSERT_NE(next, std::string::npos) << stage << "\n" << ok.err;
-    at = next;
-  }
 }
 
 TEST_F(Cli, UsageErrorsExitTwo) {

@@ -64,6 +64,11 @@ TEST_P(Verified, ExampleHasNoCollisionAndKeepsItsContacts) {
   EXPECT_GT(v.mesh_check_frames, 0);
   EXPECT_EQ(v.mesh_check_disagreements, 0);
   for (const BodyCheck& body : v.bodies) EXPECT_EQ(body.pieces, 1) << node_name(body.parts.front());
+  EXPECT_EQ(v.thin_features, 0) << (v.failures.empty() ? "" : v.failures.front());
+  ASSERT_TRUE(v.thinnest_feature_mm.has_value());
+  EXPECT_GE(*v.thinnest_feature_mm, b->options.geometry.min_wall_mm - VerifyOptions{}.feature_tolerance_mm);
+  EXPECT_EQ(v.features.size(), std::count_if(b->geometry.parts.begin(), b->geometry.parts.end(),
+                                             [](const PartSolid& p) { return !p.mesh.triangles.empty(); }));
   int frames = 0;
   for (const PairClearance& p : v.pairs) frames += p.frames_checked;
   EXPECT_GT(frames, 0);
@@ -73,6 +78,28 @@ INSTANTIATE_TEST_SUITE_P(Examples, Verified,
                          ::testing::Values("gear-pair.phn", "gear-train.phn", "erase.phn", "detach.phn", "wheel.phn",
                                            "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"),
                          [](const auto& param_info) { return test::example_test_name(param_info.param); });
+
+// A 0.4 mm wall, 6 mm long, standing out of one part of erase: it is thinner than
+// --min-wall-mm 0.8 and the verification says which part, how thin and where.
+TEST(Verify, CatchesAWallThinnerThanTheMinimum) {
+  auto b = build("erase.phn");
+  const Verification clean = verified("erase.phn", *b);
+  ASSERT_EQ(clean.thin_features, 0);
+  PartSolid& p = b->geometry.parts.front();
+  Slab& sl = p.slabs.front();
+  const Box2 box = bounds(sl.bottom);
+  const double x = 0.5 * (box.min.x + box.max.x);
+  const Region wall{{{x - 0.2, box.max.y - 1.0}, {x + 0.2, box.max.y - 1.0}, {x + 0.2, box.max.y + 5.0}, {x - 0.2, box.max.y + 5.0}}};
+  sl.bottom = sl.top = union_of({sl.bottom, wall});
+  const Verification v = verified("erase.phn", *b);
+  EXPECT_FALSE(v.ok());
+  EXPECT_EQ(v.thin_features, 1);
+  ASSERT_TRUE(v.thinnest_feature_mm.has_value());
+  EXPECT_NEAR(*v.thinnest_feature_mm, 0.4, 0.02);
+  const std::string want = fmt::format("{} has a feature {:.2f} mm thin", p.name, *v.thinnest_feature_mm);
+  EXPECT_TRUE(std::any_of(v.failures.begin(), v.failures.end(), [&](const std::string& f) { return f.find(want) == 0; }))
+      << (v.failures.empty() ? "" : v.failures.front());
+}
 
 // Take back the carving of the crank of three-leg at one leg's levels: the verifier must
 // report that leg colliding with it, at one of those levels.

@@ -1,0 +1,55 @@
+// Region measures: the thinnest feature of a section (walls, teeth, spikes).
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "mechfab/polygon.hpp"
+
+namespace mechfab {
+namespace {
+
+Region rect(double x0, double y0, double x1, double y1) { return {{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}}; }
+
+// What the verification uses with --min-wall-mm 0.8: 3 (0.8/2)² mm² of material uncovered.
+constexpr double kArea = 0.48;
+
+TEST(ThinnestFeature, AThickSquareHasNoneUpToTheCap) {
+  // Its corners leave 0.2146 (w/2)² each: 0.48 mm² once w > 2.99 mm (2.92 mm: the round
+  // joins are chords within 1 % of the radius, so a little more is left uncovered), to
+  // within the bisection step of 8 / 128.
+  EXPECT_EQ(thinnest_feature(rect(0, 0, 10, 10), 2.0, kArea), 2.0);
+  EXPECT_NEAR(thinnest_feature(rect(0, 0, 10, 10), 8.0, kArea), 2.0 * std::sqrt(kArea / (1 - std::numbers::pi / 4)),
+              0.03 * 2.99 + 8.0 / 128);
+}
+
+TEST(ThinnestFeature, AThinWallOnAThickBlockIsFound) {
+  // A 10 mm block with a 0.5 mm wide, 6 mm long wall standing out of it.
+  const Region r = union_of({rect(0, 0, 10, 10), rect(4.75, 10, 5.25, 16)});
+  EXPECT_NEAR(thinnest_feature(r, 8.0, kArea), 0.5, 8.0 / 128);
+  EXPECT_TRUE(has_feature_thinner_than(r, 0.8, kArea));
+  EXPECT_FALSE(has_feature_thinner_than(r, 0.45, kArea));
+}
+
+TEST(ThinnestFeature, ANeckBetweenTwoBlocksIsFound) {
+  const Region r = union_of({rect(0, 0, 5, 5), rect(5, 2.3, 9, 2.7), rect(9, 0, 14, 5)});
+  EXPECT_NEAR(thinnest_feature(r, 8.0, kArea), 0.4, 8.0 / 128);
+}
+
+TEST(ThinnestFeature, RightAngledCornersAreNotFeatures) {
+  // An L of 1.2 mm wide arms: its corners are not thin, its arms are 1.2 mm.
+  const Region r = union_of({rect(0, 0, 20, 1.2), rect(0, 0, 1.2, 20)});
+  EXPECT_NEAR(thinnest_feature(r, 2.0, kArea), 1.2, 2.0 / 128);
+}
+
+TEST(ThinnestFeature, ASharpSpikeIsThin) {
+  // A 10° spike 10 mm long on a block: it is thinner than 0.8 mm over its last 4.6 mm.
+  const double half = 5.0 * std::numbers::pi / 180.0;
+  const double w = 10.0 * std::tan(half);
+  const Region spike{{{5 - w, 10}, {5 + w, 10}, {5, 20}}};
+  const Region r = union_of({rect(0, 0, 10, 10), spike});
+  EXPECT_TRUE(has_feature_thinner_than(r, 0.8, kArea));
+}
+
+}  // namespace
+}  // namespace mechfab
