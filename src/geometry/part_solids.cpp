@@ -560,13 +560,19 @@ class Builder {
   // piece of more than 3 (w/2)² that an opening by a disc of diameter w does not cover), would
   // not print: each is cut off, unless that splits the part (a thin neck, which the wall
   // check reports). Cutting only widens the gaps the sweeps made.
-  Region without_slivers(Region r) const {
+  Region without_slivers(Region r, const Part& p) {
     const double w = o_.min_wall_mm - 0.02, h = 0.5 * w, min_area = 3.0 * 0.25 * o_.min_wall_mm * o_.min_wall_mm;
-    const Region opened = offset(offset(r, -h, 0.01 * h), h, 0.01 * h);
-    const std::vector<Region> thin = region_pieces(difference(r, opened));
+    auto thin_of = [&](const Region& x) { return difference(x, offset(offset(x, -h, 0.01 * h), h, 0.01 * h)); };
+    const std::vector<Region> thin = region_pieces(thin_of(r));
+    if (thin.empty()) return r;
+    // What the maker drew thin stays (the checks refuse it and say the fix): only slivers
+    // that are not thin in the part's own outline are the carving's and the holes' doing.
+    auto drawn = drawn_thin_.find(p.node);
+    if (drawn == drawn_thin_.end()) drawn = drawn_thin_.emplace(p.node, thin_of(p.outline)).first;
     std::size_t pieces = region_pieces(r).size();
     for (const Region& t : thin) {
       if (region_area(t) <= min_area) continue;
+      if (!drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t)) continue;
       Region cut = difference(r, offset(t, 1e-4, kArcTol));
       const std::size_t left = region_pieces(cut).size();
       if (left > pieces) continue;
@@ -648,7 +654,7 @@ class Builder {
       if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));
       // A hole near a cut (a path carves beside a joint at some levels) can leave a crescent
       // thinner than a wall around it: cut off, as is every sliver.
-      if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism));
+      if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism), p);
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
       // (holes) or apart from it (solids), which the bulges provide.
@@ -680,6 +686,9 @@ class Builder {
         const Region eroded = offset(prism, -0.5 * o_.min_wall_mm + 1e-3, kArcTol);
         const int before = outer_count(prism), after = outer_count(eroded);
         if (after != before) {
+          // How thin (for the refusal's advice): the thinnest feature, when it is the wall.
+          const double t = thinnest_feature(prism, o_.min_wall_mm, 0.75 * o_.min_wall_mm * o_.min_wall_mm);
+          if (t < o_.min_wall_mm - 0.01) out.min_wall_mm = out.min_wall_mm > 0.0 ? std::min(out.min_wall_mm, t) : t;
           const std::string msg = fmt::format("a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm", o_.min_wall_mm,
                                               z0, z1);
           if (std::find(out.problems.begin(), out.problems.end(), msg) == out.problems.end())
@@ -712,6 +721,7 @@ class Builder {
   std::map<NodeId, std::vector<Disc>> discs_;
   std::map<NodeId, std::vector<Fuse>> fuses_;
   std::map<NodeId, Fuse> fins_;
+  std::map<NodeId, Region> drawn_thin_;  // per part: what its own outline has thinner than a wall
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
   std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
   std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)

@@ -222,6 +222,24 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                      box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, paths);
 }
 
+// The fix for walls thinner than --min-wall-mm, in the maker's terms: walls drawn thin grow
+// with the model, so the size at which the thinnest becomes a wall, whether the model then
+// fits the bed, and otherwise how much to widen the thin parts in Algodoo.
+std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, const SceneSummary& summary) {
+  const double k = options.min_wall_mm / thinnest_mm;
+  const double size = std::ceil(options.load.size_mm * k);
+  const double w = summary.size_mm.x * size / options.load.size_mm, h = summary.size_mm.y * size / options.load.size_mm;
+  const bool fits = w <= options.bed_x_mm && h <= options.bed_y_mm;
+  return fmt::format(
+      "\n  The thinnest of these is {:.2f} mm. Walls drawn thin grow with the model: at --size-mm {:.0f} (now {:.0f}) "
+      "it becomes {:.1f} mm, and the model, {:.0f} x {:.0f} mm, {} the {:.0f} x {:.0f} mm bed{}. Walls left thin by "
+      "carving beside another part's path grow less, since the clearance stays {:.1f} mm.",
+      thinnest_mm, size, options.load.size_mm, options.min_wall_mm, w, h, fits ? "fits" : "does not fit",
+      options.bed_x_mm, options.bed_y_mm,
+      fits ? "" : fmt::format(": widen the parts named above in Algodoo by {:.0f} % instead", 100.0 * (k - 1.0)),
+      options.clearance_mm);
+}
+
 // The warning for overlaps at rest that the settling phase resolved, in mm of print.
 std::string settled_warning(const std::vector<RestOverlap>& overlaps, const Trajectory& t, double scale) {
   std::string pairs, moves;
@@ -484,6 +502,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     std::string problems;
     for (const PartSolid& p : report.geometry->parts)
       for (const std::string& why : p.problems) problems += fmt::format("\n  - {}: {}", p.name, why);
+    double thinnest = 0.0;
+    for (const PartSolid& p : report.geometry->parts)
+      if (p.min_wall_mm > 0.0) thinnest = thinnest > 0.0 ? std::min(thinnest, p.min_wall_mm) : p.min_wall_mm;
+    if (!problems.empty() && thinnest > 0.0) problems += thin_wall_advice(thinnest, options, report.summary);
     if (!problems.empty()) {
       // Never write a mesh that would print broken: the summary says which part and why.
       report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
@@ -526,6 +548,11 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!report.verification->ok()) {
       std::string why = "the verification over the motion failed:";
       for (const std::string& f : report.verification->failures) why += "\n  - " + f;
+      double thinnest = 0.0;
+      for (const PartFeature& f : report.verification->features)
+        if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
+          thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
+      if (thinnest > 0.0) why += thin_wall_advice(thinnest, options, report.summary);
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
     } else {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -249,6 +250,32 @@ TEST_F(Cli, StagesArePrintedAsTheyEnd) {
   ASSERT_NE(read, std::string::npos) << r.err;
   ASSERT_NE(reason, std::string::npos) << r.err;
   EXPECT_LT(read, reason) << r.err;
+}
+
+// A bar drawn 0.3 mm thin at print scale is refused, and the refusal says the fix: the size
+// at which it becomes a wall, whether that fits the bed, and how much to widen it instead.
+TEST_F(Cli, AThinBarIsRefusedWithItsFix) {
+  const fs::path scene = write("thin.phn",
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [2, 0.004] };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n");
+  const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  // The bar is kept as drawn (only slivers the carving leaves are cut off) and refused.
+  // 0.3 mm measured to within the bisection step (1.6 mm / 128) below it: 150 x 0.8 / 0.3 =
+  // 400 mm, or up to 418 mm; widen by 167 % up to 178 %.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("P1 has a feature 0\\.(2[89]|30) mm thin"))) << r.err;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("at --size-mm ([0-9]+) \\(now 150\\) it becomes 0\\.8 mm"))) << r.err;
+  EXPECT_GE(std::stoi(m[1]), 400);
+  EXPECT_LE(std::stoi(m[1]), 418);
+  ASSERT_TRUE(std::regex_search(
+      r.err, m, std::regex("does not fit the 200 x 200 mm bed: widen the parts named above in Algodoo by ([0-9]+) %")))
+      << r.err;
+  EXPECT_GE(std::stoi(m[1]), 167);
+  EXPECT_LE(std::stoi(m[1]), 178);
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
+  EXPECT_EQ(summary.at("verification").at("thin_features"), 1);
 }
 
 TEST_F(Cli, UsageErrorsExitTwo) {
