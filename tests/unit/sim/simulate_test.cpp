@@ -124,12 +124,15 @@ TEST(Simulate, StillMechanismIsReported) {
   EXPECT_NE(d.warnings.back().message.find("does not move"), std::string::npos);
 }
 
+// Two unit discs on fixed background axles 1.5 apart: drawn into each other, a motor on one.
+constexpr const char* kDiscsDrawnIntoEachOther =
+    "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
+    "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
+    "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
+    "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };";
+
 TEST(Simulate, InterpenetratingOutlinesAtRestAreFound) {
-  const Scene scene = tiny(
-      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
-      "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
-      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
-      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };");
+  const Scene scene = tiny(kDiscsDrawnIntoEachOther);
   const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
   auto r = rest_overlaps(scene, scale);
   ASSERT_TRUE(r.has_value()) << to_string(r.error());
@@ -147,11 +150,7 @@ TEST(Simulate, InterpenetratingOutlinesAtRestAreFound) {
 
 // Both discs turn about fixed axles: settling cannot part them, and they stay overlapping.
 TEST(Simulate, SettlingCannotPartDiscsOnFixedAxles) {
-  const Scene scene = tiny(
-      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 1 };\n"
-      "Scene.addCircle { geomID := 2; body := 2; pos := [1.5, 0]; radius := 1 };\n"
-      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
-      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [1.5, 0] };");
+  const Scene scene = tiny(kDiscsDrawnIntoEachOther);
   const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
   SimulateOptions o = test::sim_options(summarize_scene(scene, 150.0));
   o.max_time_s = 0.5;
