@@ -56,6 +56,9 @@ struct Slab {
 [[nodiscard]] double mesh_volume(const Mesh& mesh);
 /// Connected pieces (triangles sharing a vertex).
 [[nodiscard]] int mesh_components(const Mesh& mesh);
+/// Those pieces: each closed shell of positive volume with its triangles (inner cavities are
+/// not pieces). Each keeps the whole vertex list.
+[[nodiscard]] std::vector<Mesh> mesh_shells(const Mesh& mesh);
 /// Whether two non-adjacent triangles intersect (CGAL, exact predicates).
 [[nodiscard]] bool mesh_self_intersects(const Mesh& mesh);
 /// Whether two closed meshes meet (a face of each intersects, or one encloses the other):

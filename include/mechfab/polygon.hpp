@@ -67,8 +67,9 @@ struct Pose2 {
 /// The region grown by `delta` (shrunk when negative), round corners within
 /// `arc_tolerance` of true arcs. Same length unit as the region.
 [[nodiscard]] Region offset(const Region& region, double delta, double arc_tolerance);
-/// Union of a region's pieces with Clipper's clean-up: vertices closer than `distance`
-/// merged, collinear ones dropped. Same length unit as the region. `strictly_simple`: no
+/// Union of a region's pieces, simplified: no boundary point moves more than `distance`
+/// (Douglas–Peucker per loop), duplicate and collinear vertices dropped. Same length unit
+/// as the region. `strictly_simple`: no
 /// loop touches itself or another (slower: quadratic on large regions).
 [[nodiscard]] Region cleaned(const Region& region, double distance, bool strictly_simple = false);
 /// The loop with every point rounded to the region kernel's grid, exactly as the kernel's
@@ -78,8 +79,10 @@ struct Pose2 {
 /// `tolerance` from the result. Keeps at least 3 vertices.
 [[nodiscard]] Loop simplified(const Loop& loop, double tolerance);
 
-/// The region cut to a box (Sutherland–Hodgman, no clipper): the loops may come back with
-/// edges along the box, which the non-zero rule of the other operations fills correctly.
+/// The region cut to a box. A single loop is clipped by Sutherland–Hodgman (no clipper call;
+/// it may come back with edges along the box, which the non-zero rule of the other operations
+/// fills correctly); a region with holes is intersected exactly (clipped holes along the box's
+/// edges did not survive a union of many of them).
 [[nodiscard]] Region clipped_to_box(const Region& region, const Box2& box);
 /// A region's connected pieces: each outer loop with the holes whose smallest enclosing
 /// outer loop it is.

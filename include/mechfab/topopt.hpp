@@ -149,7 +149,7 @@ struct AreaSearchResult {
   double disconnected_fraction = 0;
   int optimizations = 0;            ///< optimize_topology runs
   int iterations = 0;               ///< FE evaluations over all of them
-  bool connected = false;           ///< false: even `start_fraction` disconnects (its result is returned)
+  bool connected = false;           ///< false: no fraction tried joined the groups (the first result is returned)
 };
 
 /// Whether every group of `must_connect` (element indices) has an element in one common
@@ -166,6 +166,10 @@ struct AreaSearchResult {
 /// `options.warm_max_iterations`, the first runs `options.start_max_iterations` (both capped by
 /// `base.max_iterations`). `base.volume_fraction` is ignored. The stiffness pattern and its
 /// ordering are shared by all the optimisations while the structure's element set allows.
+/// When `start_fraction` leaves the groups apart, the search steps up instead (by
+/// 1 / `options.step`, up to every design element) until they join, then bisects between the
+/// last disconnected and the first connected fraction: connectivity is a requirement.
+/// `connected` is false only when `options.max_optimizations` ran out first.
 [[nodiscard]] Result<AreaSearchResult> search_area(TopOptProblem base, const std::vector<std::vector<int>>& must_connect,
                                                    double iso = 0.25, double start_fraction = 0.10,
                                                    const AreaSearchOptions& options = {});

@@ -57,11 +57,22 @@ struct JointLoad {
   Vec2 point_m;         ///< world position of the joint anchor
 };
 
+/// Push of a background geom (a rail, a stop, a cylinder wall) on a moving geom touching
+/// it in one frame: the contact's normal and friction impulses of the last physics step over
+/// the step. The chassis carries it as it carries the joints' reactions.
+struct ContactLoad {
+  GeomId background = 0;  ///< the background geom
+  GeomId part = 0;        ///< the moving geom it touches
+  Vec2 force_n;           ///< force the background geom applies to the part, newtons
+  Vec2 point_m;           ///< world point of the contact (its manifold points, weighted by impulse)
+};
+
 struct Frame {
   double time_s = 0.0;
   std::vector<Pose2> poses;            ///< per geom, in `Trajectory::geoms` order
   std::vector<FrameContact> contacts;  ///< sorted, unique
   std::vector<JointLoad> loads;        ///< background joints only
+  std::vector<ContactLoad> contact_loads;  ///< background geoms touching moving ones, by (background, part)
 };
 
 /// A joint as the trajectory refers to it.

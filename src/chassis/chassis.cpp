@@ -16,10 +16,12 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "mechfab/chassis.hpp"
 #include "mechfab/polygon.hpp"
@@ -188,12 +190,23 @@ class Builder {
         fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm, std::move(*sweep)});
       }
     }
-    // The base: background geoms (glued to the background, not turning on anything).
+    // The background geoms (glued to the background, not turning on anything): the base
+    // block, and the rails, stops and cylinders that moving parts push on. The loaded ones
+    // carry forces; the others hold the chassis (the supports of the optimisation).
+    std::set<GeomId> loaded;
+    for (const Frame& f : traj_.frames)
+      for (const ContactLoad& l : f.contact_loads)
+        if (l.force_n.x != 0.0 || l.force_n.y != 0.0) loaded.insert(l.background);
+    for (const Hinge& hg : scene_.hinges)
+      for (const GeomId id : {hg.geom0, hg.geom1})
+        if (id != 0 && is_background(id)) loaded.insert(id);
     std::vector<Region> base;
     for (const Geom& g : scene_.geoms)
-      if (g.body == 0 && !std::count(scene_.excluded.begin(), scene_.excluded.end(), g.id))
+      if (g.body == 0 && !std::count(scene_.excluded.begin(), scene_.excluded.end(), g.id)) {
         base.push_back(transformed(scaled_outline(g, g_.scale_mm_per_m),
                                    Pose2{g.pos_m.x * g_.scale_mm_per_m, g.pos_m.y * g_.scale_mm_per_m, g.angle_rad}));
+        background_.push_back({g.id, base.back(), loaded.count(g.id) > 0});
+      }
     c.base_mm = union_of(base);
     c.base_from_scene = !c.base_mm.empty();
     // 2. Domain.
@@ -227,7 +240,7 @@ class Builder {
     c.closed_manifold = is_closed_manifold(c.mesh) && is_closed_manifold_as_float32(c.mesh);  // as written too
     c.components = mesh_components(c.mesh);
     if (!c.closed_manifold) c.problems.push_back("the chassis mesh is not a closed 2-manifold");
-    if (c.components != 1) c.problems.push_back(fmt::format("the chassis is in {} pieces", c.components));
+    if (c.components != 1) c.problems.push_back(pieces_problem(c));
     return c;
   }
 
@@ -239,6 +252,64 @@ class Builder {
   std::unexpected<Error> stopped_in(const PartSolid& p) const {
     return make_error(ErrorCode::TimeLimit, fmt::format("stopped in the sweep of {} (part {} of {})", node_name(p.node),
                                                         &p - geo_.parts.data() + 1, geo_.parts.size()));
+  }
+
+  // "The chassis is in N pieces", with what is on the pieces that do not hold the base (the
+  // largest piece when there is no base): the background geoms and axles a maker can move.
+  std::string pieces_problem(const Chassis& c) const {
+    const std::vector<Mesh> shells = mesh_shells(c.mesh);
+    auto touches = [](const Mesh& shell, const Region& r) {
+      std::vector<char> used(shell.vertices.size(), 0);
+      for (const auto& t : shell.triangles)
+        for (const int v : t) used[static_cast<std::size_t>(v)] = 1;
+      for (std::size_t v = 0; v < used.size(); ++v)
+        if (used[v] && inside_region({shell.vertices[v].x, shell.vertices[v].y}, r)) return true;
+      return false;
+    };
+    std::vector<std::vector<std::string>> held(shells.size());
+    std::size_t main = 0;
+    double main_volume = -1;
+    bool main_has_base = false;
+    for (std::size_t k = 0; k < shells.size(); ++k) {
+      bool base = false;
+      for (const BackgroundGeom& b : background_)
+        if (touches(shells[k], offset(b.outline, 0.05, kArcTol))) {
+          held[k].push_back(fmt::format("geom {}", b.id));
+          base = base || !b.loaded;
+        }
+      for (const ChassisAxle& a : c.axles)
+        if (touches(shells[k], {circle(a.world_mm, g_.axle_mm / 2.0 + o_.ring_mm + 0.05)}))
+          held[k].push_back(fmt::format("the axle of {}", node_name(a.part)));
+      const double v = mesh_volume(shells[k]);
+      if ((base && !main_has_base) || (base == main_has_base && v > main_volume)) main = k, main_volume = v, main_has_base = base;
+    }
+    std::vector<std::string> loose;
+    for (std::size_t k = 0; k < shells.size(); ++k)
+      if (k != main) loose.insert(loose.end(), held[k].begin(), held[k].end());
+    std::string text = fmt::format("the chassis is in {} pieces", shells.size());
+    if (!loose.empty())
+      text += fmt::format(": {} {} not joined to the {} (moving parts pass at both walls' levels wherever the chassis "
+                          "could reach {}; move {} or let a part pass over it on another level)",
+                          fmt::join(loose, ", "), loose.size() == 1 ? "is" : "are",
+                          main_has_base ? "piece that holds the base" : "largest piece", loose.size() == 1 ? "it" : "them",
+                          loose.size() == 1 ? "it" : "them");
+    return text;
+  }
+
+  // A point force on the chassis, bilinearly on the nodes of the element under it.
+  static void spread(const Chassis& c, Vec2 w, double fx, double fy, std::vector<std::pair<int, double>>& load) {
+    const int nx = c.nx, ny = c.ny;
+    const double u = (w.x - c.origin_mm.x) / c.res_mm, v = (w.y - c.origin_mm.y) / c.res_mm;
+    const int i = std::clamp(static_cast<int>(std::floor(u)), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(std::floor(v)), 0, ny - 1);
+    const double s = std::clamp(u - i, 0.0, 1.0), t = std::clamp(v - j, 0.0, 1.0);
+    const int nodes[4] = {j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i};
+    const double wts[4] = {(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
+    for (int k = 0; k < 4; ++k) {
+      if (wts[k] == 0.0) continue;
+      load.push_back({2 * nodes[k], wts[k] * fx});
+      load.push_back({2 * nodes[k] + 1, wts[k] * fy});
+    }
   }
 
   Result<void> optimize(Chassis& c) {
@@ -254,7 +325,9 @@ class Builder {
     c.passive.assign(static_cast<std::size_t>(nx * ny), 0);
     const double ring = g_.axle_mm / 2.0 + o_.ring_mm;
     std::vector<std::vector<int>> groups(c.axles.size());
-    std::vector<int> base_elements;
+    std::vector<std::vector<int>> geom_elements(background_.size());
+    std::vector<int> support_elements;
+    const bool any_unloaded = std::any_of(background_.begin(), background_.end(), [](const auto& b) { return !b.loaded; });
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const Vec2 q = element_center(c, i, j);
@@ -266,12 +339,55 @@ class Builder {
           }
         if (!c.base_mm.empty() && inside_region(q, c.base_mm)) {
           p.passive[static_cast<std::size_t>(e)] = 1;
-          base_elements.push_back(e);
+          bool support = false;
+          for (std::size_t b = 0; b < background_.size(); ++b)
+            if (inside_region(q, background_[b].outline)) {
+              geom_elements[b].push_back(e);
+              support = support || !background_[b].loaded || !any_unloaded;
+            }
+          if (support) support_elements.push_back(e);
         }
       }
-    // Supports: the nodes of the base elements, else the bottom edge.
+    // Where parts pass at both walls' levels neither wall keeps material: those elements are
+    // void, so that the optimisation routes the chassis around them (a member through them
+    // would be cut at both walls, and the chassis would print in pieces).
+    {
+      auto cut_at = [&](int level) {
+        const double zm = 0.5 * (level_bottom_mm(level, g_) + level_top_mm(level, g_));
+        std::vector<Region> cut;
+        for (const auto* list : {&sweeps_, &fins_})
+          for (const PartSweep& sw : *list)
+            if (zm > sw.z0 && zm < sw.z1) cut.push_back(sw.sweep);
+        return union_of(cut);
+      };
+      const Region both = intersection(cut_at(c.lo), cut_at(c.hi));
+      if (!both.empty()) {
+        const Box2 bb = bounds(both);
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const int e = j * nx + i;
+            const Vec2 q = element_center(c, i, j);
+            if (p.passive[static_cast<std::size_t>(e)] != kDesignElement || q.x < bb.min.x || q.x > bb.max.x ||
+                q.y < bb.min.y || q.y > bb.max.y)
+              continue;
+            if (inside_region(q, both)) p.passive[static_cast<std::size_t>(e)] = kVoidElement;
+          }
+      }
+    }
+    // A background geom thinner than an element still has to be joined: the element under
+    // its first vertex stands for it.
+    for (std::size_t b = 0; b < background_.size(); ++b)
+      if (geom_elements[b].empty() && !background_[b].outline.empty() && !background_[b].outline.front().empty()) {
+        const Vec2 q = background_[b].outline.front().front();
+        const int i = std::clamp(static_cast<int>(std::floor((q.x - c.origin_mm.x) / c.res_mm)), 0, nx - 1);
+        const int j = std::clamp(static_cast<int>(std::floor((q.y - c.origin_mm.y) / c.res_mm)), 0, ny - 1);
+        geom_elements[b].push_back(j * nx + i);
+        p.passive[static_cast<std::size_t>(j * nx + i)] = 1;
+      }
+    // Supports: the nodes of the base (the background geoms nothing pushes on; all of them
+    // when every one is pushed), else the bottom edge.
     std::set<int> fixed_nodes;
-    for (const int e : base_elements) {
+    for (const int e : support_elements) {
       const int i = e % nx, j = e / nx;
       for (const int n : {j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i, (j + 1) * (nx + 1) + i + 1})
         fixed_nodes.insert(n);
@@ -289,17 +405,7 @@ class Builder {
         const Vec2 w{l.point_m.x * g_.scale_mm_per_m, l.point_m.y * g_.scale_mm_per_m};
         const double fx = -l.force_n.x, fy = -l.force_n.y;
         if (!std::isfinite(fx) || !std::isfinite(fy) || (fx == 0.0 && fy == 0.0)) continue;
-        const double u = (w.x - c.origin_mm.x) / c.res_mm, v = (w.y - c.origin_mm.y) / c.res_mm;
-        const int i = std::clamp(static_cast<int>(std::floor(u)), 0, nx - 1);
-        const int j = std::clamp(static_cast<int>(std::floor(v)), 0, ny - 1);
-        const double s = std::clamp(u - i, 0.0, 1.0), t = std::clamp(v - j, 0.0, 1.0);
-        const int nodes[4] = {j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i};
-        const double wts[4] = {(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t};
-        for (int k = 0; k < 4; ++k) {
-          if (wts[k] == 0.0) continue;
-          load.push_back({2 * nodes[k], wts[k] * fx});
-          load.push_back({2 * nodes[k] + 1, wts[k] * fy});
-        }
+        spread(c, w, fx, fy, load);
         // The largest force at each axle, for the figures.
         std::size_t best = 0;
         double bd = 1e300;
@@ -309,6 +415,13 @@ class Builder {
         }
         Vec2& mf = c.axles[best].max_force_n;
         if (std::hypot(fx, fy) > std::hypot(mf.x, mf.y)) mf = {fx, fy};
+      }
+      // The pushes of the moving parts on the rails, stops and cylinders.
+      for (const ContactLoad& l : f.contact_loads) {
+        const Vec2 w{l.point_m.x * g_.scale_mm_per_m, l.point_m.y * g_.scale_mm_per_m};
+        const double fx = -l.force_n.x, fy = -l.force_n.y;
+        if (!std::isfinite(fx) || !std::isfinite(fy) || (fx == 0.0 && fy == 0.0)) continue;
+        spread(c, w, fx, fy, load);
       }
       if (!load.empty()) p.loads.push_back(std::move(load));
     }
@@ -322,10 +435,13 @@ class Builder {
       c.warnings.push_back("no force reached the background in the simulation: the chassis is optimised for a unit "
                            "weight on each axle");
     }
+    // Every axle and every background geom (the base, each rail, stop and cylinder) must
+    // end up in one piece of material.
     std::vector<std::vector<int>> must;
     for (auto& g : groups)
       if (!g.empty()) must.push_back(g);
-    if (!base_elements.empty()) must.push_back(base_elements);
+    for (auto& g : geom_elements)
+      if (!g.empty()) must.push_back(g);
     // Connectivity is judged on the field the outline is contoured from (3x3 smoothed): thin
     // members that smoothing erases must not count.
     AreaSearchOptions ao;
@@ -412,8 +528,13 @@ class Builder {
     for (ChassisAxle& a : c.axles) {
       std::vector<std::pair<double, double>> blocked;
       const Region disc{circle(a.world_mm, r)};  // sweeps are already dilated by the clearance
+      // Parts that turn on the same background axle (a lever pivoted on a ratchet wheel's
+      // axle) have their own hole there: their paths go round it, they do not cut it.
+      std::set<NodeId> coaxial{a.part};
+      for (const ChassisAxle& b : c.axles)
+        if (std::hypot(b.world_mm.x - a.world_mm.x, b.world_mm.y - a.world_mm.y) <= 0.5 * r) coaxial.insert(b.part);
       for (const PartSweep& sw : sweeps_)
-        if (sw.node != a.part && region_area(intersection(disc, sw.sweep)) > 1e-6) {
+        if (!coaxial.count(sw.node) && region_area(intersection(disc, sw.sweep)) > 1e-6) {
           blocked.push_back({sw.z0, sw.z1});
           a.crossed_by.push_back(sw.node);
         }
@@ -470,6 +591,70 @@ class Builder {
       }
       c.slabs.push_back({z0, z1, region, region});
     }
+    drop_loose_pieces(c);
+  }
+
+  // The walls are cut by the paths of the parts on their levels; a piece cut off that way
+  // that holds no axle and no background geom (and reaches none through the slabs above and
+  // below it) would print as a loose chunk: it is left out, as the islands of the outline are.
+  void drop_loose_pieces(Chassis& c) {
+    struct Piece {
+      std::size_t slab;
+      Region region;
+      bool holds = false;
+    };
+    std::vector<Piece> pieces;
+    std::vector<std::vector<std::size_t>> of_slab(c.slabs.size());
+    for (std::size_t k = 0; k < c.slabs.size(); ++k)
+      for (Region& r : region_pieces(c.slabs[k].bottom)) {
+        Piece piece{k, std::move(r)};
+        for (const ChassisAxle& a : c.axles)
+          for (const auto& [z0, z1] : a.z_mm)
+            if (z0 < c.slabs[k].z1_mm && z1 > c.slabs[k].z0_mm && inside_region(a.world_mm, piece.region)) piece.holds = true;
+        for (const BackgroundGeom& b : background_)
+          if (!piece.holds && region_area(intersection(piece.region, b.outline)) > 1e-6) piece.holds = true;
+        of_slab[k].push_back(pieces.size());
+        pieces.push_back(std::move(piece));
+      }
+    std::vector<std::size_t> parent(pieces.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](std::size_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (std::size_t k = 0; k + 1 < c.slabs.size(); ++k) {
+      if (c.slabs[k].z1_mm != c.slabs[k + 1].z0_mm) continue;
+      for (const std::size_t a : of_slab[k])
+        for (const std::size_t b : of_slab[k + 1]) {
+          const Box2 ba = bounds(pieces[a].region), bb = bounds(pieces[b].region);
+          if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) continue;
+          if (region_area(intersection(pieces[a].region, pieces[b].region)) > 1e-6) parent[find(a)] = find(b);
+        }
+    }
+    std::set<std::size_t> holding;
+    for (std::size_t k = 0; k < pieces.size(); ++k)
+      if (pieces[k].holds) holding.insert(find(k));
+    std::set<std::size_t> dropped;  // by root: one loose chunk may span several slabs
+    std::vector<std::vector<Region>> kept(c.slabs.size());
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      if (holding.count(find(k))) kept[pieces[k].slab].push_back(std::move(pieces[k].region));
+      else dropped.insert(find(k));
+    }
+    if (dropped.empty()) return;
+    std::vector<Slab> slabs;
+    for (std::size_t k = 0; k < c.slabs.size(); ++k) {
+      if (kept[k].empty()) continue;
+      const Region r = union_of(kept[k]);
+      if (!slabs.empty() && slabs.back().z1_mm == c.slabs[k].z0_mm && slabs.back().bottom == r) {
+        slabs.back().z1_mm = c.slabs[k].z1_mm;
+        continue;
+      }
+      slabs.push_back({c.slabs[k].z0_mm, c.slabs[k].z1_mm, r, r});
+    }
+    c.slabs = std::move(slabs);
+    c.warnings.push_back(fmt::format("{} piece(s) of the chassis walls that the paths of the parts cut off (holding no "
+                                     "axle and no background geom) were left out",
+                                     dropped.size()));
   }
 
   const Scene& scene_;
@@ -480,6 +665,12 @@ class Builder {
   const ChassisOptions& o_;
   const GeometryOptions& g_;
   std::vector<PartSweep> sweeps_, fins_;
+  struct BackgroundGeom {
+    GeomId id = 0;
+    Region outline;       // world, mm
+    bool loaded = false;  // a moving part pushes on it, or turns on it
+  };
+  std::vector<BackgroundGeom> background_;
 };
 
 }  // namespace

@@ -913,21 +913,35 @@ Result<AreaSearchResult> search_area(TopOptProblem base, const std::vector<std::
 
   auto first = run(start_fraction, nullptr);
   if (!first) return std::unexpected(first.error());
-  if (!*first) return out;
-
-  // Geometric steps down until the structure disconnects (or the target is under one element).
   double connected_at = start_fraction, disconnected_at = 0;
-  while (out.optimizations < options.max_optimizations) {
-    const double f = connected_at * options.step;
-    if (f * static_cast<double>(n_design) < 1.0) break;
-    const std::vector<double> warm = out.design;
-    auto c = run(f, &warm);
-    if (!c) return std::unexpected(c.error());
-    if (!*c) {
-      disconnected_at = f;
-      break;
+  if (!*first) {
+    // Connectivity is a requirement: geometric steps up from the start until the groups are
+    // joined (every design element solid joins them all), warm-started from the last try.
+    disconnected_at = start_fraction;
+    bool joined = false;
+    while (!joined && disconnected_at < 1.0 && out.optimizations < options.max_optimizations) {
+      const double f = std::min(1.0, disconnected_at / options.step);
+      const std::vector<double> warm = out.design;
+      auto c = run(f, &warm);
+      if (!c) return std::unexpected(c.error());
+      if (*c) connected_at = f, joined = true;
+      else disconnected_at = f;
     }
-    connected_at = f;
+    if (!joined) return out;
+  } else {
+    // Geometric steps down until the structure disconnects (or the target is under one element).
+    while (out.optimizations < options.max_optimizations) {
+      const double f = connected_at * options.step;
+      if (f * static_cast<double>(n_design) < 1.0) break;
+      const std::vector<double> warm = out.design;
+      auto c = run(f, &warm);
+      if (!c) return std::unexpected(c.error());
+      if (!*c) {
+        disconnected_at = f;
+        break;
+      }
+      connected_at = f;
+    }
   }
   // Bisection (geometric mean: the bracket spans a ratio) between connected and disconnected.
   while (disconnected_at > 0 && out.optimizations < options.max_optimizations &&

@@ -370,7 +370,9 @@ double mesh_volume(const Mesh& mesh) {
   return v6 / 6.0;
 }
 
-int mesh_components(const Mesh& mesh) {
+int mesh_components(const Mesh& mesh) { return static_cast<int>(mesh_shells(mesh).size()); }
+
+std::vector<Mesh> mesh_shells(const Mesh& mesh) {
   // Shells with positive volume: an inner cavity is a shell of the same solid.
   std::vector<int> parent(mesh.vertices.size());
   std::iota(parent.begin(), parent.end(), 0);
@@ -389,10 +391,10 @@ int mesh_components(const Mesh& mesh) {
     if (m.vertices.empty()) m.vertices = mesh.vertices;
     m.triangles.push_back(t);
   }
-  int n = 0;
-  for (const auto& [root, m] : shells)
-    if (mesh_volume(m) > 0.0) ++n;
-  return n;
+  std::vector<Mesh> out;
+  for (auto& [root, m] : shells)
+    if (mesh_volume(m) > 0.0) out.push_back(std::move(m));
+  return out;
 }
 
 bool mesh_self_intersects(const Mesh& mesh) { return cgal::self_intersects(mesh); }

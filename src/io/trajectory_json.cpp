@@ -53,6 +53,15 @@ std::string trajectory_to_json(const Trajectory& t) {
                               {"force_n", ordered::array({l.force_n.x, l.force_n.y})},
                               {"point_m", ordered::array({l.point_m.x, l.point_m.y})}});
     o["loads"] = std::move(loads);
+    if (!f.contact_loads.empty()) {  // only where a background geom is touched: most frames have none
+      ordered pushes = ordered::array();
+      for (const ContactLoad& l : f.contact_loads)
+        pushes.push_back(ordered{{"background", l.background},
+                                 {"part", l.part},
+                                 {"force_n", ordered::array({l.force_n.x, l.force_n.y})},
+                                 {"point_m", ordered::array({l.point_m.x, l.point_m.y})}});
+      o["contact_loads"] = std::move(pushes);
+    }
     if (k) out += ',';
     out += o.dump();
   }
@@ -91,6 +100,10 @@ Result<Trajectory> trajectory_from_json(std::string_view text) {
       for (const auto& l : f.at("loads"))
         fr.loads.push_back({l.at("joint"), {l.at("force_n").at(0), l.at("force_n").at(1)},
                             {l.at("point_m").at(0), l.at("point_m").at(1)}});
+      if (f.contains("contact_loads"))
+        for (const auto& l : f.at("contact_loads"))
+          fr.contact_loads.push_back({l.at("background"), l.at("part"), {l.at("force_n").at(0), l.at("force_n").at(1)},
+                                      {l.at("point_m").at(0), l.at("point_m").at(1)}});
       t.frames.push_back(std::move(fr));
     }
     return t;

@@ -133,18 +133,49 @@ Region offset(const Region& region, double delta, double arc_tolerance) {
 
 Loop on_grid(const Loop& loop) { return to_loop(to_path(loop, kScale), 1.0 / kScale); }
 
-Region cleaned(const Region& region, double distance, bool strictly_simple) {
-  ClipperLib::Paths simple = normalised(to_paths(region));
-  ClipperLib::CleanPolygons(simple, distance * kScale);
+namespace {
+
+// Clipper's clean-up at `distance`, then the union (or, `strictly_simple`, loops that touch
+// nothing), without the loops that cleaning reduced to fewer than three vertices.
+Region finish_clean(ClipperLib::Paths paths, double distance, bool strictly_simple) {
+  ClipperLib::CleanPolygons(paths, distance * kScale);
   ClipperLib::Paths out;
   if (strictly_simple) {
-    ClipperLib::SimplifyPolygons(simple, out, ClipperLib::pftNonZero);
+    ClipperLib::SimplifyPolygons(paths, out, ClipperLib::pftNonZero);
   } else {
-    out = normalised(simple);
+    out = normalised(paths);
   }
-  // Drop slivers that cleaning reduced to fewer than three vertices.
   out.erase(std::remove_if(out.begin(), out.end(), [](const ClipperLib::Path& p) { return p.size() < 3; }), out.end());
   return to_region(out);
+}
+
+}  // namespace
+
+Region cleaned(const Region& region, double distance, bool strictly_simple) {
+  // Clipper's CleanPolygons is not used at `distance` itself: it drops a vertex near its
+  // neighbours' chord, then judges the next against the new chord, so on a densely sampled
+  // curve (a sweep's union: 10^5 vertices 10^-3 mm apart) the deviation adds up. A disc swept
+  // through a turn came back as a 16-gon 0.45 mm inside the true arc, and the chassis cut by
+  // it came 0.15 mm from a crank that must keep 0.4 mm. Douglas–Peucker bounds the deviation
+  // by `distance`, as does merging vertices closer than it; Clipper then cleans at a
+  // micrometre only (spikes that turn back within a few grid steps, near duplicates), where
+  // its rules cannot add up to anything that matters. Below a micrometre it is used alone.
+  constexpr double kClipperOnlyMm = 1e-6;
+  ClipperLib::Paths simple = normalised(to_paths(region));
+  if (distance <= kClipperOnlyMm) return finish_clean(std::move(simple), distance, strictly_simple);
+  Region loops = to_region(simple);
+  for (Loop& l : loops) {
+    l = simplified(l, distance);
+    // Vertices within `distance` of the last one kept merge into it (each dropped vertex is
+    // that close to a kept one): no two survive closer than float precision can store.
+    Loop merged;
+    for (const Vec2& p : l)
+      if (merged.empty() || std::hypot(p.x - merged.back().x, p.y - merged.back().y) > distance) merged.push_back(p);
+    while (merged.size() > 3 && std::hypot(merged.front().x - merged.back().x, merged.front().y - merged.back().y) <= distance)
+      merged.pop_back();
+    l = std::move(merged);
+  }
+  return finish_clean(to_paths(loops), kClipperOnlyMm, strictly_simple);
 }
 
 }  // namespace mechfab

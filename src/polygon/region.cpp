@@ -149,6 +149,11 @@ Loop clip_pass(const Loop& in, Inside inside, Cross cross) {
 }  // namespace
 
 Region clipped_to_box(const Region& region, const Box2& box) {
+  // A region with holes is cut exactly: clipped loop by loop, a hole's clipped copy runs
+  // along the box's edges, and a union of many such copies (a ring gear's sweep around the
+  // pinion inside it) came out as one filled loop, carving the whole pinion away.
+  if (region.size() > 1)
+    return intersection(region, {{box.min, {box.max.x, box.min.y}, box.max, {box.min.x, box.max.y}}});
   Region out;
   for (const Loop& l : region) {
     Loop c = l;

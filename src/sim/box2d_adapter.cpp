@@ -354,6 +354,31 @@ class Simulation {
     return {};
   }
 
+  // The push of the background fixture of `c` on the moving one: Box2D stores the last
+  // step's impulses in the manifold (normal along the world normal, from A to B, friction
+  // along its perpendicular); over the step they are a force.
+  ContactLoad contact_load(b2Contact* c, bool ground_is_a, GeomId background, GeomId part, float inv_dt) const {
+    b2WorldManifold wm;
+    c->GetWorldManifold(&wm);
+    const b2Manifold* m = c->GetManifold();
+    const b2Vec2 normal = wm.normal, tangent{normal.y, -normal.x};
+    double fx = 0, fy = 0, px = 0, py = 0, weight = 0;
+    for (int i = 0; i < m->pointCount; ++i) {
+      const double n = dbl(m->points[i].normalImpulse), tg = dbl(m->points[i].tangentImpulse);
+      fx += n * dbl(normal.x) + tg * dbl(tangent.x);  // on B
+      fy += n * dbl(normal.y) + tg * dbl(tangent.y);
+      const double w = std::fabs(n) + 1e-12;
+      px += w * dbl(wm.points[i].x);
+      py += w * dbl(wm.points[i].y);
+      weight += w;
+    }
+    const double sign = ground_is_a ? 1.0 : -1.0;  // the part is B when the ground is A
+    const double unit = dbl(inv_dt) / (L_ * L_ * L_);
+    ContactLoad l{background, part, {sign * fx * unit, sign * fy * unit}, {}};
+    if (weight > 0) l.point_m = {px / weight / L_, py / weight / L_};
+    return l;
+  }
+
   Frame make_frame(double t, std::vector<Pose2> poses, float inv_dt) const {
     Frame f;
     f.time_s = t;
@@ -365,7 +390,12 @@ class Simulation {
       const GeomId a = scene_.geoms[ia - 1].id, b = scene_.geoms[ib - 1].id;
       if (a == b) continue;
       f.contacts.push_back({std::min(a, b), std::max(a, b)});
+      const bool ground_a = c->GetFixtureA()->GetBody() == ground_, ground_b = c->GetFixtureB()->GetBody() == ground_;
+      if (ground_a != ground_b) f.contact_loads.push_back(contact_load(c, ground_a, ground_a ? a : b, ground_a ? b : a, inv_dt));
     }
+    std::sort(f.contact_loads.begin(), f.contact_loads.end(), [](const ContactLoad& x, const ContactLoad& y) {
+      return std::pair(x.background, x.part) < std::pair(y.background, y.part);
+    });
     std::sort(f.contacts.begin(), f.contacts.end(),
               [](const FrameContact& x, const FrameContact& y) { return std::pair(x.a, x.b) < std::pair(y.a, y.b); });
     f.contacts.erase(std::unique(f.contacts.begin(), f.contacts.end()), f.contacts.end());

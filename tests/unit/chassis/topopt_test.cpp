@@ -435,9 +435,29 @@ TEST(AreaSearch, FindsTheSmallestConnectedStructureWithFewOptimisations) {
   EXPECT_NEAR(sum / n, r->volume_fraction, 1e-3);
 }
 
-TEST(AreaSearch, ReportsADisconnectedStart) {
+// Connectivity is a requirement: a start too small to join the groups steps up until they
+// join, then bisects back down between the last disconnected and the first connected try.
+TEST(AreaSearch, StepsUpFromADisconnectedStart) {
   const Chassis c = small_chassis();
   auto r = search_area(c.problem, c.groups, 0.25, 0.004);  // ~6 elements cannot span 20 elements
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  EXPECT_TRUE(r->connected);
+  EXPECT_GT(r->volume_fraction, 0.004);
+  EXPECT_GT(r->disconnected_fraction, 0.004 - 1e-12);
+  EXPECT_LT(r->disconnected_fraction, r->volume_fraction);
+  EXPECT_GT(r->optimizations, 2);
+  auto joined = groups_connected(c.problem.nx, c.problem.ny, r->density, c.groups, 0.25);
+  ASSERT_TRUE(joined.has_value());
+  EXPECT_TRUE(*joined);
+  EXPECT_EQ(r->density.size(), c.problem.passive.size());
+}
+
+// Only when the optimisation budget runs out before the groups join is the result disconnected.
+TEST(AreaSearch, ReportsADisconnectedStartWhenTheBudgetRunsOut) {
+  const Chassis c = small_chassis();
+  AreaSearchOptions one;
+  one.max_optimizations = 1;
+  auto r = search_area(c.problem, c.groups, 0.25, 0.004, one);
   ASSERT_TRUE(r.has_value()) << r.error().message;
   EXPECT_FALSE(r->connected);
   EXPECT_EQ(r->optimizations, 1);
