@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <numbers>
 #include <optional>
 #include <set>
@@ -256,6 +257,7 @@ class Builder {
       return it == scene_.geoms.end() || it->body == 0;
     };
     std::vector<LayeredHinge> layered;
+    std::vector<IncludedHinge> included;
     for (const Hinge& h : scene_.hinges) {
       const bool bg0 = is_background(h.geom0), bg1 = is_background(h.geom1);
       if (bg0 && bg1) continue;
@@ -283,12 +285,7 @@ class Builder {
         owner = p1, other = p0, ao = a1, at = a0;
       }
       if (owner) {
-        add_bulge(*owner, ao, r + w, other->node);
-        add_bulge(*other, at, r + c + w, owner->node);
-        discs_[owner->node].push_back({ao, z_lo(*other) - o_.spacing_mm, z_hi(*other) + o_.spacing_mm, r, r});
-        holes_[other->node].push_back({at, z_lo(*other) - 1.0, z_hi(*other) + 1.0, r + c, r + c});
-        geo_.joints.push_back({JointKind::IncludedHinge, owner->node, other->node, world_rest(*owner, ao),
-                               z_lo(*other) - o_.spacing_mm, z_hi(*other) + o_.spacing_mm, false});
+        included.push_back({owner, other, ao, at, world_rest(*owner, ao)});
         continue;
       }
       if (layered_hinge_.count(key(p0->node, p1->node)) && (p0->iv.l == p1->iv.h + 1 || p1->iv.l == p0->iv.h + 1)) {
@@ -300,8 +297,71 @@ class Builder {
                                                 "adjacent levels",
                                                 node_name(p1->node)));
     }
+    one_pin_per_point(included);
+    for (const IncludedHinge& h : included) {
+      Part& owner = *h.owner;
+      Part& other = *h.other;
+      add_bulge(owner, h.at_owner, r + w, other.node);
+      discs_[owner.node].push_back({h.at_owner, z_lo(other) - o_.spacing_mm, z_hi(other) + o_.spacing_mm, r, r});
+      add_bulge(other, h.at_other, r + c + w, owner.node);
+      holes_[other.node].push_back({h.at_other, z_lo(other) - 1.0, z_hi(other) + 1.0, r + c, r + c});
+      geo_.joints.push_back({JointKind::IncludedHinge, owner.node, other.node, h.world, z_lo(other) - o_.spacing_mm,
+                             z_hi(other) + o_.spacing_mm, false});
+    }
     layered_pins(layered);
     for (auto& j : geo_.joints) j.bulged = bulged_.count(j.other) > 0 || bulged_.count(j.owner) > 0;
+  }
+
+  struct IncludedHinge {
+    Part* owner = nullptr;  // the including part: its pin goes through `other`
+    Part* other = nullptr;
+    Vec2 at_owner, at_other;  // the anchor in each part's frame, mm
+    Vec2 world;               // at rest, mm
+  };
+
+  // Three or more parts turning about one point are drawn in Algodoo as two or more hinges on
+  // one spot (a hinge joins two geoms). Built one by one, a part in the middle would get a
+  // pin of its own for one hinge and the hole of another part's pin for the other, which
+  // cuts its pin away. When one of the parts includes all the others, its pin is the axle of
+  // them all: it passes through a hole in each (its depth range spans theirs).
+  void one_pin_per_point(std::vector<IncludedHinge>& hinges) const {
+    const double near = 0.5 * o_.axle_mm;
+    std::vector<std::size_t> group(hinges.size());
+    std::iota(group.begin(), group.end(), 0);
+    auto find = [&](std::size_t x) {
+      while (group[x] != x) x = group[x] = group[group[x]];
+      return x;
+    };
+    for (std::size_t i = 0; i < hinges.size(); ++i)
+      for (std::size_t j = i + 1; j < hinges.size(); ++j) {
+        const IncludedHinge &a = hinges[i], &b = hinges[j];
+        const bool share = a.owner == b.owner || a.owner == b.other || a.other == b.owner || a.other == b.other;
+        if (share && std::hypot(a.world.x - b.world.x, a.world.y - b.world.y) <= near) group[find(i)] = find(j);
+      }
+    std::map<std::size_t, std::vector<std::size_t>> groups;
+    for (std::size_t i = 0; i < hinges.size(); ++i) groups[find(i)].push_back(i);
+    for (const auto& [root, members] : groups) {
+      if (members.size() < 2) continue;
+      std::set<Part*> parts;
+      for (const std::size_t i : members) parts.insert({hinges[i].owner, hinges[i].other});
+      Part* axle = nullptr;
+      for (Part* y : parts)
+        if (std::all_of(parts.begin(), parts.end(), [&](Part* x) { return x == y || includes(y->node, x->node); }))
+          axle = y;
+      if (!axle) continue;
+      const Pose2 rest = pose_mm(0, *axle);
+      const Vec2 world = hinges[members.front()].world;
+      const Vec2 at_axle = apply(inverse(rest), world);
+      for (const std::size_t i : members) {
+        IncludedHinge& h = hinges[i];
+        if (h.owner == axle) continue;
+        // Re-owned: the part that owned it turns about the same point on the axle too, so
+        // the axle's pin (one more disc of it, over this part's levels) holds it.
+        h.owner = axle;
+        h.at_owner = at_axle;
+        h.world = world;
+      }
+    }
   }
 
   struct LayeredHinge {
@@ -556,11 +616,25 @@ class Builder {
     return cache[cache_key] = std::move(r);
   }
 
+  // Whether what the carving leaves at height zm lies wholly on the part's material at one
+  // of its other levels (a bar carved at its middle level by a part inside it, whole at the
+  // levels above and below): then the pieces a cut leaves at zm stay one solid through that
+  // level, and a thin neck between them may be cut off like any sliver.
+  bool rests_on_a_level(const Part& p, double zm) {
+    const Region here = carved(p, zm);
+    for (int level = p.iv.l; level <= p.iv.h; ++level) {
+      const double zl = 0.5 * (level_bottom_mm(level, o_) + level_top_mm(level, o_));
+      if (std::fabs(zl - zm) < 1e-6) continue;
+      if (region_area(difference(here, carved(p, zl))) < 1e-6) return true;
+    }
+    return false;
+  }
+
   // Slivers that the carving and the holes leave, thinner than a wall (has_feature_thinner_than: a
   // piece of more than 3 (w/2)² that an opening by a disc of diameter w does not cover), would
   // not print: each is cut off, unless that splits the part (a thin neck, which the wall
-  // check reports). Cutting only widens the gaps the sweeps made.
-  Region without_slivers(Region r, const Part& p) {
+  // check reports) and `may_split` is false (see rests_on_a_level). Cutting only widens the gaps the sweeps made.
+  Region without_slivers(Region r, const Part& p, bool may_split) {
     const double w = o_.min_wall_mm - 0.02, h = 0.5 * w, min_area = 3.0 * 0.25 * o_.min_wall_mm * o_.min_wall_mm;
     auto thin_of = [&](const Region& x) { return difference(x, offset(offset(x, -h, 0.01 * h), h, 0.01 * h)); };
     const std::vector<Region> thin = region_pieces(thin_of(r));
@@ -575,7 +649,7 @@ class Builder {
       if (!drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t)) continue;
       Region cut = difference(r, offset(t, 1e-4, kArcTol));
       const std::size_t left = region_pieces(cut).size();
-      if (left > pieces) continue;
+      if (left > pieces && !may_split) continue;
       r = std::move(cut);
       pieces = left;
     }
@@ -654,7 +728,7 @@ class Builder {
       if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));
       // A hole near a cut (a path carves beside a joint at some levels) can leave a crescent
       // thinner than a wall around it: cut off, as is every sliver.
-      if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism), p);
+      if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism), p, rests_on_a_level(p, zm));
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
       // (holes) or apart from it (solids), which the bulges provide.
