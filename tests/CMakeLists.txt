@@ -76,7 +76,7 @@ gtest_discover_tests(mechfab_e2e_tests PROPERTIES LABELS "e2e" TIMEOUT 1800 DISC
 # ../shared/scenes/algodoo against tests/golden/real_saves.json (label "real"). Whole-build
 # suites over many scenes run in the Release build only (too slow under ASan).
 if(NOT MECHFAB_SANITIZE)
-  foreach(suite golden real)
+  foreach(suite golden real zoo)
     add_executable(mechfab_${suite}_tests e2e/outcomes_test.cpp)
     target_link_libraries(mechfab_${suite}_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
     mechfab_warnings(mechfab_${suite}_tests)
@@ -89,5 +89,6 @@ if(NOT MECHFAB_SANITIZE)
   gtest_discover_tests(mechfab_golden_tests TEST_FILTER "Examples/Golden*:GoldenLayering.*" PROPERTIES LABELS "golden" TIMEOUT 900 DISCOVERY_TIMEOUT 60)
   # RUN_SERIAL: each save has --time-limit-s 60, and builds near that limit (test-scene1 takes
   # 42 s alone) must not run out because other tests share the two cores.
+  gtest_discover_tests(mechfab_zoo_tests TEST_FILTER "Zoo/*:ZooFile.*" PROPERTIES LABELS "zoo" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(mechfab_real_tests TEST_FILTER "Shared/Real.*:Real.*" PROPERTIES LABELS "real" RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 endif()

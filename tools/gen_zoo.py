@@ -26,6 +26,7 @@ Python 3 standard library is used.
 """
 
 import argparse
+import json
 import os
 import sys
 
@@ -33,7 +34,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import gen_examples as ge  # noqa: E402
-from zoo import ZOO  # noqa: E402
+from zoo import ZOO, NOTES  # noqa: E402
 
 
 class StaticChecker(ge.Checker):
@@ -55,17 +56,41 @@ class StaticChecker(ge.Checker):
         return not self.errors
 
 
+def outcome_text(name, pinned, notes):
+    """What the build does with one mechanism, from tests/golden/zoo.json (what the zoo
+    test pins) and, for a refusal, the maker's explanation in zoo.NOTES."""
+    if pinned is None:
+        return "not pinned yet (run the zoo test with MECHFAB_UPDATE_GOLDEN=1)"
+    if pinned["exit"] == 0:
+        v = pinned.get("verification", {})
+        levels = pinned.get("layout", {}).get("levels")
+        return ("prints and verifies: %d parts on %s levels, smallest clearance %.2f mm"
+                % (pinned.get("parts", 0), levels, v.get("min_clearance_mm", float("nan"))))
+    text = "refused (exit %d): %s" % (pinned["exit"], pinned["outcome"])
+    if name in notes:
+        text += ". " + notes[name]
+    return text
+
+
 def write_readme(scenes, out_dir):
+    golden = os.path.join(HERE, "..", "tests", "golden", "zoo.json")
+    pinned = {}
+    if os.path.exists(golden):
+        with open(golden, encoding="utf-8") as f:
+            pinned = json.load(f).get("zoo", {})
+    built = sum(1 for sc in scenes if pinned.get(sc.name, {}).get("exit") == 0)
     lines = ["# The mechfab zoo", "",
              "Classic mechanisms drawn as an Algodoo user draws them (rough shapes, glued "
              "guides, one motor, gravity on, collision layers set by hand). They are made by "
              "`python3 tools/gen_zoo.py` (static checks only: the motion is Box2D's, in "
              "mechfab); do not edit them by hand. `tests/golden/zoo.json` pins what "
-             "`mechfab build` does with each (tests/e2e/outcomes_test.cpp, label `zoo`).", "",
+             "`mechfab build` does with each (tests/e2e/outcomes_test.cpp, label `zoo`); the "
+             "last column is written from it.", "",
+             "%d of %d build and verify with the defaults." % (built, len(scenes)), "",
              "| file | what it is | what the build does with it |", "| --- | --- | --- |"]
     for sc in scenes:
         lines.append("| `%s.phn` | %s | %s |" % (sc.name, sc.comment,
-                                                 getattr(sc, "outcome", "") or "not built yet"))
+                                                 outcome_text(sc.name, pinned.get(sc.name), NOTES)))
     lines.append("")
     with open(os.path.join(out_dir, "README.md"), "w", encoding="utf-8", newline="\n") as f:
         f.write("\n".join(lines))

@@ -9,6 +9,9 @@
 //   the exit code and the class of the reason pinned in tests/golden/real_saves.json, each
 //   run bounded by --time-limit-s and timeout(1).
 //
+// - `Zoo/Zoo.*` (label `zoo`): every mechanism of examples/zoo against tests/golden/zoo.json
+//   (see below).
+//
 // An intended change that moves a result updates the golden file in the same commit, and
 // the commit says why: `MECHFAB_UPDATE_GOLDEN=1 ctest --test-dir build -L 'golden|real' -j1`
 // rewrites the entries of the tests that ran (one at a time: they share the file).
@@ -139,19 +142,24 @@ void compare(const ordered_json& want, const ordered_json& got, const ordered_js
   EXPECT_EQ(want, got) << where;
 }
 
+// With MECHFAB_UPDATE_GOLDEN set, writes `got` as the golden entry (the test is skipped);
+// otherwise compares it with the entry, within the file's tolerances.
+void pin_or_compare(const fs::path& golden, const std::string& section, const std::string& key, const ordered_json& got) {
+  if (updating()) {
+    store(golden, section, key, got);
+    GTEST_SKIP() << "golden entry rewritten";
+  }
+  const ordered_json doc = load(golden);
+  ASSERT_TRUE(doc[section].contains(key)) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
+  compare(doc[section][key], got, doc["tolerances"], key);
+}
+
 class Golden : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Golden, Example) {
   const fs::path scene = test::source_dir() / "examples" / GetParam();
   const BuildRun r = build(scene, "", 600);
-  const ordered_json got = record(r);
-  if (updating()) {
-    store(examples_golden(), "examples", GetParam(), got);
-    GTEST_SKIP() << "golden entry rewritten";
-  }
-  const ordered_json doc = load(examples_golden());
-  ASSERT_TRUE(doc["examples"].contains(GetParam())) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
-  compare(doc["examples"][GetParam()], got, doc["tolerances"], GetParam());
+  pin_or_compare(examples_golden(), "examples", GetParam(), record(r));
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, Golden,
@@ -178,13 +186,7 @@ TEST_P(GoldenLayering, Example) {
   } else {
     EXPECT_FALSE(r.summary.contains("verification")) << r.summary["not_fabricable"].get<std::string>();
   }
-  if (updating()) {
-    store(examples_golden(), "examples", key, got);
-    GTEST_SKIP() << "golden entry rewritten";
-  }
-  const ordered_json doc = load(examples_golden());
-  ASSERT_TRUE(doc["examples"].contains(key)) << "no golden entry: run with MECHFAB_UPDATE_GOLDEN=1";
-  compare(doc["examples"][key], got, doc["tolerances"], key);
+  pin_or_compare(examples_golden(), "examples", key, got);
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, GoldenLayering,
@@ -270,6 +272,96 @@ TEST(Real, TheSharedSavesAreThere) {
   ASSERT_EQ(real_saves().size(), 51u) << "../shared/scenes/algodoo holds the 51 real saves";
   const ordered_json doc = load(real_golden());
   EXPECT_EQ(doc["saves"].size(), 51u);
+}
+
+// ---- the zoo ------------------------------------------------------------------------------
+
+// examples/zoo (issue 15): classic mechanisms drawn as an Algodoo user draws them
+// (tools/gen_zoo.py). Each build is pinned in tests/golden/zoo.json: the exit code and the
+// class of the outcome, the layout, the part count, the chassis and the verification's
+// figures. What a print promises is asserted, not only pinned: a mechanism that builds has
+// every body in one piece, a chassis in one piece, a clearance of at least --clearance-mm
+// minus the verification's tolerance, and a 3MF PrusaSlicer reads as manifold.
+fs::path zoo_golden() { return test::source_dir() / "tests" / "golden" / "zoo.json"; }
+
+std::vector<std::string> zoo_scenes() {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(test::source_dir() / "examples" / "zoo"))
+    if (e.path().extension() == ".phn") out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+ordered_json zoo_record(const BuildRun& r) {
+  ordered_json out{{"exit", r.code}, {"outcome", outcome_class(r)}};
+  const json& s = r.summary;
+  if (s.is_null()) return out;
+  if (s.contains("layout"))
+    out["layout"] = ordered_json{{"status", s["layout"]["status"]}, {"levels", s["layout"].value("levels", json())}};
+  if (s.contains("geometry")) out["parts"] = s["geometry"]["parts"].size();
+  if (s.contains("chassis") && s["chassis"].value("present", false))
+    out["chassis"] = ordered_json{{"connected", s["chassis"]["connected"]}, {"components", s["chassis"]["components"]}};
+  if (s.contains("verification")) {
+    const json& v = s["verification"];
+    out["verification"] = ordered_json{{"ok", v["ok"]},
+                                       {"collisions", v["collisions"]},
+                                       {"clearance_deficits", v["clearance_deficits"]},
+                                       {"bodies_in_pieces", v["bodies_in_pieces"]},
+                                       {"unheld_axles", v["unheld_axles"]},
+                                       {"thin_features", v["thin_features"]},
+                                       {"min_clearance_mm", v["min_clearance_mm"]}};
+  }
+  return out;
+}
+
+class Zoo : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Zoo, Mechanism) {
+  const fs::path scene = test::source_dir() / "examples" / "zoo" / (GetParam() + ".phn");
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-zoo-{}-{}", ::getpid(), GetParam());
+  fs::remove_all(out);
+  const std::string cmd = fmt::format("timeout -k 10 300 '{}' build '{}' -o '{}' --time-limit-s 120 >/dev/null 2>'{}.err'",
+                                      MECHFAB_CLI, scene.string(), out.string(), out.string());
+  const int status = std::system(cmd.c_str());
+  BuildRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = test::read_text(out.string() + ".err");
+  if (fs::exists(out / "summary.json")) r.summary = json::parse(test::read_text(out / "summary.json"));
+  EXPECT_TRUE(r.code == 0 || r.code == 3) << "a zoo mechanism is a valid scene: it prints or is refused\n" << r.err;
+  if (r.code == 0) {
+    const json& v = r.summary["verification"];
+    EXPECT_EQ(v["bodies_in_pieces"].get<int>(), 0);
+    EXPECT_EQ(v["unheld_axles"].get<int>(), 0);
+    EXPECT_GE(v["min_clearance_mm"].get<double>(),
+              r.summary["geometry"]["clearance_mm"].get<double>() - v["clearance_tolerance_mm"].get<double>());
+    if (r.summary["chassis"].value("present", false)) {
+      EXPECT_EQ(r.summary["chassis"]["components"].get<int>(), 1);
+    }
+    if (std::system("command -v prusa-slicer >/dev/null 2>&1") == 0) {
+      const std::string info = fmt::format("prusa-slicer --datadir '{}/slicer' --info '{}/mechanism.3mf' > '{}/info.txt' 2>&1",
+                                           out.string(), out.string(), out.string());
+      EXPECT_EQ(std::system(info.c_str()), 0);
+      const std::string text = test::read_text(out / "info.txt");
+      EXPECT_NE(text.find("manifold = yes"), std::string::npos) << text;
+      EXPECT_EQ(text.find("manifold = no"), std::string::npos) << text;
+    }
+  }
+  fs::remove_all(out);
+  fs::remove(out.string() + ".err");
+  pin_or_compare(zoo_golden(), "zoo", GetParam(), zoo_record(r));
+}
+
+INSTANTIATE_TEST_SUITE_P(Zoo, Zoo, ::testing::ValuesIn(zoo_scenes()), [](const auto& p) {
+  std::string n = p.param;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
+
+TEST(ZooFile, EveryMechanismIsPinned) {
+  const ordered_json doc = load(zoo_golden());
+  EXPECT_GE(zoo_scenes().size(), 24u) << "issue 15: at least 24 mechanisms";
+  EXPECT_EQ(doc["zoo"].size(), zoo_scenes().size());
 }
 
 }  // namespace
