@@ -150,6 +150,15 @@ class Builder {
       const Vec2 local = b0 ? hg.anchor1_m : hg.anchor0_m;
       c.axles.push_back({p, apply(rest, {local.x * g_.scale_mm_per_m, local.y * g_.scale_mm_per_m}), {}, {}, {}});
     }
+    // Parts the geometry put on a background pivot's axle (a second arm hinged on the first
+    // arm's pivot) turn on the chassis there too.
+    for (const BuiltJoint& j : geo_.joints) {
+      if (j.kind != JointKind::Background) continue;
+      const bool known = std::any_of(c.axles.begin(), c.axles.end(), [&](const ChassisAxle& a) {
+        return a.part == j.other && std::hypot(a.world_mm.x - j.world_mm.x, a.world_mm.y - j.world_mm.y) < 1e-3;
+      });
+      if (!known) c.axles.push_back({j.other, j.world_mm, {}, {}, {}});
+    }
     if (c.axles.empty() || civ == layout_.intervals.end()) {
       c.absent_reason = "nothing is joined to the background: the mechanism has no chassis (it is a free assembly)";
       return c;

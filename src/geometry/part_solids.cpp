@@ -258,6 +258,7 @@ class Builder {
     };
     std::vector<LayeredHinge> layered;
     std::vector<IncludedHinge> included;
+    std::vector<std::pair<Part*, Vec2>> pivots;  // background hinges: the part and the point (world, rest)
     for (const Hinge& h : scene_.hinges) {
       const bool bg0 = is_background(h.geom0), bg1 = is_background(h.geom1);
       if (bg0 && bg1) continue;
@@ -271,6 +272,7 @@ class Builder {
         holes_[p0->node].push_back({a0, z_lo(*p0) - 1.0, z_hi(*p0) + 1.0, r + c, r + c});
         geo_.joints.push_back({JointKind::Background, kChassisNode, p0->node, world_rest(*p0, a0), z_lo(*p0),
                                z_hi(*p0), false});
+        pivots.push_back({p0, world_rest(*p0, a0)});
         continue;
       }
       Part* p1 = const_cast<Part*>(part(h.geom1));
@@ -298,6 +300,27 @@ class Builder {
                                                 node_name(p1->node)));
     }
     one_pin_per_point(included);
+    // A hinge at the point where one of its parts turns on the background (a second arm on
+    // the first arm's pivot): both turn about that point relative to the chassis, so both
+    // turn on the chassis' axle there, through a hole each; a pin of one of them would sit
+    // where the axle is.
+    auto on_pivot = [&](const Part* q, Vec2 at) {
+      return std::any_of(pivots.begin(), pivots.end(), [&](const auto& pv) {
+        return pv.first == q && std::hypot(pv.second.x - at.x, pv.second.y - at.y) <= 0.5 * o_.axle_mm;
+      });
+    };
+    std::set<std::pair<NodeId, std::pair<double, double>>> turned;  // parts already put on a pivot's axle
+    for (const IncludedHinge& h : included) {
+      if (!on_pivot(h.owner, h.world) && !on_pivot(h.other, h.world)) continue;
+      for (Part* q : {h.owner, h.other}) {
+        if (on_pivot(q, h.world) || !turned.insert({q->node, {h.world.x, h.world.y}}).second) continue;
+        const Vec2 at = apply(inverse(pose_mm(0, *q)), h.world);
+        add_bulge(*q, at, r + c + w, kChassisNode);
+        holes_[q->node].push_back({at, z_lo(*q) - 1.0, z_hi(*q) + 1.0, r + c, r + c});
+        geo_.joints.push_back({JointKind::Background, kChassisNode, q->node, h.world, z_lo(*q), z_hi(*q), false});
+      }
+    }
+    std::erase_if(included, [&](const IncludedHinge& h) { return on_pivot(h.owner, h.world) || on_pivot(h.other, h.world); });
     for (const IncludedHinge& h : included) {
       Part& owner = *h.owner;
       Part& other = *h.other;
@@ -643,12 +666,26 @@ class Builder {
     // that are not thin in the part's own outline are the carving's and the holes' doing.
     auto drawn = drawn_thin_.find(p.node);
     if (drawn == drawn_thin_.end()) drawn = drawn_thin_.emplace(p.node, thin_of(p.outline)).first;
-    std::size_t pieces = region_pieces(r).size();
+    std::vector<Box2> piece_boxes;
+    for (const Region& piece : region_pieces(r)) piece_boxes.push_back(bounds(piece));
+    std::size_t pieces = piece_boxes.size();
     for (const Region& t : thin) {
-      if (region_area(t) <= min_area) continue;
-      if (!drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t)) continue;
+      // Small thin pieces are mostly the corners an opening rounds off: left alone, except a
+      // sliver on its own (a piece of the region inside it: the maker drew no such thing,
+      // whatever the outline is like there) and a short neck between two pieces where the
+      // split is allowed (what the wall check would refuse).
+      const bool small = region_area(t) <= min_area;
+      const Box2 tb = bounds(t);
+      const bool alone = std::any_of(piece_boxes.begin(), piece_boxes.end(), [&](const Box2& b) {
+        return b.min.x >= tb.min.x - 1e-6 && b.min.y >= tb.min.y - 1e-6 && b.max.x <= tb.max.x + 1e-6 &&
+               b.max.y <= tb.max.y + 1e-6;
+      });
+      if (small && !alone && !may_split) continue;
+      if (!alone && !drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t))
+        continue;
       Region cut = difference(r, offset(t, 1e-4, kArcTol));
       const std::size_t left = region_pieces(cut).size();
+      if (small && left == pieces) continue;  // a corner the opening rounds off
       if (left > pieces && !may_split) continue;
       r = std::move(cut);
       pieces = left;
