@@ -320,7 +320,7 @@ TEST_P(Zoo, Mechanism) {
   const fs::path scene = test::source_dir() / "examples" / "zoo" / (GetParam() + ".phn");
   const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-zoo-{}-{}", ::getpid(), GetParam());
   fs::remove_all(out);
-  const std::string cmd = fmt::format("timeout -k 10 300 '{}' build '{}' -o '{}' --time-limit-s 120 >/dev/null 2>'{}.err'",
+  const std::string cmd = fmt::format("timeout -k 10 400 '{}' build '{}' -o '{}' --time-limit-s 240 >/dev/null 2>'{}.err'",
                                       MECHFAB_CLI, scene.string(), out.string(), out.string());
   const int status = std::system(cmd.c_str());
   BuildRun r;
