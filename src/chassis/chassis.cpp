@@ -391,7 +391,7 @@ class Builder {
         const int i = std::clamp(static_cast<int>(std::floor((q.x - c.origin_mm.x) / c.res_mm)), 0, nx - 1);
         const int j = std::clamp(static_cast<int>(std::floor((q.y - c.origin_mm.y) / c.res_mm)), 0, ny - 1);
         geom_elements[b].push_back(j * nx + i);
-        p.passive[static_cast<std::size_t>(j * nx + i)] = 1;
+        p.passive[static_cast<std::size_t>(j * nx + i)] = kSolidElement;
       }
     // Supports: the nodes of the base (the background geoms nothing pushes on; all of them
     // when every one is pushed), else the bottom edge.

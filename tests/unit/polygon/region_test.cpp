@@ -51,5 +51,44 @@ TEST(ThinnestFeature, ASharpSpikeIsThin) {
   EXPECT_TRUE(has_feature_thinner_than(r, 0.8, kArea));
 }
 
+// A crank disc's sweep: the union of many rotated copies has ~10^5 vertices a micrometre
+// apart. Cleaning at 1e-3 mm once came back as a 16-gon 0.45 mm inside the arc (Clipper's
+// CleanPolygons drifts on dense curves); no boundary point may move more than the distance.
+TEST(Cleaned, ADenseArcStaysWithinTheDistance) {
+  const Region disc{circle({0, 0}, 25.568, 96)};
+  std::vector<Region> placed;
+  for (int k = 0; k < 700; ++k) placed.push_back(transformed(disc, Pose2{0, 0, 6.39 * k / 700}));
+  const Region u = union_of(placed);
+  const Region c = cleaned(u, 1e-3);
+  ASSERT_EQ(c.size(), 1u);
+  double inner = 1e300;
+  for (const Vec2& q : c.front()) inner = std::min(inner, std::hypot(q.x, q.y));
+  // The union's own boundary lies between the 96-gon's edge midpoints and its corners.
+  EXPECT_GT(inner, 25.568 * std::cos(std::numbers::pi / 96) - 1e-3);
+  EXPECT_NEAR(region_area(c), region_area(u), 1e-3 * 2.0 * std::numbers::pi * 25.568);
+}
+
+// A ring (a region with a hole) cut to a box and unioned over many placements is the ring's
+// sweep cut to that box: the hole stays open where no placement covers it.
+TEST(ClippedToBox, ARingsHoleSurvivesAUnionOfClippedPlacements) {
+  Loop toothed;
+  for (int k = 0; k < 72; ++k) {
+    const double a = -2.0 * std::numbers::pi * k / 72, r = k % 2 ? 38.0 : 40.0;  // clockwise: a hole
+    toothed.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  const Region ring{circle({0, 0}, 50, 64), toothed};
+  const Box2 box{{20, -10}, {45, 10}};
+  std::vector<Region> clipped, whole;
+  for (int k = 0; k < 40; ++k) {
+    const Region r = transformed(ring, Pose2{0.5 * std::cos(0.1 * k), 0.5 * std::sin(0.1 * k), 0.05 * k});
+    clipped.push_back(clipped_to_box(r, box));
+    whole.push_back(r);
+  }
+  const Region boxed{{box.min, {box.max.x, box.min.y}, box.max, {box.min.x, box.max.y}}};
+  const double want = region_area(intersection(union_of(whole), boxed));
+  EXPECT_NEAR(region_area(union_of(clipped)), want, 1e-6 * want);
+  EXPECT_LT(want, 0.9 * region_area(boxed)) << "the test needs the hole inside the box";
+}
+
 }  // namespace
 }  // namespace mechfab
