@@ -297,11 +297,10 @@ class Builder {
       if (k != main) loose.insert(loose.end(), held[k].begin(), held[k].end());
     std::string text = fmt::format("the chassis is in {} pieces", shells.size());
     if (!loose.empty())
-      text += fmt::format(": {} {} not joined to the {} (moving parts pass at both walls' levels wherever the chassis "
-                          "could reach {}; move {} or let a part pass over it on another level)",
+      text += fmt::format(": {} {} not joined to the {} (the paths of the moving parts cut the walls between them; "
+                          "move {} or let the parts pass on other levels)",
                           fmt::join(loose, ", "), loose.size() == 1 ? "is" : "are",
-                          main_has_base ? "piece that holds the base" : "largest piece", loose.size() == 1 ? "it" : "them",
-                          loose.size() == 1 ? "it" : "them");
+                          main_has_base ? "piece that holds the base" : "largest piece", loose.size() == 1 ? "it" : "them");
     return text;
   }
 
