@@ -282,6 +282,12 @@ int run(int argc, char** argv) {
   build->add_option("--min-wall-mm", min_wall_mm, "Thinnest printable wall (mm)")->check(CLI::Range(0.0, 10.0));
   build->add_option("--chassis-res-mm", chassis_res_mm, "Chassis optimisation grid: mm per element")
       ->check(CLI::Range(0.25, 50.0));
+  std::string drive = "handle";
+  build->add_option("--drive", drive,
+                    "What turns the printed mechanism where Algodoo's motor does: handle (default: the motor's part "
+                    "comes out through the top wall with a knob and crank pin), socket (a socket for an N20 gear "
+                    "motor's 3 mm D-shaft, with its mount), none")
+      ->check(CLI::IsMember({"handle", "socket", "none"}));
   std::string bed_mm = "200";
   build->add_option("--bed-mm", bed_mm, "Printer bed: X or XxY in mm (default 200)");
 
@@ -319,6 +325,7 @@ int run(int argc, char** argv) {
     extra.clearance_mm = clearance_mm;
     extra.min_wall_mm = min_wall_mm;
     extra.chassis_res_mm = chassis_res_mm;
+    extra.drive = drive == "socket" ? DriveKind::Socket : drive == "none" ? DriveKind::None : DriveKind::Handle;
     {
       // "200" or "250x210"
       const auto x = bed_mm.find_first_of("xX");

@@ -34,7 +34,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import gen_examples as ge  # noqa: E402
-from zoo import ZOO, NOTES  # noqa: E402
+from zoo import ZOO, NOTES, HANDLE_NOTES  # noqa: E402
 
 
 class StaticChecker(ge.Checker):
@@ -64,8 +64,14 @@ def outcome_text(name, pinned, notes):
     if pinned["exit"] == 0:
         v = pinned.get("verification", {})
         levels = pinned.get("layout", {}).get("levels")
-        return ("prints and verifies: %d parts on %s levels, smallest clearance %.2f mm"
+        text = ("prints and verifies: %d parts on %s levels, smallest clearance %.2f mm"
                 % (pinned.get("parts", 0), levels, v.get("min_clearance_mm", float("nan"))))
+        drives = pinned.get("drives", [])
+        if drives and all(d["built"] for d in drives):
+            text += "; turned by a knob with a crank pin above the top wall (%s)" % ", ".join(d["part"] for d in drives)
+        elif drives:
+            text += "; no handle" + (": " + HANDLE_NOTES[name] if name in HANDLE_NOTES else "")
+        return text
     text = "refused (exit %d): %s" % (pinned["exit"], pinned["outcome"])
     if name in notes:
         text += ". " + notes[name]

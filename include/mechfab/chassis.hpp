@@ -34,6 +34,19 @@ struct ChassisAxle {
   Vec2 max_force_n;     ///< the largest reaction over the motion (for the figure)
   std::vector<std::pair<double, double>> z_mm;  ///< pieces of the axle along z (cut by parts crossing it)
   std::vector<NodeId> crossed_by;               ///< the parts whose paths cut it
+  /// The part's own shaft turns in bearing holes of the walls here (a drive, see `Drive`):
+  /// no axle of the chassis, `z_mm` empty.
+  bool driven = false;
+};
+
+/// A motor mount over a drive's socket (`--drive socket`, see `MotorMountSize`).
+struct MotorMount {
+  NodeId part = 0;          ///< the part whose hub the motor turns
+  Vec2 world_mm;            ///< the axis
+  double z0_mm = 0.0;       ///< on the top wall
+  double shelf_z_mm = 0.0;  ///< where the gearbox face rests
+  double z1_mm = 0.0;       ///< the top of the pocket
+  Region footprint_mm;      ///< world
 };
 
 struct Chassis {
@@ -56,6 +69,7 @@ struct Chassis {
   Region base_mm;                     ///< background geoms (the base block, guides)
   Region posts_mm;                    ///< where no part ever passes: columns joining the walls
   std::vector<ChassisAxle> axles;
+  std::vector<MotorMount> mounts;     ///< above the top wall (`--drive socket`)
   int lo = 0, hi = 0;                 ///< wall levels
   std::vector<Slab> slabs;
   Mesh mesh;

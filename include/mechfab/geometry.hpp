@@ -5,6 +5,7 @@
 /// from the build plate; every solid is in its own part frame (the scene geom's frame
 /// scaled to mm) and `rest_mm` places it as assembled.
 #include <array>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,13 @@ struct Slab {
 /// The mesh moved by a planar pose (x, y in mm; angle about z).
 [[nodiscard]] Mesh posed(const Mesh& mesh, const Pose2& pose_mm);
 
+/// How the printed mechanism is turned where Algodoo's motor turned it (`--drive`).
+enum class DriveKind {
+  None,    ///< no drive: the motor's part turns on the chassis' axle like any other
+  Handle,  ///< the part's own shaft up through the top wall, ending in a knob with a crank pin
+  Socket,  ///< the shaft ends in a hub with a 3 mm D-shaft socket, under a mount for an N20 gear motor
+};
+
 struct GeometryOptions {
   double scale_mm_per_m = 1000.0;  ///< scene metres -> print millimetres
   double thickness_mm = 2.0;       ///< t: one level
@@ -82,6 +90,12 @@ struct GeometryOptions {
   /// moves more than this relative to another, so the motion between them is within half
   /// of it of a recorded frame.
   double sample_mm = 0.2;
+  /// `--drive`: what a hand or a motor turns the printed mechanism by (see `Drive`). The
+  /// library builds none unless asked; `mechfab build` asks for a handle.
+  DriveKind drive = DriveKind::None;
+  /// Parts whose drive is not to be built, with the reason (the build found that the drive
+  /// leaves the chassis in pieces or fails the verification, and keeps the chassis' axle).
+  std::map<NodeId, std::string> refused_drives;
   /// The build's deadline (`--time-limit-s`), checked before each sweep, each part's solid
   /// and each mesh: TimeLimit once passed. The chassis and verify stages check their own.
   Deadline deadline;
@@ -95,7 +109,9 @@ struct GeometryOptions {
   return o.sweep_step_mm + 0.5 * o.sample_mm + 0.012;
 }
 
-enum class JointKind { IncludedHinge, LayeredHinge, Fixed, Background };
+/// `Drive`: the motor's part turning on its own shaft in the chassis walls (owner: the part,
+/// other: kChassisNode).
+enum class JointKind { IncludedHinge, LayeredHinge, Fixed, Background, Drive };
 
 /// A joint as built in 3D.
 struct BuiltJoint {
@@ -105,6 +121,45 @@ struct BuiltJoint {
   Vec2 world_mm;     ///< position at rest
   double z0_mm = 0.0, z1_mm = 0.0;  ///< the axle's extent along z
   bool bulged = false;              ///< a local bulge was added around it
+};
+
+/// The drive of one motor between a part and the background: the part's own shaft, from the
+/// bed (or from the part, when another part's path crosses below it) up through the
+/// chassis' top wall and a bearing sleeve on it, ending above them in a knob with a crank
+/// pin (a 45° cone under it, so it prints without support) or in a socket hub. The chassis
+/// cuts its bearing holes (the shaft's disc with the clearance), stands the sleeve on its
+/// top wall and builds no axle there. Millimetres.
+struct Drive {
+  NodeId part = 0;                  ///< the part the motor turns
+  DriveKind kind = DriveKind::Handle;
+  Vec2 world_mm;                    ///< the axis, at rest
+  bool built = false;
+  std::string reason;               ///< why not built, in the maker's words
+  double shaft_z0_mm = 0.0;         ///< the shaft's bottom (0: it stands on the bed)
+  double top_wall_z1_mm = 0.0;      ///< the top of the chassis' top wall it passes through
+  /// The top of the bearing sleeve the chassis stands on its top wall round the shaft (the
+  /// wall and the sleeve make a bearing `bearing_z1_mm - top_wall_z1_mm + t` long).
+  double bearing_z1_mm = 0.0;
+  double head_z0_mm = 0.0;          ///< where the knob's (hub's) cone starts, one spacing above the sleeve
+  double head_z1_mm = 0.0;          ///< the top of the knob and its pin (of the hub)
+  double head_radius_mm = 0.0;      ///< the knob's (hub's) radius
+  Vec2 pin_mm;                      ///< the crank pin's centre in the part frame (handle)
+  double pin_radius_mm = 0.0;
+  double socket_depth_mm = 0.0;     ///< socket: the D-hole's depth from the hub's top
+};
+
+/// `--drive socket`: an N20 gear motor (gearbox 12 × 10 mm, output shaft Ø3 mm with a flat,
+/// 10 mm long) stands on a mount the chassis builds above its top wall: a block with a well
+/// round the drive's hub, and on it a pocket the gearbox slides into (with a fit), its face
+/// `face_gap_mm` above the hub so that the shaft reaches into the socket. Millimetres.
+struct MotorMountSize {
+  static constexpr double gearbox_x_mm = 12.0, gearbox_y_mm = 10.0;
+  static constexpr double fit_mm = 0.2;           ///< each side of the gearbox, in the pocket
+  static constexpr double wall_mm = 2.0;          ///< the pocket's walls
+  static constexpr double face_gap_mm = 2.5;      ///< the gearbox face above the hub's top
+  static constexpr double pocket_depth_mm = 8.0;  ///< how much of the gearbox the pocket holds
+  static constexpr double half_x_mm = 0.5 * gearbox_x_mm + fit_mm + wall_mm;
+  static constexpr double half_y_mm = 0.5 * gearbox_y_mm + fit_mm + wall_mm;
 };
 
 struct PartSolid {
@@ -129,6 +184,7 @@ struct PartSolid {
 struct Geometry {
   std::vector<PartSolid> parts;      ///< scene order
   std::vector<BuiltJoint> joints;
+  std::vector<Drive> drives;         ///< one per motor on the background (when a drive is asked for)
   std::vector<std::string> warnings; ///< e.g. a bulge that touches another part's path
   double sweeps_ms = 0.0;
   double solids_ms = 0.0;

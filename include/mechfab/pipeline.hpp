@@ -94,6 +94,7 @@ struct BuildOptions {
   double clearance_mm = 0.4;        ///< `--clearance-mm`: in-plane gap kept from every carving sweep
   double min_wall_mm = 0.8;         ///< `--min-wall-mm`: thinnest printable wall
   double chassis_res_mm = 2.0;      ///< `--chassis-res-mm`: topology optimisation grid
+  DriveKind drive = DriveKind::Handle;  ///< `--drive handle|socket|none`: what turns the print
   /// Called as each stage starts (the CLI draws a progress line on a terminal).
   std::function<void(Stage)> progress;
   /// Called as each stage ends, with its report (the CLI prints it, and the warnings so

@@ -159,6 +159,11 @@ class Builder {
       });
       if (!known) c.axles.push_back({j.other, j.world_mm, {}, {}, {}});
     }
+    // A drive: the part's own shaft turns in the walls there (bearing holes, no axle).
+    for (ChassisAxle& a : c.axles)
+      for (const Drive& d : geo_.drives)
+        if (d.built && std::hypot(a.world_mm.x - d.world_mm.x, a.world_mm.y - d.world_mm.y) <= 0.25 * g_.axle_mm)
+          a.driven = true;  // the part's, or one turning on the same axle (it rides on the shaft)
     if (c.axles.empty() || civ == layout_.intervals.end()) {
       c.absent_reason = "nothing is joined to the background: the mechanism has no chassis (it is a free assembly)";
       return c;
@@ -166,6 +171,17 @@ class Builder {
     c.present = true;
     c.lo = civ->second.l;
     c.hi = civ->second.h;
+    using M = MotorMountSize;
+    for (const Drive& d : geo_.drives)
+      if (d.built && d.kind == DriveKind::Socket) {
+        const Vec2 a = d.world_mm;
+        const double shelf = d.head_z1_mm + M::face_gap_mm;
+        c.mounts.push_back({d.part, a, level_top_mm(c.hi, g_), shelf, shelf + M::pocket_depth_mm,
+                            Region{Loop{{a.x - M::half_x_mm, a.y - M::half_y_mm},
+                                        {a.x + M::half_x_mm, a.y - M::half_y_mm},
+                                        {a.x + M::half_x_mm, a.y + M::half_y_mm},
+                                        {a.x - M::half_x_mm, a.y + M::half_y_mm}}}});
+      }
     // 1. Sweeps of every part, world frame; --time-limit-s checked per part (a scene of
     // 1000 parts spends most of a minute here before the optimisation checks it).
     for (const PartSolid& p : geo_.parts) {
@@ -175,20 +191,35 @@ class Builder {
                                                             geo_.parts.size()));
       if (p.mesh.triangles.empty()) continue;
       // Its own levels and, apart, what reaches below them (an axle going down through the
-      // parts under it): a thin axle must not stand for the whole part at those heights.
-      const double own0 = level_bottom_mm(p.lo, g_), own1 = level_top_mm(p.hi, g_);
-      for (const bool own : {true, false}) {
+      // parts under it) and above them (a drive's shaft up through the top wall): a thin
+      // axle must not stand for the whole part at those heights. What stands above the
+      // chassis (a drive's knob) cuts nothing of it.
+      const double own0 = level_bottom_mm(p.lo, g_), own1 = level_top_mm(p.hi, g_), top = level_top_mm(c.hi, g_);
+      for (const int band : {0, -1, 1}) {
         std::vector<Region> footprint;
         double z0 = 1e300, z1 = -1e300;
         for (const Slab& s : p.slabs) {
           const double zm = 0.5 * (s.z0_mm + s.z1_mm);
-          if ((zm > own0 && zm < own1) != own) continue;
+          const int where = zm < own0 ? -1 : zm > own1 ? 1 : 0;
+          if (where != band || s.z0_mm >= top - 1e-9) continue;  // what starts above the chassis cuts none of it
           footprint.push_back(s.bottom);
           footprint.push_back(s.top);
           z0 = std::min(z0, s.z0_mm);
           z1 = std::max(z1, s.z1_mm);
         }
         if (footprint.empty()) continue;
+        // A drive's shaft turns on its own axis: the walls' bearing holes are its disc with
+        // the clearance, as a hinge's hole is (the sweep's sampling allowance would only add play).
+        const auto drive = std::find_if(geo_.drives.begin(), geo_.drives.end(),
+                                        [&](const Drive& d) { return d.built && d.part == p.node; });
+        if (band != 0 && drive != geo_.drives.end()) {
+          const Region shaft{circle(apply(inverse(p.rest_mm), drive->world_mm), 0.5 * g_.axle_mm + 1e-3)};
+          const Region rest = difference(union_of(footprint), shaft);
+          sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
+                             Region{circle(drive->world_mm, 0.5 * g_.axle_mm + g_.clearance_mm, 64)}});
+          if (region_area(rest) < 1e-6) continue;
+          footprint = {rest};
+        }
         auto sweep = world_sweep(union_of(footprint), traj_, at.at(p.node), g_, o_.deadline);
         if (!sweep) return stopped_in(p);
         sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm, std::move(*sweep)});
@@ -227,6 +258,7 @@ class Builder {
     };
     for (const PartSweep& s : sweeps_) grow(bounds(s.sweep));
     for (const ChassisAxle& a : c.axles) grow({a.world_mm, a.world_mm});
+    for (const MotorMount& mt : c.mounts) grow(bounds(mt.footprint_mm));
     const double m = o_.margin_mm;
     box.min = {box.min.x - m, box.min.y - m};
     box.max = {box.max.x + m, box.max.y + m};
@@ -340,11 +372,19 @@ class Builder {
       for (int i = 0; i < nx; ++i) {
         const Vec2 q = element_center(c, i, j);
         const int e = j * nx + i;
-        for (std::size_t a = 0; a < c.axles.size(); ++a)
-          if (std::hypot(q.x - c.axles[a].world_mm.x, q.y - c.axles[a].world_mm.y) <= ring + 0.5 * c.res_mm) {
+        for (std::size_t a = 0; a < c.axles.size(); ++a) {
+          bool solid = std::hypot(q.x - c.axles[a].world_mm.x, q.y - c.axles[a].world_mm.y) <= ring + 0.5 * c.res_mm;
+          // A motor mount stands on the top wall over its whole footprint.
+          for (const MotorMount& mt : c.mounts)
+            if (c.axles[a].part == mt.part &&
+                std::fabs(q.x - mt.world_mm.x) <= MotorMountSize::half_x_mm + 0.5 * c.res_mm &&
+                std::fabs(q.y - mt.world_mm.y) <= MotorMountSize::half_y_mm + 0.5 * c.res_mm)
+              solid = true;
+          if (solid) {
             p.passive[static_cast<std::size_t>(e)] = 1;
             groups[a].push_back(e);
           }
+        }
         if (!c.base_mm.empty() && inside_region(q, c.base_mm)) {
           p.passive[static_cast<std::size_t>(e)] = 1;
           bool support = false;
@@ -503,6 +543,7 @@ class Builder {
     // The passive solids exactly: rings around the axles and the base.
     std::vector<Region> solid{outline, c.base_mm};
     for (const ChassisAxle& a : c.axles) solid.push_back({circle(a.world_mm, g_.axle_mm / 2.0 + o_.ring_mm)});
+    for (const MotorMount& mt : c.mounts) solid.push_back(mt.footprint_mm);
     // Islands of material that hold no axle and no base would print as loose pieces.
     std::vector<Vec2> anchors;
     for (const ChassisAxle& a : c.axles) anchors.push_back(a.world_mm);
@@ -534,6 +575,7 @@ class Builder {
     // Axles: from wall to wall, except where another part's path crosses them.
     const double r = g_.axle_mm / 2.0;
     for (ChassisAxle& a : c.axles) {
+      if (a.driven) continue;  // the part's shaft: its sweep cut the bearing holes
       std::vector<std::pair<double, double>> blocked;
       const Region disc{circle(a.world_mm, r)};  // sweeps are already dilated by the clearance
       // Parts that turn on the same background axle (a lever pivoted on a ratchet wheel's
@@ -599,7 +641,70 @@ class Builder {
       }
       c.slabs.push_back({z0, z1, region, region});
     }
+    mounts(c);  // and the drives' bearing sleeves
     drop_loose_pieces(c);
+  }
+
+  // The motor mounts on the top wall: below the shelf a block with a well round the hub
+  // (the hub turns on its axis: its disc with the clearance), above it the pocket
+  // the gearbox slides into. The top wall must lie under the whole block: a part's path
+  // that cuts it there leaves the mount overhanging (a problem).
+  void mounts(Chassis& c) {
+    using M = MotorMountSize;
+    const double top = level_top_mm(c.hi, g_);
+    const Region* wall = !c.slabs.empty() && std::fabs(c.slabs.back().z1_mm - top) < 1e-6 ? &c.slabs.back().top : nullptr;
+    // The bearing sleeves: a tube round each drive's shaft on the top wall (the shaft's disc
+    // with the clearance inside, the axle's ring outside), where the wall lies under it.
+    struct Sleeve {
+      double z1;
+      Region ring;
+    };
+    std::vector<Sleeve> sleeves;
+    for (const Drive& d : geo_.drives) {
+      if (!d.built || d.bearing_z1_mm <= top + 1e-9) continue;
+      const double r = 0.5 * g_.axle_mm;
+      Region ring{circle(d.world_mm, r + o_.ring_mm, 64), circle(d.world_mm, r + g_.clearance_mm, 64, Turn::Cw)};
+      if (!wall || region_area(difference(ring, *wall)) > 1e-3) {
+        c.warnings.push_back(fmt::format("no bearing sleeve round the shaft of {}: the paths of the parts at the top "
+                                         "wall's level cut the wall under it (the shaft turns in the wall alone)",
+                                         node_name(d.part)));
+        continue;
+      }
+      sleeves.push_back({d.bearing_z1_mm, std::move(ring)});
+    }
+    if (c.mounts.empty() && sleeves.empty()) return;
+    std::set<double> zs;
+    for (const Sleeve& sl : sleeves) zs.insert({top, sl.z1});
+    for (const MotorMount& mt : c.mounts) zs.insert({mt.z0_mm, mt.shelf_z_mm, mt.z1_mm});
+    std::vector<double> z(zs.begin(), zs.end());
+    std::map<NodeId, double> hub;
+    for (const Drive& d : geo_.drives)
+      if (d.built) hub[d.part] = d.head_radius_mm + g_.clearance_mm;  // it turns on its axis
+    for (const MotorMount& mt : c.mounts) {
+      const Region well{circle(mt.world_mm, hub.at(mt.part), 64)};
+      if (!wall || region_area(difference(difference(mt.footprint_mm, well), *wall)) > 1e-3)
+        c.problems.push_back(fmt::format("the motor mount of {} would overhang: the paths of the parts at the top wall's "
+                                         "level cut the wall under it (use --drive handle, or move those parts)",
+                                         node_name(mt.part)));
+    }
+    for (std::size_t k = 0; k + 1 < z.size(); ++k) {
+      const double zm = 0.5 * (z[k] + z[k + 1]);
+      std::vector<Region> parts;
+      for (const MotorMount& mt : c.mounts) {
+        if (!(zm > mt.z0_mm && zm < mt.z1_mm)) continue;
+        const Vec2 a = mt.world_mm;
+        const double px = 0.5 * M::gearbox_x_mm + M::fit_mm, py = 0.5 * M::gearbox_y_mm + M::fit_mm;
+        const Region cavity = zm < mt.shelf_z_mm
+                                  ? Region{circle(a, hub.at(mt.part), 64)}
+                                  : Region{Loop{{a.x - px, a.y - py}, {a.x + px, a.y - py}, {a.x + px, a.y + py}, {a.x - px, a.y + py}}};
+        parts.push_back(difference(mt.footprint_mm, cavity));
+      }
+      for (const Sleeve& sl : sleeves)
+        if (zm > top && zm < sl.z1) parts.push_back(sl.ring);
+      if (parts.empty()) continue;
+      const Region r = union_of(parts);
+      c.slabs.push_back({z[k], z[k + 1], r, r});
+    }
   }
 
   // The walls are cut by the paths of the parts on their levels; a piece cut off that way
@@ -616,9 +721,14 @@ class Builder {
     for (std::size_t k = 0; k < c.slabs.size(); ++k)
       for (Region& r : region_pieces(c.slabs[k].bottom)) {
         Piece piece{k, std::move(r)};
-        for (const ChassisAxle& a : c.axles)
+        for (const ChassisAxle& a : c.axles) {
           for (const auto& [z0, z1] : a.z_mm)
             if (z0 < c.slabs[k].z1_mm && z1 > c.slabs[k].z0_mm && inside_region(a.world_mm, piece.region)) piece.holds = true;
+          // A drive's bearing: the ring around its hole.
+          if (a.driven && !piece.holds &&
+              region_area(intersection(piece.region, {circle(a.world_mm, g_.axle_mm / 2.0 + o_.ring_mm)})) > 1e-6)
+            piece.holds = true;
+        }
         for (const BackgroundGeom& b : background_)
           if (!piece.holds && region_area(intersection(piece.region, b.outline)) > 1e-6) piece.holds = true;
         of_slab[k].push_back(pieces.size());

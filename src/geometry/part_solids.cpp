@@ -83,6 +83,11 @@ struct Fuse {  // extra material joining a rigid partner
   Region region;
 };
 
+struct Pocket {  // a cavity of any shape over a z-range (a drive's D-socket)
+  double z0 = 0.0, z1 = 0.0;
+  Region region;
+};
+
 struct Cut {  // a carving over a z-range
   NodeId by = 0;
   double z0 = 0.0, z1 = 0.0;
@@ -107,6 +112,7 @@ class Builder {
     if (auto r = collect_parts(); !r) return std::unexpected(r.error());
     joints();
     fins();
+    drives();
     auto t1 = Clock::now();
     if (auto r = plan_cuts(); !r) return std::unexpected(r.error());
     check_bulges();
@@ -265,7 +271,19 @@ class Builder {
       const GeomId g0 = bg0 ? h.geom1 : h.geom0;
       const Vec2 a0 = local_mm(bg0 ? h.anchor1_m : h.anchor0_m);
       Part* p0 = const_cast<Part*>(part(g0));
-      if (!p0) continue;  // excluded
+      if (!p0) {  // excluded
+        if (h.motor && o_.drive != DriveKind::None)
+          unbuilt_drives_.push_back(unbuilt(g0, world_rest_geom(g0, a0),
+                                     fmt::format("the motor turns {}, which is not printed (excluded): the mechanism "
+                                                 "is turned by hand at any part",
+                                                 node_name(g0))));
+        continue;
+      }
+      if (h.motor && !bg0 && !bg1 && o_.drive != DriveKind::None)
+        unbuilt_drives_.push_back(unbuilt(g0, world_rest(*p0, a0),
+                                   fmt::format("the motor is between {} and {}, which both move: a handle on it would "
+                                               "ride along with them",
+                                               node_name(h.geom0), node_name(h.geom1))));
       if (bg0 || bg1) {
         // The chassis owns the axle; the part turns on it through a clearance hole.
         add_bulge(*p0, a0, r + c + w, kChassisNode);
@@ -273,6 +291,7 @@ class Builder {
         geo_.joints.push_back({JointKind::Background, kChassisNode, p0->node, world_rest(*p0, a0), z_lo(*p0),
                                z_hi(*p0), false});
         pivots.push_back({p0, world_rest(*p0, a0)});
+        if (h.motor) motors_.push_back({p0, a0, world_rest(*p0, a0)});
         continue;
       }
       Part* p1 = const_cast<Part*>(part(h.geom1));
@@ -448,6 +467,242 @@ class Builder {
   }
 
   Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
+  Drive unbuilt(NodeId part, Vec2 world, std::string why) const {
+    Drive d;
+    d.part = part;
+    d.kind = o_.drive;
+    d.world_mm = world;
+    d.reason = std::move(why);
+    return d;
+  }
+  // The same for any geom of the trajectory (an excluded one too).
+  Vec2 world_rest_geom(GeomId g, Vec2 local) const {
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k)
+      if (traj_.geoms[k] == g) {
+        Pose2 q = traj_.frames[0].poses[k];
+        q.x_m *= o_.scale_mm_per_m;
+        q.y_m *= o_.scale_mm_per_m;
+        return apply(q, local);
+      }
+    return local;
+  }
+
+  // The drive (`--drive`, see `Drive` in geometry.hpp). Sizes in mm at print.
+  static constexpr double kBearingSleeve = 4.0;  // the chassis' sleeve round the shaft, on its top wall
+  static constexpr double kKnobRadius = 8.0;   // a 16 mm knob: turned between two fingers
+  static constexpr double kKnobDisc = 2.5;     // its rim, above the 45° cone
+  static constexpr double kPinRadius = 2.0;    // the crank pin standing on the knob's rim
+  static constexpr double kPinHeight = 7.0;
+  // Socket: the output shaft of an N20 gear motor (Ø3 mm with a flat at 2.5 mm, 10 mm long),
+  // into a D-hole with a slip fit, in a hub of Ø8 mm.
+  static constexpr double kShaftDiameter = 3.0, kShaftFlat = 2.5, kSocketFit = 0.1, kSocketDepth = 8.0;
+  static constexpr double kHubRadius = 4.0, kHubFloor = 1.5;
+
+  // Distance from q to a region (0 inside).
+  static double distance_to(Vec2 q, const Region& r) {
+    if (inside_region(q, r)) return 0.0;
+    double best = 1e300;
+    for (const Loop& l : r)
+      for (std::size_t k = 0; k < l.size(); ++k) {
+        const Vec2 a = l[k], b = l[(k + 1) % l.size()];
+        const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+        const double t = len2 > 0.0 ? std::clamp(((q.x - a.x) * dx + (q.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+        best = std::min(best, std::hypot(q.x - a.x - t * dx, q.y - a.y - t * dy));
+      }
+    return best;
+  }
+
+  struct Crossing {
+    double z0 = 0.0, z1 = 0.0;
+    NodeId by = 0;
+  };
+  // The z-ranges over which another part's solid (its outline and fin over its levels, its
+  // axles over theirs, each with the spacing) comes within `reach` of the world point `w` in
+  // some recorded frame: a shaft standing there would be cut.
+  std::vector<Crossing> crossings(const Part& p, Vec2 w, double reach) const {
+    const double s = o_.spacing_mm;
+    std::vector<Crossing> out;
+    for (const Part& q : parts_) {
+      if (&q == &p) continue;
+      std::vector<std::pair<Region, std::pair<double, double>>> shapes;
+      Region own = q.outline;
+      if (auto f = fins_.find(q.node); f != fins_.end()) own = union_of({own, f->second.region});
+      shapes.push_back({own, {z_lo(q) - s, z_hi(q) + s}});
+      if (auto it = discs_.find(q.node); it != discs_.end())
+        for (const Disc& d : it->second) shapes.push_back({{circle(d.c, std::max(d.r0, d.r1))}, {d.z0 - s, d.z1 + s}});
+      for (const auto& [shape, z] : shapes) {
+        const Box2 b = bounds(shape);
+        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+          const Vec2 l = apply(inverse(pose_mm(f, q)), w);
+          if (l.x < b.min.x - reach || l.x > b.max.x + reach || l.y < b.min.y - reach || l.y > b.max.y + reach) continue;
+          if (distance_to(l, shape) < reach) {
+            out.push_back({z.first, z.second, q.node});
+            break;
+          }
+        }
+      }
+    }
+    return out;
+  }
+
+  struct Motor {
+    Part* part = nullptr;
+    Vec2 at;     // the pivot in the part's frame, mm
+    Vec2 world;  // at rest, mm
+  };
+
+  // Each motor between a part and the background becomes a drive: the part's own shaft
+  // from the bed up through the chassis' top wall (instead of the chassis' axle through a
+  // hole in it), ending in a knob with a crank pin or in a socket hub. Refused (the part then
+  // turns on the chassis' axle as before, and the reason is said) where another part turns
+  // on the same axle, where another part's path crosses the shaft's line, or where two
+  // handles would not clear each other.
+  void drives() {
+    if (o_.drive == DriveKind::None) return;
+    const auto civ = layout_.intervals.find(kChassisNode);
+    const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, s = o_.spacing_mm, w = o_.min_wall_mm;
+    const double reach = r + c + sweep_allowance_mm(o_);
+    // The bearing hole the chassis' sweep of the shaft cuts, and the rim that covers it.
+    const double hole = r + c, rim = hole + w + 0.5;
+    std::vector<std::pair<Drive, const Motor*>> planned;
+    for (const Motor& m : motors_) {
+      Part& p = *m.part;
+      Drive d;
+      d.part = p.node;
+      d.kind = o_.drive;
+      d.world_mm = m.world;
+      if (std::any_of(planned.begin(), planned.end(), [&](const auto& x) { return x.first.part == p.node; }))
+        continue;  // two motors on one part: one drive
+      auto refuse = [&](std::string why) {
+        d.reason = std::move(why);
+        planned.push_back({d, &m});
+      };
+      if (civ == layout_.intervals.end()) {
+        refuse("there is no chassis for its shaft to come out of");
+        continue;
+      }
+      if (auto it = o_.refused_drives.find(p.node); it != o_.refused_drives.end()) {
+        refuse(it->second);
+        continue;
+      }
+      // Parts turning on the same axle (a planetary carrier on the sun's) ride on the shaft:
+      // their paths go round it.
+      std::set<NodeId> riders;
+      for (const BuiltJoint& j : geo_.joints)
+        if (j.kind == JointKind::Background && j.other != p.node &&
+            std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) <= 0.5 * o_.axle_mm)
+          riders.insert(j.other);
+      const double bed = level_bottom_mm(civ->second.l, o_), wall_top = level_top_mm(civ->second.h, o_);
+      const double sleeve = std::max(wall_top + kBearingSleeve, z_hi(p));
+      const double head = sleeve + s;
+      std::string above, below;  // the parts whose paths cross the shaft's line there
+      for (const Crossing& x : crossings(p, m.world, reach)) {
+        if (riders.count(x.by)) continue;
+        const std::string q = node_name(x.by);
+        if (x.z0 < head - 1e-9 && x.z1 > z_hi(p) + 1e-9 && above.find(q) == std::string::npos)
+          above += (above.empty() ? "" : ", ") + q;
+        if (x.z0 < z_lo(p) - 1e-9 && x.z1 > bed + 1e-9 && below.find(q) == std::string::npos)
+          below += (below.empty() ? "" : ", ") + q;
+      }
+      if (!above.empty()) {
+        refuse(fmt::format("the path of {} crosses its axle between it and the top wall, where the shaft would come "
+                           "out (put {} on levels below {}, or move the pivot out of that path)",
+                           above, above, node_name(p.node)));
+        continue;
+      }
+      // Where another part's path crosses below it, the shaft starts at the part: the top
+      // wall and the sleeve on it are its bearing.
+      d.built = true;
+      d.shaft_z0_mm = below.empty() ? bed : z_lo(p);
+      d.top_wall_z1_mm = wall_top;
+      d.bearing_z1_mm = sleeve;
+      d.head_z0_mm = head;
+      d.head_radius_mm = o_.drive == DriveKind::Socket ? kHubRadius : kKnobRadius;
+      planned.push_back({d, &m});
+    }
+    // Two heads turning side by side must keep the clearance: knobs shrink to half the
+    // distance, down to the rim that still covers the bearing hole; a socket's mount is as
+    // wide as the motor, so two sockets must be a motor's width apart.
+    for (std::size_t i = 0; i < planned.size(); ++i) {
+      Drive& a = planned[i].first;
+      if (!a.built) continue;
+      for (std::size_t j = 0; j < i; ++j) {
+        const Drive& b = planned[j].first;
+        if (!b.built) continue;
+        const double dist = std::hypot(a.world_mm.x - b.world_mm.x, a.world_mm.y - b.world_mm.y);
+        const double need = o_.drive == DriveKind::Socket ? 2.0 * MotorMountSize::half_x_mm + c : 2.0 * rim + c + 0.1;
+        if (dist < need) {
+          a.built = false;
+          a.reason = fmt::format("its {} would not clear that of {} ({:.1f} mm apart on the axes; {:.1f} mm are needed)",
+                                 o_.drive == DriveKind::Socket ? "motor mount" : "knob", node_name(b.part), dist, need);
+          break;
+        }
+        if (o_.drive == DriveKind::Handle) {
+          const double half = 0.5 * (dist - c - 0.1);
+          a.head_radius_mm = std::min(a.head_radius_mm, half);
+          planned[j].first.head_radius_mm = std::min(planned[j].first.head_radius_mm, half);
+        }
+      }
+    }
+    for (auto& [d, m] : planned) {
+      if (d.built) build_drive(d, *m, r);
+      geo_.drives.push_back(d);
+    }
+    geo_.drives.insert(geo_.drives.end(), unbuilt_drives_.begin(), unbuilt_drives_.end());
+    for (const Drive& d : geo_.drives)
+      if (!d.built)
+        geo_.warnings.push_back(fmt::format("no {} for the motor of {}: {}",
+                                            o_.drive == DriveKind::Socket ? "motor socket" : "handle", node_name(d.part),
+                                            d.reason));
+  }
+
+  void build_drive(Drive& d, const Motor& m, double r) {
+    Part& p = *m.part;
+    const Vec2 at = m.at;
+    // The part's own shaft replaces its hole on the chassis' axle.
+    std::erase_if(holes_[p.node], [&](const Hole& h) {
+      return std::hypot(h.c.x - at.x, h.c.y - at.y) < 1e-9 && h.r0 == h.r1 && h.z0 < z_lo(p) && h.z1 > z_hi(p);
+    });
+    std::erase_if(geo_.joints, [&](const BuiltJoint& j) {
+      return j.kind == JointKind::Background && j.other == p.node &&
+             std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) < 1e-6;
+    });
+    // The parts that turned on the chassis' axle here turn on the shaft (through their holes):
+    // the shaft is their pin, as an including part's pin is.
+    for (BuiltJoint& j : geo_.joints)
+      if (j.kind == JointKind::Background && j.other != p.node &&
+          std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) <= 0.5 * o_.axle_mm) {
+        const Part& q = parts_[index_.at(j.other)];
+        j = {JointKind::IncludedHinge, p.node, q.node, j.world_mm, z_lo(q) - o_.spacing_mm, z_hi(q) + o_.spacing_mm, j.bulged};
+      }
+    const double R = d.head_radius_mm, cone_top = d.head_z0_mm + (R - r);
+    // Through its own levels the part's material is the shaft (its hole is gone): carved
+    // like the rest of it where another part's path crosses the pivot at those levels.
+    if (d.shaft_z0_mm < z_lo(p)) discs_[p.node].push_back({at, d.shaft_z0_mm, z_lo(p), r, r});
+    discs_[p.node].push_back({at, z_hi(p), d.head_z0_mm, r, r});
+    discs_[p.node].push_back({at, d.head_z0_mm, cone_top, r, R});  // 45°: prints without support
+    if (d.kind == DriveKind::Handle) {
+      const double rim_top = cone_top + kKnobDisc;
+      discs_[p.node].push_back({at, cone_top, rim_top, R, R});
+      d.pin_radius_mm = std::min(kPinRadius, 0.25 * R);
+      d.pin_mm = {at.x + R - d.pin_radius_mm - 0.5, at.y};
+      discs_[p.node].push_back({d.pin_mm, rim_top, rim_top + kPinHeight, d.pin_radius_mm, d.pin_radius_mm});
+      d.head_z1_mm = rim_top + kPinHeight;
+    } else {
+      const double hub_top = cone_top + kHubFloor + kSocketDepth;
+      discs_[p.node].push_back({at, cone_top, hub_top, R, R});
+      // The D-hole: a circle of the shaft's diameter with the flat's segment left in, plus
+      // the fit all round; open at the top, so it prints without support.
+      const double rr = 0.5 * kShaftDiameter + kSocketFit;
+      const double flat = kShaftFlat - 0.5 * kShaftDiameter + kSocketFit;  // from the axis to the flat
+      Region dhole = intersection({circle(at, rr)}, {Loop{{at.x - rr - 1, at.y - rr - 1}, {at.x + flat, at.y - rr - 1},
+                                                          {at.x + flat, at.y + rr + 1}, {at.x - rr - 1, at.y + rr + 1}}});
+      pockets_[p.node].push_back({hub_top - kSocketDepth, hub_top + 1.0, std::move(dhole)});
+      d.socket_depth_mm = kSocketDepth;
+      d.head_z1_mm = hub_top;
+    }
+    geo_.joints.push_back({JointKind::Drive, p.node, kChassisNode, m.world, d.shaft_z0_mm, d.head_z1_mm, false});
+  }
 
   // Free assemblies (parts held by no joint, that only slide): a fin along the sliding part
   // where it bears on the background, at mid-depth of the part, so that the grooves cut
@@ -709,6 +964,7 @@ class Builder {
     for (int k = p.iv.l; k <= p.iv.h; ++k) zs.insert({level_bottom_mm(k, o_), level_top_mm(k, o_)});
     for (const Disc& d : discs_[p.node]) zs.insert({d.z0, d.z1});
     for (const Fuse& f : fuses_[p.node]) zs.insert({f.z0, f.z1});
+    for (const Pocket& f : pockets_[p.node]) zs.insert({f.z0, f.z1});
     if (auto it = fins_.find(p.node); it != fins_.end()) {
       zs.insert({it->second.z0, it->second.z1});
       out.has_fins = true;
@@ -762,6 +1018,8 @@ class Builder {
               {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, 48, Turn::Cw), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, 48, Turn::Cw)});
         }
       }
+      for (const Pocket& f : pockets_[p.node])
+        if (zm > f.z0 && zm < f.z1) cut_holes.push_back(f.region);
       if (!cut_holes.empty()) prism = difference(prism, union_of(cut_holes));
       // A hole near a cut (a path carves beside a joint at some levels) can leave a crescent
       // thinner than a wall around it: cut off, as is every sliver.
@@ -831,6 +1089,9 @@ class Builder {
   std::map<NodeId, std::vector<Hole>> holes_;
   std::map<NodeId, std::vector<Disc>> discs_;
   std::map<NodeId, std::vector<Fuse>> fuses_;
+  std::map<NodeId, std::vector<Pocket>> pockets_;
+  std::vector<Motor> motors_;  // motors between a part and the background
+  std::vector<Drive> unbuilt_drives_;  // motors on an excluded geom or between two moving parts
   std::map<NodeId, Fuse> fins_;
   std::map<NodeId, Region> drawn_thin_;  // per part: what its own outline has thinner than a wall
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;

@@ -153,6 +153,22 @@ std::string summary_to_json(const BuildReport& report) {
     int fins = 0;
     for (const PartSolid& p : g->parts) fins += p.has_fins;
     geo["parts_with_fins"] = fins;
+    ordered drives = ordered::array();  // one per motor on the background (--drive)
+    for (const Drive& d : g->drives) {
+      ordered x{{"part", node_name(d.part)},
+                {"kind", d.kind == DriveKind::Socket ? "socket" : "handle"},
+                {"built", d.built}};
+      if (d.built) {
+        x["axis_mm"] = ordered::array({d.world_mm.x, d.world_mm.y});
+        x["shaft_z_mm"] = ordered::array({d.shaft_z0_mm, d.head_z0_mm});
+        x["head_z_mm"] = ordered::array({d.head_z0_mm, d.head_z1_mm});
+        x["head_radius_mm"] = d.head_radius_mm;
+      } else {
+        x["reason"] = d.reason;
+      }
+      drives.push_back(std::move(x));
+    }
+    geo["drives"] = std::move(drives);
     doc["geometry"] = std::move(geo);
   }
   if (const auto& c = report.chassis) {
@@ -170,6 +186,13 @@ std::string summary_to_json(const BuildReport& report) {
       ch["compliance_nmm"] = c->compliance;
       ch["supports"] = c->base_from_scene ? "base" : "bottom_edge";
       ch["axles"] = c->axles.size();
+      ordered mounts = ordered::array();  // --drive socket
+      for (const MotorMount& m : c->mounts)
+        mounts.push_back(ordered{{"part", node_name(m.part)},
+                                 {"axis_mm", ordered::array({m.world_mm.x, m.world_mm.y})},
+                                 {"z_mm", ordered::array({m.z0_mm, m.z1_mm})},
+                                 {"shelf_z_mm", m.shelf_z_mm}});
+      ch["motor_mounts"] = std::move(mounts);
       ch["levels"] = ordered::array({c->lo, c->hi});
       ch["volume_mm3"] = c->volume_mm3;
       ch["closed_manifold"] = c->closed_manifold;

@@ -170,6 +170,7 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.geometry.clearance_mm = options.clearance_mm;
   out.geometry.axle_mm = options.axle_mm;
   out.geometry.min_wall_mm = options.min_wall_mm;
+  out.geometry.drive = options.drive;
   out.geometry.deadline = deadline;
   out.chassis.geometry = out.geometry;
   out.chassis.res_mm = options.chassis_res_mm;
@@ -319,6 +320,18 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
           "Thinnest wall, tooth or spike: {:.2f} mm{} ({} part{} thinner than the {:.2f} mm a wall needs).",
           *v->thinnest_feature_mm, *v->thinnest_feature_mm >= 2.0 * report.min_wall_mm - 1e-9 ? " or more" : "",
           v->thin_features, v->thin_features == 1 ? "" : "s", report.min_wall_mm));
+    if (report.geometry)
+      for (const Drive& dr : report.geometry->drives) {
+        if (!dr.built) continue;
+        const bool socket = dr.kind == DriveKind::Socket;
+        d.verification.push_back(fmt::format(
+            "{} is turned by {} above the chassis' top wall (z {:.1f} to {:.1f} mm), on its own shaft {}through both "
+            "walls; checked clear of every other solid over the motion.",
+            node_name(dr.part),
+            socket ? fmt::format("an N20 gear motor in the mount, its 3 mm D-shaft in the hub's socket")
+                   : fmt::format("a Ø{:.0f} mm knob with a crank pin", 2.0 * dr.head_radius_mm),
+            dr.head_z0_mm, dr.head_z1_mm, dr.shaft_z0_mm <= 1e-9 ? "from the bed " : ""));
+      }
     if (v->max_hinge_drift_mm > 0.5 * v->clearance_mm)
       d.verification.push_back(fmt::format(
           "The simulation let a hinge stretch by up to {:.2f} mm under load; the verification holds hinged parts on "
@@ -411,7 +424,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   if (auto e = over("read")) return std::unexpected(*e);
   OutputSet out(options.out_dir);
   const double scale = report.summary.scale_mm_per_m;
-  const StageOptions stage = stage_options(report.summary, options, deadline);
+  StageOptions stage = stage_options(report.summary, options, deadline);
 
   if (wanted(Stage::Simulate)) {
     const auto t0 = Clock::now();
@@ -515,6 +528,48 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       stage_ended({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
     }
   }
+  // The warnings as the geometry stage left them (printed already): a build again without
+  // the drives starts from here.
+  const Diagnostics after_geometry = diagnostics;
+  // Where a drive leaves the chassis in pieces or fails the verification (its shaft took the
+  // place of an axle that joined the walls, say), the part keeps the chassis' axle: the
+  // geometry and the chassis (and the verification, when `verified`) again without the
+  // drives, adopted when that build has no problem. Says why in the refused drives' reasons.
+  const auto without_drives = [&](const std::string& why, bool verified) -> bool {
+    if (!report.geometry || std::none_of(report.geometry->drives.begin(), report.geometry->drives.end(),
+                                         [](const Drive& d) { return d.built; }))
+      return false;
+    StageOptions again = stage;
+    for (const Drive& d : report.geometry->drives)
+      if (d.built) again.geometry.refused_drives[d.part] = why;
+    again.chassis.geometry = again.geometry;
+    again.verify.geometry = again.geometry;
+    Diagnostics scratch;
+    auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
+                              *report.layout, again.geometry, scratch);
+    if (!geo || std::any_of(geo->parts.begin(), geo->parts.end(), [](const PartSolid& p) { return !p.problems.empty(); }))
+      return false;
+    auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *geo,
+                            again.chassis, scratch);
+    if (!ch || !ch->problems.empty()) return false;
+    std::optional<Verification> v;
+    if (verified) {
+      auto checked = verify(report.scene, *report.trajectory, *report.observations, *geo, ch->present ? &*ch : nullptr,
+                            again.verify);
+      if (!checked || !checked->ok()) return false;
+      v = std::move(*checked);
+    }
+    report.geometry = std::move(*geo);
+    report.chassis = std::move(*ch);
+    if (v) report.verification = std::move(*v);
+    diagnostics = after_geometry;
+    for (Warning& w : scratch.warnings)
+      if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
+                       [&](const Warning& x) { return x.message == w.message; }))
+        diagnostics.warnings.push_back(std::move(w));
+    stage = std::move(again);
+    return true;
+  };
   if (wanted(Stage::Chassis)) {
     const auto t0 = Clock::now();
     auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
@@ -522,6 +577,13 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!ch) return stage_error("chassis", ch.error());
     if (auto e = over("chassis")) return std::unexpected(*e);
     report.chassis = std::move(*ch);
+    if (!report.chassis->problems.empty() &&
+        without_drives(fmt::format("with its shaft turning in the walls in place of the chassis' axle, {}; it turns on "
+                                   "the chassis' axle instead",
+                                   report.chassis->problems.front()),
+                       false)) {
+      if (auto e = over("chassis")) return std::unexpected(*e);
+    }
     const Chassis& c = *report.chassis;
     if (!c.problems.empty()) {
       std::string why = "the chassis cannot be printed as built:";
@@ -545,6 +607,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!v) return stage_error("verify", v.error());
     if (auto e = over("verify")) return std::unexpected(*e);
     report.verification = std::move(*v);
+    if (!report.verification->ok() &&
+        without_drives(fmt::format("with its {}, the verification fails ({}); it turns on the chassis' axle instead",
+                                   stage.geometry.drive == DriveKind::Socket ? "motor socket" : "handle",
+                                   report.verification->failures.empty() ? std::string("?")
+                                                                         : report.verification->failures.front()),
+                       true)) {
+      if (auto e = over("verify")) return std::unexpected(*e);
+    }
     if (!report.verification->ok()) {
       std::string why = "the verification over the motion failed:";
       for (const std::string& f : report.verification->failures) why += "\n  - " + f;

@@ -648,6 +648,10 @@ class Verifier {
   void hinges() {
     const double r = o_.geometry.axle_mm / 2.0, c = o_.geometry.clearance_mm;
     for (const BuiltJoint& j : geo_.joints) {
+      if (j.kind == JointKind::Drive) {
+        drive(j);
+        continue;
+      }
       HingeCheck h{j.owner, j.other, j.kind, false, false, false};
       const PartSolid* other = nullptr;
       const PartSolid* owner = nullptr;
@@ -722,6 +726,63 @@ class Verifier {
       }
       v_.hinges.push_back(h);
     }
+  }
+
+  static bool covers_ring(const Region& r, Vec2 c, double inner, double outer) {
+    const Region ring{circle(c, outer, 64), circle(c, inner, 64, Turn::Cw)};
+    return region_area(difference(ring, r)) < 1e-6 * outer * outer;
+  }
+
+  // A drive (the motor's part turning on its own shaft in the chassis walls): the shaft
+  // through the top wall (`axle`), one solid from the part's levels to the head above the
+  // wall (`attached`), the wall's bearing hole clear of it (`hole_clear`), and held along z
+  // (`held`): the top wall lies between the part's own material and the head's rim all round
+  // the hole, so neither can pass through it.
+  void drive(const BuiltJoint& j) {
+    HingeCheck h{j.owner, j.other, j.kind, false, false, false};
+    const PartSolid* p = nullptr;
+    for (const PartSolid& q : geo_.parts)
+      if (q.node == j.owner) p = &q;
+    const Drive* d = nullptr;
+    for (const Drive& x : geo_.drives)
+      if (x.built && x.part == j.owner) d = &x;
+    if (!p || !d || p->slabs.empty()) return;
+    const GeometryOptions& g = o_.geometry;
+    const double r = g.axle_mm / 2.0, c = g.clearance_mm;
+    const Vec2 at = apply(inverse(p->rest_mm), j.world_mm);
+    auto part_covers = [&](double z, double radius) {
+      const Slab* s = slab_at(p->slabs, z);
+      return s && covers(section(*s, z), at, radius);
+    };
+    const double zw = d->top_wall_z1_mm - 0.5 * g.thickness_mm;  // the top wall's middle
+    const double own0 = level_bottom_mm(p->lo, g), own1 = level_top_mm(p->hi, g);
+    const double rim = d->head_z0_mm + (d->head_radius_mm - r) + 1e-3;  // just above the head's cone
+    h.axle = part_covers(zw, 0.95 * r);
+    h.attached = h.axle && part_covers(own1 + 1e-3, 0.95 * r) && part_covers(d->head_z0_mm - 1e-3, 0.95 * r) &&
+                 part_covers(rim, 0.95 * d->head_radius_mm) &&
+                 (d->shaft_z0_mm >= own0 || (part_covers(d->shaft_z0_mm + 1e-3, 0.95 * r) && part_covers(own0 - 1e-3, 0.95 * r)));
+    const Slab* wall = chassis_ && chassis_->present ? slab_at(chassis_->slabs, zw) : nullptr;
+    h.hole_clear = wall && clear_of(section(*wall, zw), j.world_mm, r + 0.9 * c);
+    const double inner = r + c + 0.05, outer = inner + 0.3;  // just outside the bearing hole
+    if (wall) {
+      const Slab* top = slab_at(p->slabs, own1 - 1e-3);
+      const Slab* head = slab_at(p->slabs, rim);
+      const Pose2 to_world = p->rest_mm;
+      auto world_section = [&](const Slab* s, double z) { return transformed(section(*s, z), to_world); };
+      h.held = top && head && covers_ring(section(*wall, zw), j.world_mm, inner, outer) &&
+               covers_ring(world_section(top, own1 - 1e-3), j.world_mm, inner, outer) &&
+               covers_ring(world_section(head, rim), j.world_mm, inner, outer);
+    }
+    if (!h.held) ++v_.unheld_axles;
+    if (!h.ok()) {
+      ++v_.bad_hinges;
+      v_.failures.push_back(fmt::format(
+          "the drive of {}: {}{}{}{}", node_name(j.owner), h.axle ? "" : "its shaft does not pass through the top wall; ",
+          h.attached ? "" : "its shaft is not one solid from the part to the knob; ",
+          h.hole_clear ? "" : "the top wall's bearing hole does not leave the clearance; ",
+          h.held ? "" : "the top wall does not hold it between the part and the knob"));
+    }
+    v_.hinges.push_back(h);
   }
 
   // Faces of p's mesh within reach of the joint's axle and strictly inside its depth range

@@ -299,6 +299,11 @@ ordered_json zoo_record(const BuildRun& r) {
   if (s.contains("layout"))
     out["layout"] = ordered_json{{"status", s["layout"]["status"]}, {"levels", s["layout"].value("levels", json())}};
   if (s.contains("geometry")) out["parts"] = s["geometry"]["parts"].size();
+  if (s.contains("geometry") && s["geometry"].contains("drives")) {
+    ordered_json drives = ordered_json::array();  // which motor's part has its handle
+    for (const json& d : s["geometry"]["drives"]) drives.push_back(ordered_json{{"part", d["part"]}, {"built", d["built"]}});
+    out["drives"] = std::move(drives);
+  }
   if (s.contains("chassis") && s["chassis"].value("present", false))
     out["chassis"] = ordered_json{{"connected", s["chassis"]["connected"]}, {"components", s["chassis"]["components"]}};
   if (s.contains("verification")) {
@@ -336,6 +341,15 @@ TEST_P(Zoo, Mechanism) {
               r.summary["geometry"]["clearance_mm"].get<double>() - v["clearance_tolerance_mm"].get<double>());
     if (r.summary["chassis"].value("present", false)) {
       EXPECT_EQ(r.summary["chassis"]["components"].get<int>(), 1);
+    }
+    // Every motor on the background has its handle above the chassis, or says why not.
+    for (const json& d : r.summary["geometry"]["drives"]) {
+      if (!d["built"].get<bool>()) {
+        EXPECT_FALSE(d["reason"].get<std::string>().empty());
+        continue;
+      }
+      EXPECT_GT(d["head_z_mm"][0].get<double>(), r.summary["layout"]["total_thickness"].get<double>())
+          << "the knob stands above the top wall";
     }
     if (std::system("command -v prusa-slicer >/dev/null 2>&1") == 0) {
       const std::string info = fmt::format("prusa-slicer --datadir '{}/slicer' --info '{}/mechanism.3mf' > '{}/info.txt' 2>&1",

@@ -25,12 +25,14 @@ struct Built {
   Chassis chassis;         // empty unless built through the chassis
 };
 
-inline std::unique_ptr<Built> build_through(const Simulated& s, Through last, LayoutMode mode = LayoutMode::Inclusion) {
+inline std::unique_ptr<Built> build_through(const Simulated& s, Through last, LayoutMode mode = LayoutMode::Inclusion,
+                                            DriveKind drive = DriveKind::None) {
   auto lay = layout_mechanism(s.observations, SolveOptions{}, mode);
   if (!lay) throw std::runtime_error(to_string(lay.error()));
   auto b = std::make_unique<Built>();
   b->layout = std::move(*lay);
   b->options.geometry.scale_mm_per_m = s.summary.scale_mm_per_m;
+  b->options.geometry.drive = drive;
   if (last == Through::Layout) return b;
   Diagnostics d;
   auto g = build_geometry(s.scene, s.trajectory, s.observations, b->layout.orientation, b->layout.layout,

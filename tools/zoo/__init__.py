@@ -10,6 +10,16 @@ assert len(set(_names)) == len(_names), "zoo scene names must be unique"
 
 # Why a mechanism is refused, in a maker's words (examples/zoo/README.md): one entry per
 # mechanism that tests/golden/zoo.json pins as refused.
+# Why a mechanism that prints has no handle (--drive; the build's warning says it too).
+HANDLE_NOTES = {
+    "scotch-yoke": "The yoke slides over the crank's pivot between the crank and the top "
+                   "wall, so a shaft there would be cut: the crank turns on the chassis' axle, "
+                   "and is turned by hand at the crank.",
+    "planetary": "The sun's shaft would take the place of the axle that joins the island of "
+                 "wall inside the carrier's path to the rest of the chassis: the sun keeps the "
+                 "chassis' axle, and the mechanism is turned by hand at the carrier.",
+}
+
 NOTES = {
     "jansen-leg": "The layout nests the leg's eleven links 18 levels deep (each triangle is "
                   "three welded bars), and the paths of the links nested in one triangle bar "
