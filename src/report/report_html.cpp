@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iterator>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <string_view>
@@ -217,6 +218,10 @@ struct SummaryView {
   std::vector<StageRow> rows;
   std::vector<std::string> warnings;
   std::vector<std::string> problems;  // "where: what"
+  // The "what to print" card.
+  std::vector<std::string> outputs;   // files written beside the report
+  std::optional<double> min_clearance_mm, footprint_x_mm, footprint_y_mm, volume_mm3;
+  std::vector<std::string> drives;    // how the print is turned, in words
 };
 
 std::string json_text(const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -268,6 +273,42 @@ SummaryView read_summary(const std::string& text) {
   for (const auto& [key, value] : timings.items())
     if (!seen.contains(key) && value.is_number()) v.rows.push_back({key, "", "", value.get<double>()});
   collect_lists(doc, "", v);
+  if (auto it = doc.find("outputs"); it != doc.end() && it->is_array())
+    for (const json& o : *it)
+      if (o.is_string()) v.outputs.push_back(o.get<std::string>());
+  auto number = [](const json& j, const char* a, const char* b) -> std::optional<double> {
+    if (!j.contains(a) || !j[a].is_object() || !j[a].contains(b) || !j[a][b].is_number()) return std::nullopt;
+    return j[a][b].get<double>();
+  };
+  v.min_clearance_mm = number(doc, "verification", "min_clearance_mm");
+  if (doc.contains("verification") && doc["verification"].is_object()) {
+    const json& f = doc["verification"].value("footprint_mm", json());
+    if (f.is_array() && f.size() == 2 && f[0].is_number() && f[1].is_number()) {
+      v.footprint_x_mm = f[0].get<double>();
+      v.footprint_y_mm = f[1].get<double>();
+    }
+  }
+  double volume = 0.0;
+  bool any = false;
+  if (doc.contains("geometry") && doc["geometry"].is_object()) {
+    const json& g = doc["geometry"];
+    if (g.contains("parts") && g["parts"].is_object())
+      for (const auto& [name, part] : g["parts"].items())
+        if (part.is_object() && part.contains("volume_mm3") && part["volume_mm3"].is_number())
+          volume += part["volume_mm3"].get<double>(), any = true;
+    if (g.contains("drives") && g["drives"].is_array())
+      for (const json& d : g["drives"]) {
+        if (!d.is_object() || !d.value("built", false)) continue;
+        const std::string part = d.contains("part") ? json_text(d["part"]) : "?";
+        v.drives.push_back(json_text(d.value("kind", json("handle"))) == "socket"
+                               ? fmt::format("{} has a socket for an N20 gear motor's 3 mm D-shaft on top: push the "
+                                             "motor into its mount on the chassis.",
+                                             part)
+                               : fmt::format("Turn it by the knob on {}, above the chassis.", part));
+      }
+  }
+  if (auto c = number(doc, "chassis", "volume_mm3")) volume += *c, any = true;
+  if (any) v.volume_mm3 = volume;
   return v;
 }
 
@@ -542,10 +583,47 @@ std::string report_html(const ReportData& data) {
   if (!summary.status.empty())
     fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> {}</p>\n", status_class(summary.status),
                    esc(status_words(summary.status)), esc(summary.not_fabricable));
-  out += "<nav><a href=\"#warnings\">Warnings</a><a href=\"#view3d\">3D view</a><a href=\"#stages\">Stages</a>"
+  const bool printable =
+      std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.3mf") != summary.outputs.end();
+  out += printable ? "<nav><a href=\"#print\">Print</a>" : "<nav>";
+  out += "<a href=\"#warnings\">Warnings</a><a href=\"#view3d\">3D view</a><a href=\"#stages\">Stages</a>"
          "<a href=\"#scene\">Scene</a><a href=\"#graph\">Graph</a><a href=\"#depth\">Depth</a>"
          "<a href=\"#chassis\">Chassis</a><a href=\"#verification\">Verification</a>"
          "<a href=\"#summary\">summary.json</a></nav>\n</header>\n<main>\n";
+
+  // What to print, when there is something to print: the files, the size, the filament.
+  if (printable) {
+    double height = 0.0;
+    for (const ReportPart& p : data.parts)
+      for (const Vec3& q : p.mesh.vertices) height = std::max(height, q.z);
+    out += "<section id=\"print\">\n<h2>What to print</h2>\n<ul>\n";
+    out += "<li><a href=\"mechanism.3mf\" download>mechanism.3mf</a>: open it in your slicer and print it as it "
+           "is, in one piece, without supports: the parts are printed assembled.</li>\n";
+    if (std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.stl") != summary.outputs.end())
+      out += "<li><a href=\"mechanism.stl\" download>mechanism.stl</a>: the same as one STL.</li>\n";
+    std::vector<std::string> parts;
+    for (const std::string& o : summary.outputs)
+      if (o.rfind("parts/", 0) == 0) parts.push_back(o);
+    if (!parts.empty()) {
+      out += "<li>Each part on its own:";
+      for (const std::string& o : parts)
+        fmt::format_to(it, " <a href=\"{}\" download>{}</a>", esc(o), esc(o.substr(6)));
+      out += "</li>\n";
+    }
+    for (const std::string& d : summary.drives) fmt::format_to(it, "<li>{}</li>\n", esc(d));
+    out += "</ul>\n<p>";
+    if (summary.footprint_x_mm && summary.footprint_y_mm)
+      fmt::format_to(it, "Size: {:.0f} × {:.0f} mm on the bed, {:.1f} mm high. ", *summary.footprint_x_mm,
+                     *summary.footprint_y_mm, height);
+    if (summary.volume_mm3)
+      fmt::format_to(it, "Filament: {:.1f} cm³ of plastic ({:.1f} m of 1.75 mm filament). ", *summary.volume_mm3 / 1000.0,
+                     *summary.volume_mm3 / (std::numbers::pi * 0.875 * 0.875) / 1000.0);
+    if (summary.min_clearance_mm)
+      fmt::format_to(it, "Smallest gap between moving solids: {:.2f} mm. ", *summary.min_clearance_mm);
+    fmt::format_to(it, "{}</p>\n</section>\n",
+                   warnings.empty() ? std::string("No warnings.")
+                                    : fmt::format("{} warning{}: see below.", warnings.size(), warnings.size() == 1 ? "" : "s"));
+  }
 
   // Warnings and problems first: they are what a user must read.
   out += "<section id=\"warnings\">\n<h2>Warnings</h2>\n";

@@ -117,6 +117,30 @@ TEST(ReportHtml, HasEverySection) {
   EXPECT_NE(html.find("three.js 0.147.0"), std::string::npos);
 }
 
+TEST(ReportHtml, AWrittenMechanismGetsAWhatToPrintCard) {
+  // No 3MF written (the fixture's build is incomplete): no card, no link to it.
+  EXPECT_EQ(report_html(test::moving_boxes_report()).find("id=\"print\""), std::string::npos);
+  ReportData d = test::moving_boxes_report();
+  d.summary_json = R"({"status": "done", "outputs": ["parts/P1.stl", "parts/chassis.stl", "mechanism.3mf", "mechanism.stl",
+    "summary.json"], "geometry": {"parts": {"P1": {"volume_mm3": 1500.0}}, "drives": [{"part": "P1", "kind": "handle",
+    "built": true}, {"part": "P9", "kind": "handle", "built": false, "reason": "x"}]}, "chassis": {"present": true,
+    "volume_mm3": 2500.0}, "verification": {"min_clearance_mm": 0.3951, "footprint_mm": [120.4, 80.6]}})";
+  const std::string html = report_html(d);
+  EXPECT_EQ(count(html, "<section id=\"print\">"), 1u);
+  EXPECT_NE(html.find("<a href=\"#print\">"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"mechanism.3mf\" download>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"mechanism.stl\" download>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"parts/P1.stl\" download>P1.stl</a>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"parts/chassis.stl\" download>chassis.stl</a>"), std::string::npos);
+  EXPECT_NE(html.find("Turn it by the knob on P1"), std::string::npos);
+  EXPECT_EQ(html.find("knob on P9"), std::string::npos) << "a drive that was not built is not offered";
+  EXPECT_NE(html.find("Size: 120 × 81 mm on the bed, 10.0 mm high."), std::string::npos);  // the boxes are 10 mm high
+  EXPECT_NE(html.find("Filament: 4.0 cm³ of plastic (1.7 m of 1.75 mm filament)."), std::string::npos);
+  EXPECT_NE(html.find("Smallest gap between moving solids: 0.40 mm."), std::string::npos);
+  // The card comes before the warnings.
+  EXPECT_LT(html.find("<section id=\"print\">"), html.find("<section id=\"warnings\">"));
+}
+
 TEST(ReportHtml, EmptyDataSaysNotProduced) {
   const std::string html = report_html({});
   for (const char* what : {"The 2D scene: not produced.", "The mechanism graph: not produced.",
