@@ -296,6 +296,18 @@ int run(int argc, char** argv) {
   convert->add_option("IN", conv_in, "Input scene (.phz, .phn, .json)")->required();
   convert->add_option("OUT", conv_out, "Output scene (.phz, .phn, .json)")->required();
 
+  // A word where the verb goes that is no verb is a usage error, even with --help after it
+  // (CLI11 would print the main help for `mechfab serve --help` and exit 0).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string verb = argv[1];
+    const auto subs = app.get_subcommands([](CLI::App*) { return true; });
+    if (std::none_of(subs.begin(), subs.end(), [&](const CLI::App* a) { return a->get_name() == verb; })) {
+      std::string names;
+      for (const CLI::App* a : subs) names += (names.empty() ? "" : ", ") + a->get_name();
+      fmt::print(stderr, "mechfab: unknown verb '{}' (the verbs are {}; see mechfab --help)\n", verb, names);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -130,6 +130,19 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
     EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
 }
 
+TEST_F(Cli, AnUnknownVerbIsAUsageErrorThatNamesIt) {
+  for (const char* args : {"serve", "serve --help", "bulid x.phn -o out"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.err.find(fmt::format("unknown verb '{}'", std::string(args).substr(0, std::string(args).find(' ')))),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("inspect, build, convert"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run("--help").code, 0);
+  EXPECT_EQ(run("build --help").code, 0);
+}
+
 TEST_F(Cli, StopAfterReadRunsOnlyRead) {
   const fs::path out = dir_ / "out";
   const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(out) +
