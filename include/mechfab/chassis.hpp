@@ -4,6 +4,7 @@
 /// mechanism, joined by the base block, posts where no part passes, and the background
 /// axles. Millimetres, world frame (the chassis does not move), z as in the geometry stage.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,15 @@ struct Chassis {
                                             const Observations& observations, const Layout& layout,
                                             const Geometry& geometry, const ChassisOptions& options,
                                             Diagnostics& diagnostics);
+
+/// The world sweep of `shape` (part frame, mm) of trajectory geom `index`, when the part turns
+/// about a point fixed in the world (`pivot_mm`, in its frame; drift at most 0.05 mm) through
+/// at least a full turn: the annulus between the nearest and the farthest point of the shape
+/// from it, dilated by the clearance, `sweep_allowance_mm` and the drift, its polygons drawn
+/// so that the true annulus lies inside them. nullopt for any other motion (the chassis then
+/// unions sampled placements).
+[[nodiscard]] std::optional<Region> turning_sweep(const Region& shape, const Trajectory& trajectory, std::size_t index,
+                                                  const GeometryOptions& options, Vec2 pivot_mm);
 
 /// `chassis.svg`: outline, axles (with their largest force) and base, in mm.
 [[nodiscard]] std::string chassis_to_svg(const Chassis& chassis);

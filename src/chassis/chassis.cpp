@@ -58,8 +58,53 @@ struct PartSweep {
 // covers the continuous motion with the clearance (see part_solids.cpp).
 // Unioned in batches, with the deadline checked between them: one part's sweep over many
 // frames is seconds of Clipper work. nullopt once the deadline has passed.
+// A part that turns about a point fixed in the world (its background pivot, `local` in its
+// frame) through at least a full turn sweeps, exactly, the annulus between the nearest and
+// the farthest point of `shape` from that point: no placements to union (a gear on its axle
+// took seconds of Clipper work for what is a disc). Dilated like the sampled sweep, and by
+// the pivot's drift in the simulation (at most kDrift, else nullopt), polygons drawn so that
+// the annulus lies inside them. nullopt when the motion is not such a turn.
+}  // namespace
+
+std::optional<Region> turning_sweep(const Region& shape, const Trajectory& traj, std::size_t index,
+                                    const GeometryOptions& o, Vec2 local) {
+  constexpr double kDrift = 0.05;  // mm
+  constexpr int kSegments = 128;
+  if (traj.frames.empty() || shape.empty()) return std::nullopt;
+  const Pose2 first = scaled(traj.frames.front().poses[index], o.scale_mm_per_m);
+  const Vec2 w0 = apply(first, local);
+  double turned = 0.0, lo = 0.0, hi = 0.0, previous = first.angle_rad;
+  for (const Frame& f : traj.frames) {
+    const Pose2 p = scaled(f.poses[index], o.scale_mm_per_m);
+    const Vec2 w = apply(p, local);
+    if (std::hypot(w.x - w0.x, w.y - w0.y) > kDrift) return std::nullopt;
+    turned += std::remainder(p.angle_rad - previous, 2.0 * std::numbers::pi);
+    previous = p.angle_rad;
+    lo = std::min(lo, turned);
+    hi = std::max(hi, turned);
+  }
+  if (hi - lo < 2.0 * std::numbers::pi) return std::nullopt;
+  double near = inside_region(local, shape) ? 0.0 : 1e300, far = 0.0;
+  for (const Loop& l : shape)
+    for (std::size_t k = 0; k < l.size(); ++k) {
+      const Vec2 a = l[k], b = l[(k + 1) % l.size()];
+      far = std::max(far, std::hypot(a.x - local.x, a.y - local.y));
+      const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+      const double t = len2 > 0.0 ? std::clamp(((local.x - a.x) * dx + (local.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+      near = std::min(near, std::hypot(local.x - a.x - t * dx, local.y - a.y - t * dy));
+    }
+  const double grow = o.clearance_mm + sweep_allowance_mm(o) + kDrift;
+  Region out{circle(w0, (far + grow) / std::cos(std::numbers::pi / kSegments), kSegments)};  // circumscribed
+  if (near - grow > 1e-3) out.push_back(circle(w0, near - grow, kSegments, Turn::Cw));       // inscribed
+  return out;
+}
+
+namespace {
+
 std::optional<Region> world_sweep(const Region& shape, const Trajectory& traj, std::size_t index, const GeometryOptions& o,
-                                  const Deadline& deadline) {
+                                  const Deadline& deadline, std::optional<Vec2> pivot = std::nullopt) {
+  if (pivot)
+    if (auto turned = turning_sweep(shape, traj, index, o, *pivot)) return turned;
   const double step = o.sweep_step_mm, near = 0.5 * step;
   const double rm = std::max(1.0, radius_of(shape));
   std::vector<Region> placed;
@@ -195,6 +240,10 @@ class Builder {
       // axle must not stand for the whole part at those heights. What stands above the
       // chassis (a drive's knob) cuts nothing of it.
       const double own0 = level_bottom_mm(p.lo, g_), own1 = level_top_mm(p.hi, g_), top = level_top_mm(c.hi, g_);
+      // Its background pivot, if any (in its frame): a full turn about it sweeps an annulus.
+      std::optional<Vec2> pivot;
+      for (const ChassisAxle& a : c.axles)
+        if (a.part == p.node && !pivot) pivot = apply(inverse(p.rest_mm), a.world_mm);
       for (const int band : {0, -1, 1}) {
         std::vector<Region> footprint;
         double z0 = 1e300, z1 = -1e300;
@@ -220,12 +269,12 @@ class Builder {
           if (region_area(rest) < 1e-6) continue;
           footprint = {rest};
         }
-        auto sweep = world_sweep(union_of(footprint), traj_, at.at(p.node), g_, o_.deadline);
+        auto sweep = world_sweep(union_of(footprint), traj_, at.at(p.node), g_, o_.deadline, pivot);
         if (!sweep) return stopped_in(p);
         sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm, std::move(*sweep)});
       }
       if (p.has_fins) {
-        auto sweep = world_sweep(p.fin, traj_, at.at(p.node), g_, o_.deadline);
+        auto sweep = world_sweep(p.fin, traj_, at.at(p.node), g_, o_.deadline, pivot);
         if (!sweep) return stopped_in(p);
         fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm, std::move(*sweep)});
       }
@@ -651,7 +700,9 @@ class Builder {
   // that cuts it there leaves the mount overhanging (a problem).
   void mounts(Chassis& c) {
     using M = MotorMountSize;
-    const double top = level_top_mm(c.hi, g_);
+    // Heights snapped as the walls' are (1 nm), so the first slab here starts where the wall ends.
+    auto snap = [](double v) { return std::round(v * 1e6) / 1e6; };
+    const double top = snap(level_top_mm(c.hi, g_));
     const Region* wall = !c.slabs.empty() && std::fabs(c.slabs.back().z1_mm - top) < 1e-6 ? &c.slabs.back().top : nullptr;
     // The bearing sleeves: a tube round each drive's shaft on the top wall (the shaft's disc
     // with the clearance inside, the axle's ring outside), where the wall lies under it.
@@ -674,8 +725,8 @@ class Builder {
     }
     if (c.mounts.empty() && sleeves.empty()) return;
     std::set<double> zs;
-    for (const Sleeve& sl : sleeves) zs.insert({top, sl.z1});
-    for (const MotorMount& mt : c.mounts) zs.insert({mt.z0_mm, mt.shelf_z_mm, mt.z1_mm});
+    for (const Sleeve& sl : sleeves) zs.insert({top, snap(sl.z1)});
+    for (const MotorMount& mt : c.mounts) zs.insert({snap(mt.z0_mm), snap(mt.shelf_z_mm), snap(mt.z1_mm)});
     std::vector<double> z(zs.begin(), zs.end());
     std::map<NodeId, double> hub;
     for (const Drive& d : geo_.drives)

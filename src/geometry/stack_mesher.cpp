@@ -195,7 +195,7 @@ Result<Mesh> mesh_stack_once(const std::vector<Slab>& input, double snap_mm) {
     for (std::size_t l = 0; l < s.bottom.size(); ++l)
       if (s.bottom[l].size() != s.top[l].size() || s.bottom[l].size() < 3)
         return make_error(ErrorCode::Internal, fmt::format("slab {} loop {}: bottom and top vertex counts differ", k, l));
-    if (k > 0 && s.z0_mm < slabs[k - 1].z1_mm) return make_error(ErrorCode::Internal, fmt::format("slab {} overlaps the one below", k));
+    if (k > 0 && s.z0_mm < slabs[k - 1].z1_mm) return make_error(ErrorCode::Internal, fmt::format("slab {} (z {} to {} mm) overlaps the one below (up to {} mm)", k, s.z0_mm, s.z1_mm, slabs[k - 1].z1_mm));
   }
   // Interfaces: where a slab starts or ends; two slabs that touch share one.
   std::vector<Interface> faces;

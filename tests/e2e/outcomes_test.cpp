@@ -145,6 +145,9 @@ void compare(const ordered_json& want, const ordered_json& got, const ordered_js
 // With MECHFAB_UPDATE_GOLDEN set, writes `got` as the golden entry (the test is skipped);
 // otherwise compares it with the entry, within the file's tolerances.
 void pin_or_compare(const fs::path& golden, const std::string& section, const std::string& key, const ordered_json& got) {
+  // An internal error or a crash is a bug to fix, never an outcome to pin (update mode too).
+  const int code = got.value("exit", 0);
+  ASSERT_TRUE(code == 0 || code == 1 || code == 3 || code == 5) << key << ": exit " << code;
   if (updating()) {
     store(golden, section, key, got);
     GTEST_SKIP() << "golden entry rewritten";

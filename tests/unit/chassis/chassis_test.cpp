@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <numbers>
 
 #include "../built_support.hpp"
 
@@ -13,6 +14,50 @@ namespace mechfab {
 namespace {
 
 using test::Built;
+
+// A bar turning about a fixed point: `turn_rad` in 400 frames, the pivot drifting by `drift_mm`.
+Trajectory turning_bar(double turn_rad, double drift_mm) {
+  Trajectory t;
+  t.geoms = {1};
+  for (int f = 0; f <= 400; ++f) {
+    const double a = turn_rad * f / 400.0, wobble = drift_mm * 1e-3 * std::sin(0.1 * f);
+    t.frames.push_back(Frame{});
+    t.frames.back().time_s = 0.01 * f;
+    t.frames.back().poses = {Pose2{0.010 + wobble, 0.020, a}};
+  }
+  return t;
+}
+
+TEST(TurningSweep, AFullTurnAboutAFixedPointIsTheAnnulus) {
+  const Region bar{Loop{{5, -2}, {9, -2}, {9, 2}, {5, 2}}};  // part frame, mm; the pivot at its origin
+  GeometryOptions o;
+  const double grow = o.clearance_mm + sweep_allowance_mm(o);
+  const auto sweep = turning_sweep(bar, turning_bar(2.2 * std::numbers::pi, 0.0), 0, o, {0, 0});
+  ASSERT_TRUE(sweep.has_value());
+  const Vec2 pivot{10, 20};  // world, mm
+  const double far = std::hypot(9.0, 2.0);
+  for (int k = 0; k < 360; k += 5) {
+    const double a = k * std::numbers::pi / 180.0;
+    auto at = [&](double r) { return Vec2{pivot.x + r * std::cos(a), pivot.y + r * std::sin(a)}; };
+    EXPECT_TRUE(inside_region(at(5.0 - grow + 0.01), *sweep)) << k;  // the nearest point, dilated
+    EXPECT_TRUE(inside_region(at(far + grow - 0.01), *sweep)) << k;  // the farthest, dilated
+    EXPECT_FALSE(inside_region(at(5.0 - grow - 0.1), *sweep)) << k;  // the hole round the pivot
+    EXPECT_FALSE(inside_region(at(far + grow + 0.1), *sweep)) << k;
+  }
+  // Every sampled placement of the bar lies inside it.
+  for (const Frame& f : turning_bar(2.2 * std::numbers::pi, 0.0).frames) {
+    const Pose2 p{f.poses[0].x_m * 1000.0, f.poses[0].y_m * 1000.0, f.poses[0].angle_rad};
+    EXPECT_LT(region_area(difference(transformed(bar, p), *sweep)), 1e-9);
+  }
+}
+
+TEST(TurningSweep, ANotFullTurnOrADriftingPivotIsNotOne) {
+  const Region bar{Loop{{5, -2}, {9, -2}, {9, 2}, {5, 2}}};
+  EXPECT_FALSE(turning_sweep(bar, turning_bar(1.5 * std::numbers::pi, 0.0), 0, GeometryOptions{}, {0, 0}).has_value());
+  EXPECT_FALSE(turning_sweep(bar, turning_bar(2.2 * std::numbers::pi, 0.2), 0, GeometryOptions{}, {0, 0}).has_value());
+  // A point other than the pivot moves: not a turn about it.
+  EXPECT_FALSE(turning_sweep(bar, turning_bar(2.2 * std::numbers::pi, 0.0), 0, GeometryOptions{}, {7, 0}).has_value());
+}
 
 const Built& built(const std::string& name) { return test::built_example(name, test::Through::Chassis); }
 

@@ -152,6 +152,10 @@ TEST_P(Slicer, ExampleMeshesAreManifoldAndSlice) {
     EXPECT_EQ(f32.degenerate, 0u) << "chassis";
     EXPECT_TRUE(f32.strictly_closed) << "chassis";
   }
+  // A drive's knob (or socket hub) stands above the chassis' top wall.
+  if (summary.at("geometry").contains("drives"))
+    for (const auto& d : summary.at("geometry").at("drives"))
+      if (d.at("built").get<bool>()) highest = std::max(highest, d.at("head_z_mm").at(1).get<double>());
   EXPECT_GT(top_layer, highest - lowest - 0.5) << "the parts were not sliced at their own heights";
   EXPECT_LT(top_layer, highest - lowest + 0.5);
 }
