@@ -562,7 +562,8 @@ class Builder {
     const auto civ = layout_.intervals.find(kChassisNode);
     const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, s = o_.spacing_mm, w = o_.min_wall_mm;
     const double reach = r + c + sweep_allowance_mm(o_);
-    // The bearing hole the chassis' sweep of the shaft cuts, and the rim that covers it.
+    // The bearing hole the chassis cuts round the shaft (its disc with the clearance), and the
+    // smallest knob rim that still covers it.
     const double hole = r + c, rim = hole + w + 0.5;
     std::vector<std::pair<Drive, const Motor*>> planned;
     for (const Motor& m : motors_) {
