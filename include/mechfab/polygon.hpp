@@ -131,5 +131,7 @@ struct EdgeCrossing {
 /// winding number of its loops at q, summed, is not 0). A point on the boundary comes out
 /// either way; use `locate_point` where the boundary matters.
 [[nodiscard]] bool inside_region(Vec2 q, const Region& region);
+/// Distance from q to the region: 0 inside (non-zero rule), else to its nearest edge.
+[[nodiscard]] double distance_to_region(Vec2 q, const Region& region);
 
 }  // namespace mechfab

@@ -84,15 +84,10 @@ std::optional<Region> turning_sweep(const Region& shape, const Trajectory& traj,
     hi = std::max(hi, turned);
   }
   if (hi - lo < 2.0 * std::numbers::pi) return std::nullopt;
-  double near = inside_region(local, shape) ? 0.0 : 1e300, far = 0.0;
+  const double near = distance_to_region(local, shape);
+  double far = 0.0;
   for (const Loop& l : shape)
-    for (std::size_t k = 0; k < l.size(); ++k) {
-      const Vec2 a = l[k], b = l[(k + 1) % l.size()];
-      far = std::max(far, std::hypot(a.x - local.x, a.y - local.y));
-      const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
-      const double t = len2 > 0.0 ? std::clamp(((local.x - a.x) * dx + (local.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-      near = std::min(near, std::hypot(local.x - a.x - t * dx, local.y - a.y - t * dy));
-    }
+    for (const Vec2& a : l) far = std::max(far, std::hypot(a.x - local.x, a.y - local.y));
   const double grow = o.clearance_mm + sweep_allowance_mm(o) + kDrift;
   Region out{circle(w0, (far + grow) / std::cos(std::numbers::pi / kSegments), kSegments)};  // circumscribed
   if (near - grow > 1e-3) out.push_back(circle(w0, near - grow, kSegments, Turn::Cw));       // inscribed

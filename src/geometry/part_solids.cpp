@@ -498,20 +498,6 @@ class Builder {
   static constexpr double kShaftDiameter = 3.0, kShaftFlat = 2.5, kSocketFit = 0.1, kSocketDepth = 8.0;
   static constexpr double kHubRadius = 4.0, kHubFloor = 1.5;
 
-  // Distance from q to a region (0 inside).
-  static double distance_to(Vec2 q, const Region& r) {
-    if (inside_region(q, r)) return 0.0;
-    double best = 1e300;
-    for (const Loop& l : r)
-      for (std::size_t k = 0; k < l.size(); ++k) {
-        const Vec2 a = l[k], b = l[(k + 1) % l.size()];
-        const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
-        const double t = len2 > 0.0 ? std::clamp(((q.x - a.x) * dx + (q.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-        best = std::min(best, std::hypot(q.x - a.x - t * dx, q.y - a.y - t * dy));
-      }
-    return best;
-  }
-
   struct Crossing {
     double z0 = 0.0, z1 = 0.0;
     NodeId by = 0;
@@ -535,7 +521,7 @@ class Builder {
         for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
           const Vec2 l = apply(inverse(pose_mm(f, q)), w);
           if (l.x < b.min.x - reach || l.x > b.max.x + reach || l.y < b.min.y - reach || l.y > b.max.y + reach) continue;
-          if (distance_to(l, shape) < reach) {
+          if (distance_to_region(l, shape) < reach) {
             out.push_back({z.first, z.second, q.node});
             break;
           }

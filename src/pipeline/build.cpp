@@ -328,7 +328,7 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
             "{} is turned by {} above the chassis' top wall (z {:.1f} to {:.1f} mm), on its own shaft {}through both "
             "walls; checked clear of every other solid over the motion.",
             node_name(dr.part),
-            socket ? fmt::format("an N20 gear motor in the mount, its 3 mm D-shaft in the hub's socket")
+            socket ? std::string("an N20 gear motor in the mount, its 3 mm D-shaft in the hub's socket")
                    : fmt::format("a Ø{:.0f} mm knob with a crank pin", 2.0 * dr.head_radius_mm),
             dr.head_z0_mm, dr.head_z1_mm, dr.shaft_z0_mm <= 1e-9 ? "from the bed " : ""));
       }

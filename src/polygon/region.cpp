@@ -1,5 +1,6 @@
 // Poses and region helpers that need no clipper.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 
@@ -208,6 +209,14 @@ double thinnest_feature(const Region& region, double cap, double min_area) {
     (has_feature_thinner_than(region, mid, min_area) ? hi : lo) = mid;
   }
   return lo;
+}
+
+double distance_to_region(Vec2 q, const Region& region) {
+  if (inside_region(q, region)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Loop& l : region)
+    for (std::size_t k = 0, n = l.size(); k < n; ++k) best = std::min(best, segment_distance(q, l[k], l[(k + 1) % n]));
+  return best;
 }
 
 }  // namespace mechfab

@@ -70,6 +70,15 @@ TEST(Cleaned, ADenseArcStaysWithinTheDistance) {
 
 // A ring (a region with a hole) cut to a box and unioned over many placements is the ring's
 // sweep cut to that box: the hole stays open where no placement covers it.
+TEST(DistanceToRegion, ZeroInsideTheNearestEdgeOutsideAndInAHole) {
+  // A 10 mm square with a 4 mm square hole in its middle.
+  const Region ring{Loop{{0, 0}, {10, 0}, {10, 10}, {0, 10}}, Loop{{3, 3}, {3, 7}, {7, 7}, {7, 3}}};
+  EXPECT_EQ(distance_to_region({1, 1}, ring), 0.0);
+  EXPECT_NEAR(distance_to_region({5, 5}, ring), 2.0, 1e-12);   // in the hole: 2 mm to its walls
+  EXPECT_NEAR(distance_to_region({13, 5}, ring), 3.0, 1e-12);  // beside the square
+  EXPECT_NEAR(distance_to_region({13, 14}, ring), 5.0, 1e-12); // off the corner (3, 4, 5)
+}
+
 TEST(ClippedToBox, ARingsHoleSurvivesAUnionOfClippedPlacements) {
   Loop toothed;
   for (int k = 0; k < 72; ++k) {
