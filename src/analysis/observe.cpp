@@ -250,13 +250,14 @@ class Analysis {
         if (collide(ga, gb)) {
           collide_nodes_.insert(key);
           // Colliding outlines cannot overlap in the simulation; overlapping at rest is bad input.
-          if (!near(0, A, B)) continue;
-          Region common = intersection(transformed(A.local, pose(0, A.geom)), transformed(B.local, pose(0, B.geom)));
-          const double area = region_area(common);
-          if (area > rest_tol) {
-            rest_overlaps_.push_back({std::min(ga.id, gb.id), std::max(ga.id, gb.id),
-                                      area * opt_.scale_mm_per_m * opt_.scale_mm_per_m, std::move(common)});
-            continue;
+          if (near(0, A, B)) {
+            Region common = intersection(transformed(A.local, pose(0, A.geom)), transformed(B.local, pose(0, B.geom)));
+            const double area = region_area(common);
+            if (area > rest_tol) {
+              rest_overlaps_.push_back({std::min(ga.id, gb.id), std::max(ga.id, gb.id),
+                                        area * opt_.scale_mm_per_m * opt_.scale_mm_per_m, std::move(common)});
+              continue;
+            }
           }
           // Parts that push each other but pass closer than the clearance where they do not
           // touch: in contact for the layout and the geometry (added to C below).

@@ -43,6 +43,38 @@ TEST(Observe, PartsPassingCloserThanTheClearanceInteract) {
   EXPECT_TRUE(o.invariant_violations.empty());
 }
 
+// Two parts that push each other, apart in the first frame, that later pass 0.1 mm apart
+// (print scale) without touching: a near pass, in C. Two_Legs.phz's leg P262 and body P348
+// came within 0.071 mm and failed the verification: the near passes of colliding pairs were
+// only looked for when the pair was near in the first frame.
+TEST(Observe, CollidingPartsApartAtRestThatLaterPassNearInteract) {
+  Scene scene;
+  for (const GeomId id : {5, 6}) {
+    Geom g;
+    g.id = id;
+    g.kind = ShapeKind::Circle;
+    g.radius_m = 0.010;
+    g.body = id;
+    g.collide_set = 1;
+    scene.geoms.push_back(g);
+  }
+  Trajectory traj;
+  traj.geoms = {5, 6};
+  for (const double gap_m : {0.050, 0.0001, 0.050}) {
+    Frame f;
+    f.time_s = 0.1 * static_cast<double>(traj.frames.size());
+    f.poses = {Pose2{0.0, 0.0, 0.0}, Pose2{0.020 + gap_m, 0.0, 0.0}};
+    traj.frames.push_back(f);
+  }
+  AnalyzeOptions opt;  // 1000 mm per metre: the clearance is 0.4 mm
+  Diagnostics d;
+  auto o = observe(scene, traj, opt, d);
+  ASSERT_TRUE(o.has_value()) << o.error().message;
+  EXPECT_TRUE(has_pair(o->near_passes, 5, 6));
+  EXPECT_TRUE(has_pair(o->contacts, 5, 6));
+  EXPECT_FALSE(has_pair(o->overlaps, 5, 6));
+}
+
 TEST(Observe, EraseAErasesB) {
   const Observations& o = example("erase.phn").observations;
   ASSERT_EQ(o.erasures.size(), 1u);
