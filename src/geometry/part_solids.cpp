@@ -382,6 +382,8 @@ class Builder {
       }
     std::map<std::size_t, std::vector<std::size_t>> groups;
     for (std::size_t i = 0; i < hinges.size(); ++i) groups[find(i)].push_back(i);
+    std::vector<IncludedHinge> added;
+    std::set<std::size_t> duplicate;  // a second hinge of the same two parts on the one pin
     for (const auto& [root, members] : groups) {
       if (members.size() < 2) continue;
       std::set<Part*> parts;
@@ -391,19 +393,40 @@ class Builder {
         if (std::all_of(parts.begin(), parts.end(), [&](Part* x) { return x == y || includes(y->node, x->node); }))
           axle = y;
       if (!axle) continue;
-      const Pose2 rest = pose_mm(0, *axle);
-      const Vec2 world = hinges[members.front()].world;
-      const Vec2 at_axle = apply(inverse(rest), world);
+      // The pin stands where the axle part's own hinge puts it (Algodoo's hinges on one spot
+      // are a fraction of a millimetre apart): one pin, one point, for every member.
+      const auto own = std::find_if(members.begin(), members.end(), [&](std::size_t i) { return hinges[i].owner == axle; });
+      const Vec2 world = hinges[own != members.end() ? *own : members.front()].world;
+      const Vec2 at_axle = apply(inverse(pose_mm(0, *axle)), world);
+      std::set<Part*> on_axle;  // parts the axle's pin already goes through
+      for (const std::size_t i : members) {
+        IncludedHinge& h = hinges[i];
+        if (h.owner != axle) continue;
+        h.world = world;
+        h.at_owner = at_axle;
+        if (!on_axle.insert(h.other).second) duplicate.insert(i);
+      }
       for (const std::size_t i : members) {
         IncludedHinge& h = hinges[i];
         if (h.owner == axle) continue;
         // Re-owned: the part that owned it turns about the same point on the axle too, so
-        // the axle's pin (one more disc of it, over this part's levels) holds it.
+        // the axle's pin goes through it as well (one more disc of the pin, over its
+        // levels, in a hole of its own). Scissor_Mechanism.phz's slider carried such a
+        // pin over its middle bar's level only, an island in the sweep of the bar between.
+        Part* former = h.owner;
+        const Vec2 at_former = apply(inverse(pose_mm(0, *former)), world);  // its hole: round the pin at rest
         h.owner = axle;
         h.at_owner = at_axle;
         h.world = world;
+        if (!on_axle.insert(h.other).second) duplicate.insert(i);
+        if (on_axle.insert(former).second) added.push_back({axle, former, at_axle, at_former, world});
       }
     }
+    std::vector<IncludedHinge> kept;
+    for (std::size_t i = 0; i < hinges.size(); ++i)
+      if (!duplicate.contains(i)) kept.push_back(hinges[i]);
+    kept.insert(kept.end(), added.begin(), added.end());
+    hinges = std::move(kept);
   }
 
   struct LayeredHinge {
@@ -935,6 +958,51 @@ class Builder {
     return r;
   }
 
+  // Crumbs: pieces smaller than a disc whose radius is the wall's width that carving leaves in
+  // the slab z0..z1 apart from the rest (a bar's end between two sweeps), which nothing
+  // holds: no other level of the part lies on them, no axle, fuse or fin of it reaching the
+  // slab passes through them, and no rigid partner touches them at that height. They would
+  // print as loose grains (jansen-leg's P10 kept two, of 0.5 and 0.8 mm², beside a pin);
+  // each is cut off. A bigger piece on its own is a true split, which the checks refuse.
+  Region without_crumbs(Region r, const Part& p, double z0, double z1) {
+    std::vector<Region> pieces = region_pieces(r);
+    if (pieces.size() < 2) return r;
+    const double crumb = std::numbers::pi * o_.min_wall_mm * o_.min_wall_mm, zm = 0.5 * (z0 + z1);
+    auto touches = [](const Region& a, const Region& b) {
+      return region_area(intersection(offset(a, 1e-3, kArcTol), b)) > 1e-9;
+    };
+    auto reaches = [&](double lo, double hi) { return lo <= z1 + 1e-6 && hi >= z0 - 1e-6; };
+    auto held = [&](const Region& piece) {
+      for (int level = p.iv.l; level <= p.iv.h; ++level) {
+        const double zl = 0.5 * (level_bottom_mm(level, o_) + level_top_mm(level, o_));
+        if (std::fabs(zl - zm) > 1e-6 && touches(piece, carved(p, zl))) return true;
+      }
+      for (const Disc& d : discs_[p.node])
+        if (reaches(d.z0, d.z1) && touches(piece, {circle(d.c, std::max(d.r0, d.r1))})) return true;
+      for (const Fuse& f : fuses_[p.node])
+        if (reaches(f.z0, f.z1) && touches(piece, f.region)) return true;
+      if (auto it = fins_.find(p.node); it != fins_.end() && reaches(it->second.z0, it->second.z1) &&
+                                        touches(piece, it->second.region))
+        return true;
+      for (const Part& q : parts_) {
+        if (&q == &p || !rigid(q, p) || !(zm > z_lo(q) && zm < z_hi(q))) continue;
+        const Region there = transformed(carved(q, zm), compose(inverse(pose_mm(0, p)), pose_mm(0, q)));
+        if (touches(piece, there)) return true;
+      }
+      return false;
+    };
+    bool dropped = false;
+    std::vector<Region> kept;
+    for (Region& piece : pieces) {
+      if (region_area(piece) < crumb && !held(piece)) {
+        dropped = true;
+        continue;
+      }
+      kept.push_back(std::move(piece));
+    }
+    return dropped ? union_of(kept) : r;
+  }
+
   PartSolid solid(std::size_t index) {
     Part& p = parts_[index];
     const Geom& g = scene_.geoms[p.geom];
@@ -1011,6 +1079,7 @@ class Builder {
       // A hole near a cut (a path carves beside a joint at some levels) can leave a crescent
       // thinner than a wall around it: cut off, as is every sliver.
       if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism), p, rests_on_a_level(p, zm));
+      if (own && o_.min_wall_mm > 0.0) prism = without_crumbs(std::move(prism), p, z0, z1);
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
       // (holes) or apart from it (solids), which the bulges provide.

@@ -21,11 +21,6 @@ HANDLE_NOTES = {
 }
 
 NOTES = {
-    "jansen-leg": "The layout nests the leg's eleven links 18 levels deep (each triangle is "
-                  "three welded bars), and the paths of the links nested in one triangle bar "
-                  "cut it in two at every level it has (true in 3D for that layout: the two "
-                  "pieces would print loose). Drawing each triangle as one solid plate instead "
-                  "of three bars gives the carving room.",
     "cam-shaft": "The followers' rods pass over the gears' axles, and with the layout found "
                  "there are parts both below and above each gear there, so no chassis wall can "
                  "hold its axle (true in 3D for that layout; mechfab does not yet look for a "

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "../built_support.hpp"
 
@@ -55,6 +56,128 @@ TEST(Geometry, PartWithNothingToCarveIsItsAreaTimesItsHeight) {
   EXPECT_TRUE(p.closed_manifold);
   EXPECT_EQ(p.components, 1);
   EXPECT_TRUE(p.problems.empty());
+}
+
+// Three parts on one pin, drawn as two hinges on one spot (A-C and B-C), with A including
+// B and B including C: A's pin is the axle of both. It goes through a hole in C and one in
+// B over their levels, so that it reaches A's own material at the levels below and above
+// them. Scissor_Mechanism.phz's sliders got the pin over the middle bar's level only (an
+// island inside the other bar's sweep: "carving splits it into 2 pieces"), and the bar B
+// that had owned the second hinge got neither a pin nor a hole.
+TEST(Geometry, ThreePartsOnOnePinTurnOnTheIncludersAxle) {
+  Scene scene;
+  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) {
+    Geom g;
+    g.id = id;
+    g.kind = ShapeKind::Box;
+    g.size_m = size_m;
+    g.body = id;
+    g.pos_m = pos_m;
+    scene.geoms.push_back(g);
+  };
+  box(5, {0.040, 0.012}, {0.0, 0.0});      // A, the slider: its centre is the pin
+  box(6, {0.030, 0.006}, {0.0135, 0.0});   // B, a bar with its end on the pin
+  box(7, {0.015, 0.006}, {0.006, 0.0});    // C, a shorter bar between (B stays whole past its reach)
+  Hinge ac;
+  ac.geom0 = 5, ac.geom1 = 7, ac.anchor0_m = {0.0, 0.0}, ac.anchor1_m = {-0.006, 0.0};
+  Hinge bc;
+  bc.geom0 = 6, bc.geom1 = 7, bc.anchor0_m = {-0.0135, 0.0002}, bc.anchor1_m = {-0.006, 0.0002};  // 0.2 mm off
+  scene.hinges = {ac, bc};
+  Trajectory traj;
+  traj.geoms = {5, 6, 7};
+  for (int k = 0; k <= 60; ++k) {  // B and C open like a scissor about the pin
+    const double a = 0.5 * k / 60.0;
+    Frame f;
+    f.time_s = 0.01 * k;
+    f.poses = {Pose2{0, 0, 0}, Pose2{0.0135 * std::cos(a), 0.0135 * std::sin(a), a},
+               Pose2{0.006 * std::cos(-a), 0.006 * std::sin(-a), -a}};
+    traj.frames.push_back(f);
+  }
+  Observations obs;
+  obs.parts = {5, 6, 7};
+  obs.joints = {{5, 7, 0}, {6, 7, 0}};
+  obs.overlaps = {{5, 6, 0}, {5, 7, 0}, {6, 7, 0}};
+  Orientation orient;
+  orient.nodes = {5, 6, 7};
+  orient.rules = {Rule{RuleKind::Include, 5, 6, "test", false, 0}, Rule{RuleKind::Include, 5, 7, "test", false, 0},
+                  Rule{RuleKind::Include, 6, 7, "test", false, 0}};
+  Layout layout;
+  layout.intervals = {{5, {0, 4}}, {6, {1, 3}}, {7, {2, 2}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  for (const PartSolid& p : g->parts) {
+    EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
+    EXPECT_EQ(p.components, 1) << p.name;
+  }
+  // One pin, A's, at A's hinge point, through C and through B.
+  ASSERT_EQ(g->joints.size(), 2u);
+  std::set<NodeId> through;
+  for (const BuiltJoint& j : g->joints) {
+    EXPECT_EQ(j.kind, JointKind::IncludedHinge);
+    EXPECT_EQ(j.owner, 5);
+    EXPECT_NEAR(j.world_mm.x, 0.0, 1e-9);
+    EXPECT_NEAR(j.world_mm.y, 0.0, 1e-9);
+    through.insert(j.other);
+  }
+  EXPECT_EQ(through, (std::set<NodeId>{6, 7}));
+  // A's pin stands at every level between its caps: B's levels included.
+  const PartSolid& a = part(*g, 5);
+  const double r = 0.5 * o.axle_mm;
+  for (int level = 1; level <= 3; ++level) {
+    const double z = 0.5 * (level_bottom_mm(level, o) + level_top_mm(level, o));
+    const Slab* s = nullptr;
+    for (const Slab& x : a.slabs)
+      if (z > x.z0_mm && z < x.z1_mm) s = &x;
+    ASSERT_NE(s, nullptr) << level;
+    EXPECT_LT(region_area(difference(Region{circle({0, 0}, 0.95 * r, 32)}, s->bottom)), 1e-6) << level;
+  }
+  // And verified over the motion: every hinge held, nothing colliding.
+  VerifyOptions vo;
+  vo.geometry = o;
+  auto v = verify(scene, traj, obs, *g, nullptr, vo);
+  ASSERT_TRUE(v.has_value()) << v.error().message;
+  for (const HingeCheck& h : v->hinges) EXPECT_TRUE(h.ok()) << node_name(h.other) << " on " << node_name(h.owner);
+  EXPECT_EQ(v->collisions, 0);
+}
+
+// A part's end cut off by another part's path, so small that nothing holds it (no other
+// level, no axle, no partner): a crumb, cut off, not "carving splits it into 2 pieces".
+// jansen-leg's P10 kept two such grains (0.5 and 0.8 mm²) beside a pin.
+TEST(Geometry, ACrumbThatCarvingLeavesApartIsCutOff) {
+  Scene scene;
+  Geom bar;  // 20 x 1.2 mm, along x
+  bar.id = 5, bar.kind = ShapeKind::Box, bar.size_m = {0.020, 0.0012}, bar.body = 5;
+  Geom pusher = bar;  // 0.4 x 3 mm, crossing the bar 8 mm from its centre
+  pusher.id = 6, pusher.size_m = {0.0004, 0.003}, pusher.body = 6, pusher.pos_m = {0.008, -0.004};
+  scene.geoms = {bar, pusher};
+  Trajectory traj;
+  traj.geoms = {5, 6};
+  for (int k = 0; k <= 80; ++k) {
+    Frame f;
+    f.time_s = 0.01 * k;
+    f.poses = {Pose2{0, 0, 0}, Pose2{0.008, -0.004 + 0.0001 * k, 0}};
+    traj.frames.push_back(f);
+  }
+  Observations obs;
+  obs.parts = {5, 6};
+  obs.contacts = {{5, 6, 0}};
+  Layout layout;
+  layout.intervals = {{5, {1, 1}}, {6, {1, 1}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, Orientation{}, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  const PartSolid& p = part(*g, 5);
+  EXPECT_TRUE(p.problems.empty()) << (p.problems.empty() ? "" : p.problems[0]);
+  EXPECT_EQ(p.components, 1);
+  ASSERT_FALSE(p.slabs.empty());
+  const Box2 kept = bounds(p.slabs.front().bottom);
+  EXPECT_NEAR(kept.min.x, -10.0, 1e-3);  // the bar itself stays
+  EXPECT_LT(kept.max.x, 8.0);            // the end past the path is gone
 }
 
 bool rigid(const Scene& scene, NodeId a, NodeId b);
