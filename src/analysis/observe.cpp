@@ -489,14 +489,16 @@ class Analysis {
     std::set<std::pair<NodeId, NodeId>> o, c;
     for (const NodePair& p : out_.overlaps) o.insert({p.a, p.b});
     for (const NodePair& p : out_.contacts) c.insert({p.a, p.b});
+    // The chassis stands for every background geom: a part may pass over some and touch
+    // others (the layout's rails_and_overlap_), so only two parts must not do both.
     for (const auto& k : c)
-      if (o.contains(k))
-        out_.invariant_violations.push_back(
-            fmt::format("{} and {} both overlap and touch (O and C must be disjoint)", k.first, k.second));
+      if (o.contains(k) && k.first != kChassisNode)
+        out_.invariant_violations.push_back(fmt::format("{} and {} both overlap and touch (O and C must be disjoint)",
+                                                        node_name(k.first), node_name(k.second)));
     for (const NodePair& h : out_.joints)
       if (!o.contains({h.a, h.b}) && h.a != kChassisNode)
-        out_.invariant_violations.push_back(
-            fmt::format("{} and {} are joined but their outlines never overlap (H must be within O)", h.a, h.b));
+        out_.invariant_violations.push_back(fmt::format(
+            "{} and {} are joined but their outlines never overlap (H must be within O)", node_name(h.a), node_name(h.b)));
     for (const std::string& v : out_.invariant_violations) diag_.warn("analyze", v);
   }
 

@@ -56,11 +56,20 @@ class Orienter {
       edges_.push_back({p.a, p.b, true});
       h.insert(key(p.a, p.b));
       adjacent.insert(key(p.a, p.b));
+      if (p.a == kChassisNode && contacts_.contains(key(p.a, p.b))) rails_and_overlap_.insert(key(p.a, p.b));
     }
     for (const NodePair& p : o.overlaps)
       if (!h.contains(key(p.a, p.b))) {
         edges_.push_back({p.a, p.b, false});
         adjacent.insert(key(p.a, p.b));
+        // The chassis is one node for every background geom: a part can pass over some of
+        // them (another collision layer), or turn on a background hinge, and slide on or
+        // rest against others. The chassis stands every background geom at every level
+        // between its walls, cut only by the paths of the parts at each height, so the
+        // part's own path leaves the geoms it touches where they are: inclusion keeps that
+        // contact (lock, See-Saw_vs._Gears, Two_Scissor_… had no layout while a contact
+        // forbade it). The joints' case is above.
+        if (p.a == kChassisNode && contacts_.contains(key(p.a, p.b))) rails_and_overlap_.insert(key(p.a, p.b));
       }
     for (const NodePair& p : o.contacts) adjacent.insert(key(p.a, p.b));
     // The background wall lies behind every part: the chassis overlaps all of them.
@@ -182,6 +191,11 @@ class Orienter {
       nodes.insert(r.b);
     }
     for (const NodePair& c : obs_.contacts) {
+      // A part the chassis includes lies between its walls, where every background geom
+      // stands: its contact with them needs no rule of its own.
+      const bool between_walls = rails_and_overlap_.contains(key(c.a, c.b)) &&
+                                 std::find(oriented_.begin(), oriented_.end(), std::pair{c.a, c.b}) != oriented_.end();
+      if (between_walls) continue;
       out.rules.push_back({RuleKind::Interact, c.a, c.b, fmt::format("contact (C), first seen at frame {}", c.first_frame)});
       nodes.insert(c.a);
       nodes.insert(c.b);
@@ -331,7 +345,7 @@ class Orienter {
       }
     }
     for (const Pair& c : contacts_)
-      if (has(idx(c.first), idx(c.second)) || has(idx(c.second), idx(c.first)))
+      if (!rails_and_overlap_.contains(c) && (has(idx(c.first), idx(c.second)) || has(idx(c.second), idx(c.first))))
         return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.first),
                            node_name(c.second));
     for (const Rule& l : layered_) {
@@ -387,6 +401,7 @@ class Orienter {
   std::map<std::pair<NodeId, NodeId>, std::string> reasons_;
   std::map<std::pair<NodeId, NodeId>, bool> free_;
   std::set<Pair> wall_;  // implicit chassis O edges
+  std::set<Pair> rails_and_overlap_;  // chassis–part pairs in C and in O or H (see the constructor)
   std::set<Pair> forced_include_;
   std::vector<NodeId> universe_;
   std::map<NodeId, int> index_;

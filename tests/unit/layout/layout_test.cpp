@@ -138,6 +138,35 @@ TEST(Layout, SameSideKeepsBothPartsOnOneSideOfThePivot) {
   EXPECT_NE(why->find("on one side of P1"), std::string::npos) << *why;
 }
 
+// A part that slides on background geoms (C) and passes over another background geom in
+// a layer it does not collide with (O): the chassis includes it. Every background geom
+// stands at every level between the chassis' walls, so inclusion keeps the contact; the
+// contact used to forbid the inclusion the overlap needs, and lock.phz, See-Saw_vs._Gears
+// and Two_Scissor_… had no layout. A part that only touches the chassis keeps its rule.
+TEST(Layout, APartSlidingOnRailsAndPassingOverTheBackgroundIsIncluded) {
+  Observations obs;
+  obs.parts = {6, 7};
+  obs.joints = {{kChassisNode, 7, 0}};
+  obs.overlaps = {{kChassisNode, 6, 0}, {kChassisNode, 7, 0}};
+  obs.contacts = {{kChassisNode, 6, 3}};
+  Observations only_touching = obs;
+  only_touching.overlaps = {{kChassisNode, 7, 0}};
+  auto r = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  ASSERT_EQ(r->layout.status, LayoutStatus::Optimal);
+  EXPECT_TRUE(includes(r->orientation, kChassisNode, 6));
+  EXPECT_FALSE(std::any_of(r->orientation.rules.begin(), r->orientation.rules.end(), [](const Rule& x) {
+    return x.kind == RuleKind::Interact && x.b == 6;
+  }));
+  const Interval c = r->layout.intervals.at(kChassisNode), p = r->layout.intervals.at(6);
+  EXPECT_TRUE(c.l < p.l && p.h < c.h);
+  EXPECT_FALSE(check_layout(r->orientation, r->layout).has_value());
+  auto t = layout_mechanism(only_touching, SolveOptions{});
+  ASSERT_TRUE(t.has_value()) << t.error().message;
+  EXPECT_EQ(count(t->orientation, RuleKind::Interact), 1);
+  EXPECT_FALSE(includes(t->orientation, kChassisNode, 6));
+}
+
 TEST(Layout, SmallModelsHaveTheirKnownOptimum) {
   // A ⊃ B ⊃ C: |C| = 0, |B| = 2, |A| = 4.
   auto chain = solve_depths(tiny({{RuleKind::Include, 1, 2, "t"}, {RuleKind::Include, 2, 3, "t"}}), {});
