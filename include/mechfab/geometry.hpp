@@ -162,6 +162,16 @@ struct MotorMountSize {
   static constexpr double half_y_mm = 0.5 * gearbox_y_mm + fit_mm + wall_mm;
 };
 
+/// A part whose path splits another one (see `PartSolid::split_by`): carving by its sweep
+/// leaves the other part's level empty or in more pieces than without it.
+struct SplitCause {
+  NodeId by = 0;                    ///< the part whose path cuts
+  double z0_mm = 0.0, z1_mm = 0.0;  ///< the levels it cuts, bottom of the lowest to top of the highest
+  int first_frame = -1, last_frame = -1;  ///< the frames where its outline crosses the part's (-1: none)
+  double first_s = 0.0, last_s = 0.0;     ///< their times
+  bool included = false;            ///< the split part includes it (a layout rule): another layout may avoid the split
+};
+
 struct PartSolid {
   NodeId node = 0;
   std::string name;
@@ -178,6 +188,7 @@ struct PartSolid {
   Region fin;                 ///< part frame: the fin band (the chassis cuts its groove)
   double fin_z0_mm = 0.0, fin_z1_mm = 0.0;
   NodeId absorbed_into = 0;  ///< wholly inside a rigid partner that includes it: no mesh of its own
+  std::vector<SplitCause> split_by;  ///< when carving splits it: the parts whose paths do it
   std::vector<std::string> problems;  ///< why this part cannot be printed as is
 };
 

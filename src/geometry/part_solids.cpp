@@ -134,8 +134,17 @@ class Builder {
       p.closed_manifold = is_closed_manifold(p.mesh) && is_closed_manifold_as_float32(p.mesh);  // as written too
       p.components = mesh_components(p.mesh);
       if (!p.closed_manifold && !p.mesh.triangles.empty()) p.problems.push_back("its mesh is not a closed 2-manifold");
-      if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)]))
-        p.problems.push_back(fmt::format("carving splits it into {} pieces", p.components));
+      if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)])) {
+        p.split_by = split_causes(parts_[index_.at(p.node)]);
+        std::string by;
+        for (const SplitCause& c : p.split_by)
+          by += fmt::format("{} the path of {} cuts it at z = {:.2f}–{:.2f} mm", by.empty() ? ":" : ";",
+                            node_name(c.by), c.z0_mm, c.z1_mm) +
+                (c.first_frame >= 0 ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
+                                                  c.first_s, c.last_s)
+                                    : std::string());
+        p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
+      }
       if (p.mesh.triangles.empty()) {
         const auto host = std::find_if(parts_.begin(), parts_.end(), [&](const Part& q) {
           return rigid(q, parts_[index_.at(p.node)]) && includes(q.node, p.node);
@@ -329,17 +338,21 @@ class Builder {
       });
     };
     std::set<std::pair<NodeId, std::pair<double, double>>> turned;  // parts already put on a pivot's axle
-    for (const IncludedHinge& h : included) {
-      if (!on_pivot(h.owner, h.world) && !on_pivot(h.other, h.world)) continue;
-      for (Part* q : {h.owner, h.other}) {
-        if (on_pivot(q, h.world) || !turned.insert({q->node, {h.world.x, h.world.y}}).second) continue;
-        const Vec2 at = apply(inverse(pose_mm(0, *q)), h.world);
+    auto onto_pivot = [&](Part* a, Part* b, Vec2 world) {
+      if (!on_pivot(a, world) && !on_pivot(b, world)) return false;
+      for (Part* q : {a, b}) {
+        if (on_pivot(q, world) || !turned.insert({q->node, {world.x, world.y}}).second) continue;
+        const Vec2 at = apply(inverse(pose_mm(0, *q)), world);
         add_bulge(*q, at, r + c + w, kChassisNode);
         holes_[q->node].push_back({at, z_lo(*q) - 1.0, z_hi(*q) + 1.0, r + c, r + c});
-        geo_.joints.push_back({JointKind::Background, kChassisNode, q->node, h.world, z_lo(*q), z_hi(*q), false});
+        geo_.joints.push_back({JointKind::Background, kChassisNode, q->node, world, z_lo(*q), z_hi(*q), false});
       }
-    }
-    std::erase_if(included, [&](const IncludedHinge& h) { return on_pivot(h.owner, h.world) || on_pivot(h.other, h.world); });
+      return true;
+    };
+    std::erase_if(included, [&](const IncludedHinge& h) { return onto_pivot(h.owner, h.other, h.world); });
+    // The same for two parts on adjacent levels (a ratchet wheel and its lever on one
+    // background axle): a pin of the upper one would stand where the chassis' axle is.
+    std::erase_if(layered, [&](const LayeredHinge& h) { return onto_pivot(h.upper, h.lower, h.world); });
     for (const IncludedHinge& h : included) {
       Part& owner = *h.owner;
       Part& other = *h.other;
@@ -956,6 +969,48 @@ class Builder {
       pieces = left;
     }
     return r;
+  }
+
+  // Which parts' paths split `p`: at each of its levels where what carving leaves is empty
+  // or in pieces, the active cutters without which it would not be (not empty, fewer
+  // pieces). With the frames where the cutter's outline crosses the part's.
+  std::vector<SplitCause> split_causes(const Part& p) {
+    std::map<NodeId, SplitCause> found;
+    for (int level = p.iv.l; level <= p.iv.h; ++level) {
+      const double z0 = level_bottom_mm(level, o_), z1 = level_top_mm(level, o_), zm = 0.5 * (z0 + z1);
+      const std::size_t n = region_pieces(carved(p, zm)).size();
+      if (n == 1) continue;
+      std::vector<NodeId> active;
+      for (const Cut& c : cuts_[p.node])
+        if (zm > c.z0 && zm < c.z1) active.push_back(c.by);
+      for (const NodeId by : active) {
+        std::vector<Region> others;
+        for (const NodeId o : active)
+          if (o != by) others.push_back(sweeps_.at({p.node, o}));
+        for (const Cut& c : exact_cuts_[p.node])
+          if (zm > c.z0 && zm < c.z1) others.push_back(relative_outline(p, *part(c.by)));
+        const std::size_t without = region_pieces(others.empty() ? p.outline : difference(p.outline, union_of(others))).size();
+        if (!(n == 0 ? without > 0 : without < n)) continue;
+        auto [it, fresh] = found.try_emplace(by, SplitCause{by, z0, z1});
+        it->second.z0_mm = std::min(it->second.z0_mm, z0);
+        it->second.z1_mm = std::max(it->second.z1_mm, z1);
+        if (!fresh) continue;
+        it->second.included = includes(p.node, by);
+        const Part& mover = *part(by);
+        const Box2 host = bounds(p.outline);
+        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+          const Region at = transformed(mover.outline, compose(inverse(pose_mm(f, p)), pose_mm(f, mover)));
+          const Box2 b = bounds(at);
+          if (b.max.x < host.min.x || host.max.x < b.min.x || b.max.y < host.min.y || host.max.y < b.min.y) continue;
+          if (region_area(intersection(at, p.outline)) <= 1e-6) continue;
+          if (it->second.first_frame < 0) it->second.first_frame = static_cast<int>(f), it->second.first_s = traj_.frames[f].time_s;
+          it->second.last_frame = static_cast<int>(f), it->second.last_s = traj_.frames[f].time_s;
+        }
+      }
+    }
+    std::vector<SplitCause> out;
+    for (auto& [by, c] : found) out.push_back(c);
+    return out;
   }
 
   // Crumbs: pieces smaller than a disc whose radius is the wall's width that carving leaves in

@@ -510,6 +510,64 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!geo) return stage_error("geometry", geo.error());
     if (auto e = over("geometry")) return std::unexpected(*e);
     report.geometry = std::move(*geo);
+    // A part split by the path of a part it includes (issue 14, item 3): another layout may
+    // put the two apart (layered) instead, so the layout is solved again with that inclusion
+    // forbidden, and the geometry built again; adopted when it has fewer problems. A few
+    // rounds at most, and never past the deadline.
+    auto problem_count = [](const Geometry& g) {
+      std::size_t n = 0;
+      for (const PartSolid& p : g.parts) n += p.problems.size();
+      return n;
+    };
+    std::vector<ForcedRule> avoided;  // the inclusions forbidden so far
+    for (int round = 0; round < 3 && options.layout_mode == LayoutMode::Inclusion && !deadline.expired(); ++round) {
+      std::vector<ForcedRule> more;
+      std::vector<std::string> said;
+      for (const PartSolid& p : report.geometry->parts)
+        for (const SplitCause& c : p.split_by) {
+          const bool user_wants = std::any_of(report.forced.begin(), report.forced.end(), [&](const ForcedRule& f) {
+            return f.kind == ForcedRule::Kind::Include && f.a == p.node && f.b == c.by;
+          });
+          if (!c.included || user_wants) continue;
+          more.push_back({ForcedRule::Kind::NoInclude, p.node, c.by,
+                          fmt::format("the geometry (the path of {} splits {} when {} includes it)", node_name(c.by),
+                                      p.name, p.name)});
+          said.push_back(fmt::format("{} was split by the path of {}", p.name, node_name(c.by)));
+        }
+      if (more.empty()) break;
+      std::vector<ForcedRule> forced = report.forced;
+      forced.insert(forced.end(), avoided.begin(), avoided.end());
+      forced.insert(forced.end(), more.begin(), more.end());
+      SolveOptions so = stage.solve;
+      so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
+      so.deadline = deadline;
+      auto again = layout_mechanism(*report.observations, so, options.layout_mode, forced);
+      if (!again || again->layout.status == LayoutStatus::Infeasible || !again->orientation.broken_forced.empty()) break;
+      Diagnostics scratch;
+      auto g = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation,
+                              again->layout, stage.geometry, scratch);
+      if (!g || problem_count(*g) >= problem_count(*report.geometry)) break;
+      avoided.insert(avoided.end(), more.begin(), more.end());
+      diagnostics.warn("geometry", fmt::format("{}; laid out again with {} (layered apart instead)",
+                                               fmt::join(said, ", "), more.size() == 1 ? "that inclusion forbidden"
+                                                                                        : "those inclusions forbidden"));
+      for (Warning& w : scratch.warnings)
+        if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
+                         [&](const Warning& x) { return x.message == w.message; }))
+          diagnostics.warnings.push_back(std::move(w));
+      report.orientation = std::move(again->orientation);
+      report.layout = std::move(again->layout);
+      report.layout_retries += again->retries;
+      report.hinges = hinge_support(*report.observations, *report.orientation);
+      report.geometry = std::move(*g);
+      if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r)
+        return std::unexpected(r.error());
+      if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r)
+        return std::unexpected(r.error());
+      if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
+        return std::unexpected(r.error());
+    }
+    if (auto e = over("geometry")) return std::unexpected(*e);
     report.clearance_mm = options.clearance_mm;
     report.min_wall_mm = options.min_wall_mm;
     std::string problems;

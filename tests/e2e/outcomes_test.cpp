@@ -277,6 +277,22 @@ TEST(Real, TheSharedSavesAreThere) {
   EXPECT_EQ(doc["saves"].size(), 51u);
 }
 
+// Issue 14, item 3: a part split by the path of a part it includes is laid out again with
+// that inclusion forbidden. Shitty_Ratchet_Gear.phz's wheel P130 included its lever P25603,
+// which turns on the same background axle and swept away the wheel's middle level; laid out
+// again, the two lie on their own levels, and the build reaches the verification.
+TEST(Real, APartSplitByAPartItIncludesIsLaidOutAgainApart) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/Shitty_Ratchet_Gear.phz",
+                           "--time-limit-s 60", 120.0);
+  EXPECT_NE(r.err.find("P130 was split by the path of P25603; laid out again"), std::string::npos) << r.err;
+  ASSERT_TRUE(r.summary.is_object()) << r.err;
+  const json& iv = r.summary["layout"]["intervals"];
+  const int l130 = iv["P130"][0], h130 = iv["P130"][1], l = iv["P25603"][0], h = iv["P25603"][1];
+  EXPECT_TRUE(h130 < l || h < l130) << iv.dump();
+  for (const auto& [name, p] : r.summary["geometry"]["parts"].items()) EXPECT_TRUE(p["problems"].empty()) << name;
+  EXPECT_TRUE(r.summary["verification"].is_object());
+}
+
 // ---- the zoo ------------------------------------------------------------------------------
 
 // examples/zoo (issue 15): classic mechanisms drawn as an Algodoo user draws them

@@ -49,22 +49,21 @@ TEST(Observe, PartsPassingCloserThanTheClearanceInteract) {
 // only looked for when the pair was near in the first frame.
 TEST(Observe, CollidingPartsApartAtRestThatLaterPassNearInteract) {
   Scene scene;
-  for (const GeomId id : {5, 6}) {
-    Geom g;
-    g.id = id;
+  scene.geoms.resize(2);
+  for (std::size_t k = 0; k < 2; ++k) {
+    Geom& g = scene.geoms[k];
+    g.id = static_cast<GeomId>(5 + k);
     g.kind = ShapeKind::Circle;
     g.radius_m = 0.010;
-    g.body = id;
+    g.body = g.id;
     g.collide_set = 1;
-    scene.geoms.push_back(g);
   }
   Trajectory traj;
   traj.geoms = {5, 6};
   for (const double gap_m : {0.050, 0.0001, 0.050}) {
-    Frame f;
-    f.time_s = 0.1 * static_cast<double>(traj.frames.size());
-    f.poses = {Pose2{0.0, 0.0, 0.0}, Pose2{0.020 + gap_m, 0.0, 0.0}};
-    traj.frames.push_back(f);
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.1 * static_cast<double>(traj.frames.size() - 1);
+    traj.frames.back().poses = {Pose2{0.0, 0.0, 0.0}, Pose2{0.020 + gap_m, 0.0, 0.0}};
   }
   AnalyzeOptions opt;  // 1000 mm per metre: the clearance is 0.4 mm
   Diagnostics d;

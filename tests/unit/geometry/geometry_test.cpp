@@ -87,11 +87,10 @@ TEST(Geometry, ThreePartsOnOnePinTurnOnTheIncludersAxle) {
   traj.geoms = {5, 6, 7};
   for (int k = 0; k <= 60; ++k) {  // B and C open like a scissor about the pin
     const double a = 0.5 * k / 60.0;
-    Frame f;
-    f.time_s = 0.01 * k;
-    f.poses = {Pose2{0, 0, 0}, Pose2{0.0135 * std::cos(a), 0.0135 * std::sin(a), a},
-               Pose2{0.006 * std::cos(-a), 0.006 * std::sin(-a), -a}};
-    traj.frames.push_back(f);
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{0.0135 * std::cos(a), 0.0135 * std::sin(a), a},
+                                Pose2{0.006 * std::cos(-a), 0.006 * std::sin(-a), -a}};
   }
   Observations obs;
   obs.parts = {5, 6, 7};
@@ -156,10 +155,9 @@ TEST(Geometry, ACrumbThatCarvingLeavesApartIsCutOff) {
   Trajectory traj;
   traj.geoms = {5, 6};
   for (int k = 0; k <= 80; ++k) {
-    Frame f;
-    f.time_s = 0.01 * k;
-    f.poses = {Pose2{0, 0, 0}, Pose2{0.008, -0.004 + 0.0001 * k, 0}};
-    traj.frames.push_back(f);
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{0.008, -0.004 + 0.0001 * k, 0}};
   }
   Observations obs;
   obs.parts = {5, 6};
@@ -178,6 +176,75 @@ TEST(Geometry, ACrumbThatCarvingLeavesApartIsCutOff) {
   const Box2 kept = bounds(p.slabs.front().bottom);
   EXPECT_NEAR(kept.min.x, -10.0, 1e-3);  // the bar itself stays
   EXPECT_LT(kept.max.x, 8.0);            // the end past the path is gone
+}
+
+// A ratchet wheel and its lever on one background axle, also hinged to each other there,
+// on adjacent levels: both turn on the chassis' axle through a hole each. A layered pin of
+// the upper one stood where the chassis' axle is, cut by its hole into a loose disc
+// (Shitty_Ratchet_Gear.phz's wheel P130, once laid out apart from its lever P25603).
+TEST(Geometry, PartsLayeredOnOneBackgroundAxleBothTurnOnIt) {
+  Scene scene;
+  scene.geoms.resize(2);
+  scene.geoms[0].id = 5, scene.geoms[0].kind = ShapeKind::Circle, scene.geoms[0].radius_m = 0.015, scene.geoms[0].body = 5;
+  scene.geoms[1].id = 6, scene.geoms[1].kind = ShapeKind::Box, scene.geoms[1].size_m = {0.030, 0.008};
+  scene.geoms[1].body = 6, scene.geoms[1].pos_m = {0.010, 0.0};
+  scene.hinges.resize(3);
+  scene.hinges[0].geom0 = 5, scene.hinges[0].geom1 = 0, scene.hinges[0].anchor0_m = {0, 0}, scene.hinges[0].anchor1_m = {0, 0};
+  scene.hinges[1].geom0 = 6, scene.hinges[1].geom1 = 0, scene.hinges[1].anchor0_m = {-0.010, 0}, scene.hinges[1].anchor1_m = {0, 0};
+  scene.hinges[2].geom0 = 5, scene.hinges[2].geom1 = 6, scene.hinges[2].anchor0_m = {0, 0}, scene.hinges[2].anchor1_m = {-0.010, 0};
+  Trajectory traj;
+  traj.geoms = {5, 6};
+  for (int k = 0; k <= 60; ++k) {
+    const double a = 0.1 * k, b = 0.3 * std::sin(0.2 * k);
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, a}, Pose2{0.010 * std::cos(b), 0.010 * std::sin(b), b}};
+  }
+  Observations obs;
+  obs.parts = {5, 6};
+  obs.joints = {{kChassisNode, 5, 0}, {kChassisNode, 6, 0}, {5, 6, 0}};
+  obs.overlaps = {{kChassisNode, 5, 0}, {kChassisNode, 6, 0}, {5, 6, 0}};
+  Orientation orient;
+  orient.nodes = {kChassisNode, 5, 6};
+  orient.rules = {Rule{RuleKind::Include, kChassisNode, 5, "test", false, 0},
+                  Rule{RuleKind::Include, kChassisNode, 6, "test", false, 0},
+                  Rule{RuleKind::LayerHinge, 5, 6, "test", false, 0}};
+  Layout layout;
+  layout.intervals = {{kChassisNode, {0, 3}}, {5, {2, 2}}, {6, {1, 1}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  for (const PartSolid& p : g->parts) {
+    EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
+    EXPECT_EQ(p.components, 1) << p.name;
+  }
+  std::set<NodeId> on_axle;
+  for (const BuiltJoint& j : g->joints) {
+    EXPECT_EQ(j.kind, JointKind::Background) << node_name(j.owner) << " " << node_name(j.other);
+    on_axle.insert(j.other);
+  }
+  EXPECT_EQ(on_axle, (std::set<NodeId>{5, 6}));
+  // With the wheel including the lever instead, the lever's path sweeps the wheel's middle
+  // level away: split, and the lever's path is named as the cause, over that level, with
+  // the frames it crosses the wheel in.
+  orient.rules[2] = Rule{RuleKind::Include, 5, 6, "test", false, 0};
+  layout.intervals = {{kChassisNode, {0, 4}}, {5, {1, 3}}, {6, {2, 2}}};
+  auto split = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(split.has_value()) << split.error().message;
+  const PartSolid& wheel = part(*split, 5);
+  EXPECT_EQ(wheel.components, 2);
+  ASSERT_EQ(wheel.split_by.size(), 1u);
+  const SplitCause& c = wheel.split_by[0];
+  EXPECT_EQ(c.by, 6);
+  EXPECT_TRUE(c.included);
+  EXPECT_NEAR(c.z0_mm, level_bottom_mm(2, o), 1e-9);
+  EXPECT_NEAR(c.z1_mm, level_top_mm(2, o), 1e-9);
+  EXPECT_EQ(c.first_frame, 0);
+  EXPECT_EQ(c.last_frame, 60);
+  ASSERT_FALSE(wheel.problems.empty());
+  EXPECT_NE(wheel.problems[0].find("the path of P6 cuts it at z = "), std::string::npos) << wheel.problems[0];
 }
 
 bool rigid(const Scene& scene, NodeId a, NodeId b);
