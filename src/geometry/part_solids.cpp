@@ -111,6 +111,7 @@ class Builder {
     auto t0 = Clock::now();
     if (auto r = collect_parts(); !r) return std::unexpected(r.error());
     joints();
+    pin_pairs();  // before any sweep (fins and drives take some)
     fins();
     drives();
     auto t1 = Clock::now();
@@ -782,6 +783,26 @@ class Builder {
       }
   }
 
+  // Two parts on one pin (exactly one hinge between them, Algodoo's or the one pin of three
+  // parts on a spot) turn about that pin in print. The simulation lets the two anchors drift
+  // apart under load (a joint stretched 1.5 mm in Scissor_Mechanism.phz): the relative
+  // sweeps take that drift out, pinning the mover at its anchor on the host's, as the
+  // verification replays the pair (verify.cpp, relative_at).
+  void pin_pairs() {
+    std::map<std::pair<NodeId, NodeId>, int> count;
+    for (const BuiltJoint& j : geo_.joints)
+      if (j.kind == JointKind::IncludedHinge || j.kind == JointKind::LayeredHinge) ++count[key(j.owner, j.other)];
+    for (const BuiltJoint& j : geo_.joints) {
+      if ((j.kind != JointKind::IncludedHinge && j.kind != JointKind::LayeredHinge) || count[key(j.owner, j.other)] != 1)
+        continue;
+      const Part *a = part(j.owner), *b = part(j.other);
+      if (!a || !b) continue;
+      const Vec2 at_a = apply(inverse(pose_mm(0, *a)), j.world_mm), at_b = apply(inverse(pose_mm(0, *b)), j.world_mm);
+      pins_[{a->node, b->node}] = {at_a, at_b};
+      pins_[{b->node, a->node}] = {at_b, at_a};
+    }
+  }
+
   // Which parts cut which, over which z-range; the sweeps they cut with.
   Result<void> plan_cuts() {
     const double s = o_.spacing_mm;
@@ -845,6 +866,7 @@ class Builder {
       return std::hypot(u.x_m - v.x_m, u.y_m - v.y_m) +
              std::fabs(std::remainder(u.angle_rad - v.angle_rad, 2.0 * std::numbers::pi)) * rm;
     };
+    const auto pin = pins_.find(k);
     std::vector<Region> placed;
     std::map<std::array<std::int64_t, 3>, std::vector<Pose2>> kept;  // by cell of size `near`
     Pose2 last;
@@ -855,7 +877,12 @@ class Builder {
         have_last = false;
         continue;
       }
-      const Pose2 rel = compose(inverse(a), b);
+      Pose2 rel = compose(inverse(a), b);
+      if (pin != pins_.end()) {  // turning about their pin, as the verification replays them
+        const Vec2 q = apply(rel, pin->second.second);
+        rel.x_m += pin->second.first.x - q.x;
+        rel.y_m += pin->second.first.y - q.y;
+      }
       if (have_last && f + 1 < traj_.frames.size() && metric(rel, last) < step) continue;
       last = rel;
       have_last = true;
@@ -1198,6 +1225,7 @@ class Builder {
   std::map<NodeId, std::set<NodeId>> kids_, desc_;
   std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_;
   std::map<NodeId, std::vector<Hole>> holes_;
+  std::map<std::pair<NodeId, NodeId>, std::pair<Vec2, Vec2>> pins_;  // (host, mover) -> the pin in each frame
   std::map<NodeId, std::vector<Disc>> discs_;
   std::map<NodeId, std::vector<Fuse>> fuses_;
   std::map<NodeId, std::vector<Pocket>> pockets_;

@@ -330,6 +330,16 @@ class Verifier {
         v_.max_hinge_drift_mm = std::max(v_.max_hinge_drift_mm, std::hypot(p.x - q.x, p.y - q.y));
       }
     }
+    // Parts the geometry puts on one pin that Algodoo did not hinge directly (three parts on
+    // one spot: the includer's pin goes through the part that owned the second hinge too)
+    // turn about that pin in print: pinned there, at its place at rest in each frame.
+    for (const BuiltJoint& j : geo_.joints) {
+      if (j.kind != JointKind::IncludedHinge && j.kind != JointKind::LayeredHinge) continue;
+      const NodeId lo = std::min(j.owner, j.other), hi = std::max(j.owner, j.other);
+      if (hinge_anchors_.contains({lo, hi}) || !solid.contains(lo) || !solid.contains(hi)) continue;
+      hinge_anchors_[{lo, hi}].push_back(
+          {apply(inverse(solid.at(lo)->pose(0)), j.world_mm), apply(inverse(solid.at(hi)->pose(0)), j.world_mm)});
+    }
   }
 
   // Parts joined by one hinge turn about its axle in print: the simulation's joint error
