@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
+#include <numbers>
 #include <numeric>
 #include <set>
 #include <string_view>
@@ -28,6 +30,7 @@ struct Item {
   Region local;            // outline in the geom's frame
   double radius_m = 0.0;   // farthest outline point from the origin
   double area_m2 = 0.0;
+  double bulge_m = 0.0;    // how far the printed part may reach past the outline: the hinge bulges' radius, if any
 };
 
 // sqrt of squares: std::hypot's overflow care costs several times more and is not needed
@@ -100,6 +103,9 @@ class Analysis {
       for (const Loop& l : it.local)
         for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, len(p.x, p.y));
       it.area_m2 = region_area(it.local);
+      if (it.node != kChassisNode)
+        for (const Hinge& h : scene_.hinges)
+          if (h.geom0 == g.id || h.geom1 == g.id) it.bulge_m = opt_.bulge_radius_m;
       index_of_geom_[g.id] = items_.size();
       items_.push_back(std::move(it));
       if (!is_background(g)) out_.parts.push_back(g.id);
@@ -115,6 +121,12 @@ class Analysis {
         b.max = {std::max(b.max.x, q.x_m + it.radius_m), std::max(b.max.y, q.y_m + it.radius_m)};
       }
       swept_.push_back(b);
+      // Its travel: how far its outline's points can have moved since frame 0, summed frame
+      // by frame (none kept for a geom that never moves).
+      std::vector<double> c(traj_.frames.size(), 0.0);
+      for (std::size_t f = 1; f < traj_.frames.size(); ++f) c[f] = c[f - 1] + step_motion(f, it);
+      if (!c.empty() && c.back() == 0.0) c.clear();
+      travel_.push_back(std::move(c));
     }
   }
 
@@ -224,7 +236,7 @@ class Analysis {
   // Whether the two outlines pass closer than the clearance at frame f (without
   // overlapping): A grown by the clearance meets B.
   bool passes_near(std::size_t f, const Item& A, const Item& B) {
-    if (!near(f, A, B, opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) return false;
+    if (!near(f, A, B, reach(A, B))) return false;
     auto it = grown_.find(A.geom);
     if (it == grown_.end())
       it = grown_.emplace(A.geom, offset(footprint(A), opt_.clearance_m, 0.05 * opt_.clearance_m)).first;
@@ -235,7 +247,96 @@ class Analysis {
     return region_area(intersection(ra, rb)) > 1e-4 * area_tol();
   }
 
+  // Conservative advancement over the frames of one pair: after a look at frame f finds
+  // the outlines a gap g apart, and what is still to be found needs them within `needed`
+  // (0 for an overlap, the reach for a near pass), the frames until their motion could have
+  // closed g - needed are skipped (`budget`). The motion of
+  // a geom from one frame to the next is bounded by its origin's move plus its turn times
+  // its outline's radius, so no skipped frame can hold what is looked for. (gun.phz: 221
+  // parts, 34211 frames, most pairs near but apart for thousands of frames.)
+  struct Advance {
+    double budget = 0.0;  // scene metres of relative motion left before the next look
+    int cooldown = 0;     // looks before the outlines' own gap is measured again
+    // After a look at frame f: the budget from the bounding circles' gap, else the boxes',
+    // else (every few looks while they stay near) the outlines' own.
+    void look(std::size_t f, const Analysis& o, const Item& A, const Item& B, double needed,
+              const Region* ra = nullptr, const Region* rb = nullptr, bool touching = false) {
+      double gap = o.circle_gap(f, A, B);
+      if (gap <= needed && ra && rb && !touching) {
+        const Box2 ba = bounds(*ra), bb = bounds(*rb);  // the boxes' gap bounds the outlines' from below
+        gap = std::max(gap, len(std::max({0.0, ba.min.x - bb.max.x, bb.min.x - ba.max.x}),
+                                std::max({0.0, ba.min.y - bb.max.y, bb.min.y - ba.max.y})));
+        if (gap <= needed && cooldown-- <= 0) {
+          gap = std::max(gap, outline_gap(*ra, *rb));
+          cooldown = gap <= needed ? 8 : 0;  // resting near: measured again a few looks on
+        }
+      }
+      budget = gap - needed;
+    }
+    // The frame to look at after f: the first one by which the two may have moved the budget.
+    std::size_t next(std::size_t f, const Analysis& o, const Item& A, const Item& B) const {
+      const std::size_t n = o.traj_.frames.size();
+      if (budget <= 0.0) return f + 1;
+      std::size_t lo = f + 1, hi = n;
+      while (lo < hi) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        if (o.moved(A, f, mid) + o.moved(B, f, mid) >= budget) hi = mid;
+        else lo = mid + 1;
+      }
+      return lo;
+    }
+  };
+  // How close two outlines must come for their printed parts to pass nearer than the
+  // clearance: the bulges the geometry may add round their hinges count.
+  double reach(const Item& a, const Item& b) const { return opt_.clearance_m + a.bulge_m + b.bulge_m; }
+  // The gap between the two outlines' bounding circles at frame f (negative when they meet).
+  double circle_gap(std::size_t f, const Item& A, const Item& B) const {
+    const Pose2 a = pose(f, A.geom), b = pose(f, B.geom);
+    return len(a.x_m - b.x_m, a.y_m - b.y_m) - A.radius_m - B.radius_m;
+  }
+  // How far any point of the item's outline can have moved from frame f to frame g.
+  double moved(const Item& it, std::size_t f, std::size_t g) const {
+    const std::vector<double>& c = travel_[static_cast<std::size_t>(&it - items_.data())];
+    return c.empty() ? 0.0 : c[g] - c[f];
+  }
+  double step_motion(std::size_t f, const Item& it) const {
+    const Pose2 a = pose(f - 1, it.geom), b = pose(f, it.geom);
+    double turn = std::fabs(b.angle_rad - a.angle_rad);
+    if (turn > std::numbers::pi) turn = std::fabs(std::remainder(turn, 2.0 * std::numbers::pi));
+    return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.radius_m;
+  }
+  // The distance between two outlines that do not overlap: between disjoint polygons it is
+  // reached at a vertex of one of them (0 when a vertex lies inside the other).
+  static double outline_gap(const Region& a, const Region& b) {
+    auto to_edges = [](Vec2 p, const Region& r) {  // squared distance to the nearest edge
+      double d2 = std::numeric_limits<double>::infinity();
+      for (const Loop& l : r)
+        for (std::size_t i = 0, n = l.size(); i < n; ++i) {
+          const Vec2 u = l[i], v = l[(i + 1) % n];
+          const double ex = v.x - u.x, ey = v.y - u.y, e2 = ex * ex + ey * ey;
+          const double t = e2 > 0.0 ? std::clamp(((p.x - u.x) * ex + (p.y - u.y) * ey) / e2, 0.0, 1.0) : 0.0;
+          const double dx = u.x + t * ex - p.x, dy = u.y + t * ey - p.y;
+          d2 = std::min(d2, dx * dx + dy * dy);
+        }
+      return d2;
+    };
+    double d2 = std::numeric_limits<double>::infinity();
+    for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}})
+      for (const Loop& l : *from)
+        for (const Vec2& v : l) {
+          if (inside_region(v, *to)) return 0.0;
+          d2 = std::min(d2, to_edges(v, *to));
+        }
+    return std::sqrt(d2);
+  }
+
   Result<void> overlaps_and_rest_check(bool rest_only = false) {
+    if (!rest_only)
+      for (const Frame& f : traj_.frames)
+        for (const FrameContact& c : f.contacts) {
+          const auto a = node_of(c.a), b = node_of(c.b);
+          if (a && b && *a != *b) touching_.insert({std::min(*a, *b), std::max(*a, *b)});
+        }
     std::map<std::pair<NodeId, NodeId>, int> found;
     std::map<std::pair<NodeId, NodeId>, int> near_found;  // passes closer than the clearance
     const double rest_tol = std::pow(1.0 / opt_.scale_mm_per_m, 2);  // (1 mm of print)^2
@@ -260,31 +361,44 @@ class Analysis {
             }
           }
           // Parts that push each other but pass closer than the clearance where they do not
-          // touch: in contact for the layout and the geometry (added to C below).
-          if (rest_only || near_found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
+          // touch: in contact for the layout and the geometry (added to C below). A pair
+          // that touches in some frame is in C anyway: not looked for.
+          if (rest_only || near_found.contains(key) || touching_.contains(key) ||
+              !meet(swept_[p], swept_[q], reach(A, B)))
+            continue;
           if (auto r = in_time("near passes", p); !r) return r;
-          for (std::size_t f = 0; f < traj_.frames.size(); ++f)
+          Advance adv;
+          for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
             if (passes_near(f, A, B)) {
               near_found[key] = static_cast<int>(f);
               break;
             }
+            adv.look(f, *this, A, B, reach(A, B));
+          }
           continue;
         }
-        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q], opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
+        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q], reach(A, B))) continue;
         if (auto r = in_time("overlaps", p); !r) return r;
         const bool one_body = ga.body != 0 && ga.body == gb.body;  // fused: never apart
-        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
-          if (!near(f, A, B, opt_.clearance_m + 2.0 * opt_.bulge_radius_m)) continue;
+        Advance adv;
+        for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
+          // What must still be seen: an overlap, and a near pass while none is found.
+          if (!near(f, A, B, reach(A, B))) {
+            adv.look(f, *this, A, B, one_body || near_found.contains(key) ? 0.0 : reach(A, B));
+            continue;
+          }
           const Region ra = transformed(A.local, pose(f, A.geom));
           const Region rb = transformed(B.local, pose(f, B.geom));
           const Box2 ba = bounds(ra), bb = bounds(rb);
           const bool boxes_meet =
               !(ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y);
-          if (boxes_meet && region_area(intersection(ra, rb)) > area_tol()) {
+          const double area = boxes_meet ? region_area(intersection(ra, rb)) : 0.0;
+          if (area > area_tol()) {
             found[key] = static_cast<int>(f);
             break;
           }
           if (!one_body && !near_found.contains(key) && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
+          adv.look(f, *this, A, B, one_body || near_found.contains(key) ? 0.0 : reach(A, B), &ra, &rb, area > 0.0);
         }
       }
     }
@@ -508,6 +622,8 @@ class Analysis {
   Diagnostics& diag_;
   std::vector<Item> items_;
   std::vector<Box2> swept_;  // per item: its outline's reach over all frames
+  std::set<std::pair<NodeId, NodeId>> touching_;  // node pairs in contact in some frame
+  std::vector<std::vector<double>> travel_;       // per item: its outline's travel up to each frame (see moved)
   std::map<GeomId, std::size_t> index_of_geom_;  // geom id -> item
   std::map<GeomId, std::size_t> geom_index_;     // geom id -> scene / pose index
   std::set<std::pair<GeomId, GeomId>> hinged_geoms_;

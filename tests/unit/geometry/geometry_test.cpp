@@ -247,6 +247,51 @@ TEST(Geometry, PartsLayeredOnOneBackgroundAxleBothTurnOnIt) {
   EXPECT_NE(wheel.problems[0].find("the path of P6 cuts it at z = "), std::string::npos) << wheel.problems[0];
 }
 
+// A hinged pair whose joint the simulation stretches (the anchors 1 mm apart under load):
+// printed, the part turns about the pin, so the includer is carved by the sweep pinned at
+// the hinge, as the verification replays the pair. Carved at the stretched poses instead,
+// the cut was 1 mm off where the verification looked (Scissor_Mechanism.phz: 0.248 mm).
+TEST(Geometry, AStretchedJointIsCarvedAsTheVerificationReplaysIt) {
+  Scene scene;
+  scene.geoms.resize(2);
+  scene.geoms[0].id = 5, scene.geoms[0].kind = ShapeKind::Box, scene.geoms[0].size_m = {0.040, 0.012};
+  scene.geoms[0].body = 5;
+  scene.geoms[1].id = 6, scene.geoms[1].kind = ShapeKind::Box, scene.geoms[1].size_m = {0.020, 0.004};
+  scene.geoms[1].body = 6, scene.geoms[1].pos_m = {0.008, 0.0};
+  scene.hinges.resize(1);
+  scene.hinges[0].geom0 = 5, scene.hinges[0].geom1 = 6, scene.hinges[0].anchor0_m = {0, 0};
+  scene.hinges[0].anchor1_m = {-0.008, 0};
+  Trajectory traj;
+  traj.geoms = {5, 6};
+  for (int k = 0; k <= 120; ++k) {
+    const double a = 0.6 * std::sin(0.1 * k), drift_m = 0.001 * std::min(1.0, k / 20.0);  // up to 1 mm
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{0.008 * std::cos(a), 0.008 * std::sin(a) + drift_m, a}};
+  }
+  Observations obs;
+  obs.parts = {5, 6};
+  obs.joints = {{5, 6, 0}};
+  obs.overlaps = {{5, 6, 0}};
+  Orientation orient;
+  orient.nodes = {5, 6};
+  orient.rules = {Rule{RuleKind::Include, 5, 6, "test", false, 0}};
+  Layout layout;
+  layout.intervals = {{5, {0, 2}}, {6, {1, 1}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  for (const PartSolid& p : g->parts) EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
+  VerifyOptions vo;
+  vo.geometry = o;
+  auto v = verify(scene, traj, obs, *g, nullptr, vo);
+  ASSERT_TRUE(v.has_value()) << v.error().message;
+  EXPECT_TRUE(v->ok()) << (v->failures.empty() ? "" : v->failures[0]);
+  EXPECT_GE(v->min_clearance_mm, o.clearance_mm - vo.clearance_tolerance_mm);
+}
+
 bool rigid(const Scene& scene, NodeId a, NodeId b);
 
 TEST(Geometry, EveryExampleGivesClosedSingleSolids) {
