@@ -167,8 +167,7 @@ struct MotorMountSize {
 struct SplitCause {
   NodeId by = 0;                    ///< the part whose path cuts
   double z0_mm = 0.0, z1_mm = 0.0;  ///< the levels it cuts, bottom of the lowest to top of the highest
-  int first_frame = -1, last_frame = -1;  ///< the frames where its outline crosses the part's (-1: none)
-  double first_s = 0.0, last_s = 0.0;     ///< their times
+  int first_frame = -1, last_frame = -1;  ///< the first and last frame where its outline crosses the part's (-1: none)
   bool included = false;            ///< the split part includes it (a layout rule): another layout may avoid the split
 };
 

@@ -308,26 +308,11 @@ class Analysis {
   // The distance between two outlines that do not overlap: between disjoint polygons it is
   // reached at a vertex of one of them (0 when a vertex lies inside the other).
   static double outline_gap(const Region& a, const Region& b) {
-    auto to_edges = [](Vec2 p, const Region& r) {  // squared distance to the nearest edge
-      double d2 = std::numeric_limits<double>::infinity();
-      for (const Loop& l : r)
-        for (std::size_t i = 0, n = l.size(); i < n; ++i) {
-          const Vec2 u = l[i], v = l[(i + 1) % n];
-          const double ex = v.x - u.x, ey = v.y - u.y, e2 = ex * ex + ey * ey;
-          const double t = e2 > 0.0 ? std::clamp(((p.x - u.x) * ex + (p.y - u.y) * ey) / e2, 0.0, 1.0) : 0.0;
-          const double dx = u.x + t * ex - p.x, dy = u.y + t * ey - p.y;
-          d2 = std::min(d2, dx * dx + dy * dy);
-        }
-      return d2;
-    };
-    double d2 = std::numeric_limits<double>::infinity();
+    double d = std::numeric_limits<double>::infinity();
     for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}})
       for (const Loop& l : *from)
-        for (const Vec2& v : l) {
-          if (inside_region(v, *to)) return 0.0;
-          d2 = std::min(d2, to_edges(v, *to));
-        }
-    return std::sqrt(d2);
+        for (const Vec2& v : l) d = std::min(d, distance_to_region(v, *to));
+    return d;
   }
 
   Result<void> overlaps_and_rest_check(bool rest_only = false) {

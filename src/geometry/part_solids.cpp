@@ -141,9 +141,11 @@ class Builder {
         for (const SplitCause& c : p.split_by)
           by += fmt::format("{} the path of {} cuts it at z = {:.2f}–{:.2f} mm", by.empty() ? ":" : ";",
                             node_name(c.by), c.z0_mm, c.z1_mm) +
-                (c.first_frame >= 0 ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
-                                                  c.first_s, c.last_s)
-                                    : std::string());
+                (c.first_frame >= 0
+                     ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
+                                   traj_.frames[static_cast<std::size_t>(c.first_frame)].time_s,
+                                   traj_.frames[static_cast<std::size_t>(c.last_frame)].time_s)
+                     : std::string());
         p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
       }
       if (p.mesh.triangles.empty()) {
@@ -1030,8 +1032,8 @@ class Builder {
           const Box2 b = bounds(at);
           if (b.max.x < host.min.x || host.max.x < b.min.x || b.max.y < host.min.y || host.max.y < b.min.y) continue;
           if (region_area(intersection(at, p.outline)) <= 1e-6) continue;
-          if (it->second.first_frame < 0) it->second.first_frame = static_cast<int>(f), it->second.first_s = traj_.frames[f].time_s;
-          it->second.last_frame = static_cast<int>(f), it->second.last_s = traj_.frames[f].time_s;
+          if (it->second.first_frame < 0) it->second.first_frame = static_cast<int>(f);
+          it->second.last_frame = static_cast<int>(f);
         }
       }
     }

@@ -457,6 +457,12 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       return std::unexpected(r.error());
     if (auto e = over("analyze")) return std::unexpected(*e);
   }
+  // The layout stage's dumps, written again when the geometry lays out anew.
+  auto layout_dumps = [&]() -> Result<void> {
+    if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r) return r;
+    if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r) return r;
+    return out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation));
+  };
   if (wanted(Stage::Layout)) {
     const auto t0 = Clock::now();
     SolveOptions so = stage.solve;
@@ -495,12 +501,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     } else {
       stage_ended({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
     }
-    if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r)
-      return std::unexpected(r.error());
-    if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r)
-      return std::unexpected(r.error());
-    if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
-      return std::unexpected(r.error());
+    if (auto r = layout_dumps(); !r) return std::unexpected(r.error());
     if (auto e = over("layout")) return std::unexpected(*e);
   }
   if (wanted(Stage::Geometry)) {
@@ -560,12 +561,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       report.layout_retries += again->retries;
       report.hinges = hinge_support(*report.observations, *report.orientation);
       report.geometry = std::move(*g);
-      if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r)
-        return std::unexpected(r.error());
-      if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r)
-        return std::unexpected(r.error());
-      if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation)); !r)
-        return std::unexpected(r.error());
+      if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
     }
     if (auto e = over("geometry")) return std::unexpected(*e);
     report.clearance_mm = options.clearance_mm;

@@ -77,11 +77,14 @@ bool inside_region(Vec2 q, const Region& region) {
 namespace mechfab {
 namespace {
 
-double segment_distance(Vec2 p, Vec2 a, Vec2 b) {
+// Squared: a nearest edge is found without a square root per edge.
+double segment_distance2(Vec2 p, Vec2 a, Vec2 b) {
   const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
   const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(a.x + t * dx - p.x, a.y + t * dy - p.y);
+  const double ex = a.x + t * dx - p.x, ey = a.y + t * dy - p.y;
+  return ex * ex + ey * ey;
 }
+double segment_distance(Vec2 p, Vec2 a, Vec2 b) { return std::sqrt(segment_distance2(p, a, b)); }
 
 void douglas_peucker(const Loop& l, std::size_t i, std::size_t j, double tol, std::vector<bool>& keep) {
   // Iterative on an explicit stack: outlines of 10 000 vertices must not recurse that deep.
@@ -215,8 +218,8 @@ double distance_to_region(Vec2 q, const Region& region) {
   if (inside_region(q, region)) return 0.0;
   double best = std::numeric_limits<double>::infinity();
   for (const Loop& l : region)
-    for (std::size_t k = 0, n = l.size(); k < n; ++k) best = std::min(best, segment_distance(q, l[k], l[(k + 1) % n]));
-  return best;
+    for (std::size_t k = 0, n = l.size(); k < n; ++k) best = std::min(best, segment_distance2(q, l[k], l[(k + 1) % n]));
+  return std::sqrt(best);
 }
 
 }  // namespace mechfab

@@ -58,6 +58,14 @@ TEST(Geometry, PartWithNothingToCarveIsItsAreaTimesItsHeight) {
   EXPECT_TRUE(p.problems.empty());
 }
 
+// Every part in one piece with no problem (each named when not).
+void expect_whole_and_printable(const Geometry& g) {
+  for (const PartSolid& p : g.parts) {
+    EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
+    EXPECT_EQ(p.components, 1) << p.name;
+  }
+}
+
 // Three parts on one pin, drawn as two hinges on one spot (A-C and B-C), with A including
 // B and B including C: A's pin is the axle of both. It goes through a hole in C and one in
 // B over their levels, so that it reaches A's own material at the levels below and above
@@ -107,10 +115,7 @@ TEST(Geometry, ThreePartsOnOnePinTurnOnTheIncludersAxle) {
   Diagnostics d;
   auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
   ASSERT_TRUE(g.has_value()) << g.error().message;
-  for (const PartSolid& p : g->parts) {
-    EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
-    EXPECT_EQ(p.components, 1) << p.name;
-  }
+  expect_whole_and_printable(*g);
   // One pin, A's, at A's hinge point, through C and through B.
   ASSERT_EQ(g->joints.size(), 2u);
   std::set<NodeId> through;
@@ -216,10 +221,7 @@ TEST(Geometry, PartsLayeredOnOneBackgroundAxleBothTurnOnIt) {
   Diagnostics d;
   auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
   ASSERT_TRUE(g.has_value()) << g.error().message;
-  for (const PartSolid& p : g->parts) {
-    EXPECT_TRUE(p.problems.empty()) << p.name << ": " << (p.problems.empty() ? "" : p.problems[0]);
-    EXPECT_EQ(p.components, 1) << p.name;
-  }
+  expect_whole_and_printable(*g);
   std::set<NodeId> on_axle;
   for (const BuiltJoint& j : g->joints) {
     EXPECT_EQ(j.kind, JointKind::Background) << node_name(j.owner) << " " << node_name(j.other);
