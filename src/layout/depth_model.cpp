@@ -143,7 +143,9 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
     }
     out.orient_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     SolveOptions left = options;
-    left.time_limit_s = std::max(0.01, options.time_limit_s - std::chrono::duration<double>(Clock::now() - start).count());
+    left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
+                                                options.time_limit_s -
+                                                    std::chrono::duration<double>(Clock::now() - start).count()));
     auto layout = solve_depths(out.orientation, left);
     if (!layout) return std::unexpected(layout.error());
     out.layout = std::move(*layout);

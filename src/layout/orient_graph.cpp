@@ -124,60 +124,75 @@ class Orienter {
 
   Orientation run(const Deadline& deadline) {
     Orientation out;
-    for (;;) {
-      const auto order = ordered_edges();
-      oriented_.clear();
-      bool restarted = false;
-      for (const Edge& e : order) {
-        if (deadline.expired()) {  // --time-limit-s: large scenes restart many times
-          out.interrupted = true;
-          return out;
-        }
-        if (removed_.contains(key(e.a, e.b))) continue;
-        std::string why_not[2];
-        std::optional<std::pair<NodeId, NodeId>> best;
-        int best_cost = 0;
-        const std::pair<NodeId, NodeId> options[2] = {{e.a, e.b}, {e.b, e.a}};
-        for (int k = 0; k < 2; ++k) {
-          const auto [from, to] = options[k];
-          why_not[k] = reject(e, from, to);
-          if (!why_not[k].empty()) continue;
-          oriented_.push_back({from, to});
-          const int cost = longest_sum(e.a, e.b);
-          oriented_.pop_back();
-          if (!best || cost < best_cost) {
-            best = options[k];
-            best_cost = cost;
-          }
-        }
-        if (best) {
-          oriented_.push_back(*best);
-          reasons_[*best] = reason_for(e, best->first, best->second);
-          free_[*best] = reasons_[*best].ends_with("free choice (shortest inclusion chains)");
-          continue;
-        }
-        const std::string contradiction =
-            fmt::format("contradiction on the {} edge {}–{}: {} ⊃ {} {}; {} ⊃ {} {}",
-                        e.hinge_set ? "joint (H)" : "overlap (O)", node_name(e.a), node_name(e.b), node_name(e.a),
-                        node_name(e.b), why_not[0], node_name(e.b), node_name(e.a), why_not[1]);
-        // Beyond the paper, in its spirit (layering on joints makes fragile axles): when a
-        // joint edge is blocked by "X detaches (Y, K)" and X–K is an overlap edge, layer X
-        // with K instead; that drops the detachment and leaves the joint to inclusion.
-        if (forced_include_.contains(key(e.a, e.b)))
-          for (const Requirement& r : requirements_)
-            if (key(r.from, r.to) == key(e.a, e.b) && r.why.starts_with("forced"))
-              out.broken_forced.push_back({RuleKind::Include, r.from, r.to, "forced, but it cannot hold: " + contradiction, false});
-        if (const auto alt = overlap_to_layer_instead(e)) {
-          layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
-                                         contradiction));
-        } else {
-          layer({e.a, e.b}, e.hinge_set, contradiction);
-        }
-        ++out.restarts;
-        restarted = true;
-        break;
+    build_index_caches();
+    reset_orientation();
+    auto order = ordered_edges();
+    std::size_t i = 0;
+    while (i < order.size()) {
+      if (deadline.expired()) {  // --time-limit-s: large scenes meet many contradictions
+        out.interrupted = true;
+        return out;
       }
-      if (!restarted) break;
+      const Edge e = order[i];
+      if (removed_.contains(key(e.a, e.b))) {
+        ++i;
+        continue;
+      }
+      std::string why_not[2];
+      std::optional<std::pair<NodeId, NodeId>> best;
+      int best_cost = 0;
+      const std::pair<NodeId, NodeId> options[2] = {{e.a, e.b}, {e.b, e.a}};
+      for (int k = 0; k < 2; ++k) {
+        const auto [from, to] = options[k];
+        why_not[k] = reject(from, to);
+        if (!why_not[k].empty()) continue;
+        oriented_.push_back({from, to});
+        const int cost = longest_sum(e.a, e.b);
+        oriented_.pop_back();
+        if (!best || cost < best_cost) {
+          best = options[k];
+          best_cost = cost;
+        }
+      }
+      if (best) {
+        commit(*best);
+        reasons_[*best] = reason_for(e, best->first, best->second);
+        free_[*best] = reasons_[*best].ends_with("free choice (shortest inclusion chains)");
+        ++i;
+        continue;
+      }
+      const std::string contradiction =
+          fmt::format("contradiction on the {} edge {}–{}: {} ⊃ {} {}; {} ⊃ {} {}",
+                      e.hinge_set ? "joint (H)" : "overlap (O)", node_name(e.a), node_name(e.b), node_name(e.a),
+                      node_name(e.b), why_not[0], node_name(e.b), node_name(e.a), why_not[1]);
+      // Beyond the paper, in its spirit (layering on joints makes fragile axles): when a
+      // joint edge is blocked by "X detaches (Y, K)" and X–K is an overlap edge, layer X
+      // with K instead; that drops the detachment and leaves the joint to inclusion.
+      if (forced_include_.contains(key(e.a, e.b)))
+        for (const Requirement& r : requirements_)
+          if (key(r.from, r.to) == key(e.a, e.b) && r.why.starts_with("forced"))
+            out.broken_forced.push_back({RuleKind::Include, r.from, r.to, "forced, but it cannot hold: " + contradiction, false});
+      const std::vector<Requirement> before = requirements_;
+      Pair layered_pair = key(e.a, e.b);
+      if (const auto alt = overlap_to_layer_instead(e)) {
+        layered_pair = key(alt->first, alt->second);
+        layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
+                                       contradiction));
+      } else {
+        layer({e.a, e.b}, e.hinge_set, contradiction);
+      }
+      ++out.restarts;
+      // The paper restarts the orientation from scratch. Restarting walks the same edges in
+      // the same order and makes the same choices up to this edge whenever the new layering
+      // leaves the oriented prefix valid and touches none of its pairs (every check is
+      // monotone in the inclusions), so the walk goes on from here instead: the same result,
+      // without re-orienting hundreds of edges after each contradiction (Trebuchet: 221
+      // parts, 1201 overlaps).
+      order = ordered_edges();
+      if (!prefix_survives(before, layered_pair)) {
+        reset_orientation();
+        i = 0;
+      }
     }
     std::set<NodeId> nodes(obs_.parts.begin(), obs_.parts.end());
     for (const auto& [from, to] : oriented_) {
@@ -212,6 +227,7 @@ class Orienter {
     removed_.insert(key(p.first, p.second));
     layered_.push_back({hinge ? RuleKind::LayerHinge : RuleKind::LayerOverlap, std::min(p.first, p.second),
                         std::max(p.first, p.second), std::move(reason), false});
+    rebuild_layer_caches();
     const NodeId x = p.first, y = p.second;
     std::erase_if(requirements_, [&](const Requirement& r) {
       return r.detachment && ((r.detachment->detacher == x && (r.detachment->a == y || r.detachment->b == y)) ||
@@ -271,19 +287,13 @@ class Orienter {
   }
 
   // Why `from ⊃ to` is not possible now ("" when it is).
-  std::string reject(const Edge& e, NodeId from, NodeId to) {
+  std::string reject(NodeId from, NodeId to) const {
     if (to == kChassisNode) return "(the chassis includes everything)";
     for (const Requirement& r : requirements_)
       if (r.from == to && r.to == from) return fmt::format("(contradicts '{}')", r.why);
-    oriented_.push_back({from, to});
-    const std::string why = violation();
-    oriented_.pop_back();
-    (void)e;
-    return why;
+    return violation_if_added(from, to);
   }
 
-  // Checks the tentative orientation: no cycle, no inclusion path between interacting
-  // parts, no common descendant (following C edges) for a layered pair.
   // Dense indices for bitset reachability (nodes are few: parts + chassis).
   int idx(NodeId n) const { return index_.at(n); }
 
@@ -293,91 +303,150 @@ class Orienter {
     return kids;
   }
 
-  // Checks the tentative orientation (the last oriented edge): no cycle, no inclusion path
-  // between interacting parts, no common descendant (following C edges) for a layered pair.
-  // Descendant sets are bitsets computed once per check in post-order.
-  std::string violation() const {
-    const std::size_t n = universe_.size(), w = (n + 63) / 64;
-    const auto kids = children();
-    {
-      const auto [from, to] = oriented_.back();
-      if (from == to) return "(would make an inclusion cycle)";
-      std::vector<char> seen(n, 0);
-      std::vector<int> stack{idx(to)};
-      while (!stack.empty()) {  // only the tentative edge can close a cycle
-        const int x = stack.back();
-        stack.pop_back();
-        if (x == idx(from)) return "(would make an inclusion cycle)";
-        for (const int c : kids[static_cast<std::size_t>(x)])
-          if (!seen[static_cast<std::size_t>(c)]) {
-            seen[static_cast<std::size_t>(c)] = 1;
-            stack.push_back(c);
-          }
-      }
+  // Descendant sets: one row of w_ words per node.
+  std::uint64_t* row(std::vector<std::uint64_t>& d, int i) const { return d.data() + static_cast<std::size_t>(i) * w_; }
+  const std::uint64_t* row(const std::vector<std::uint64_t>& d, int i) const {
+    return d.data() + static_cast<std::size_t>(i) * w_;
+  }
+  bool has(const std::vector<std::uint64_t>& d, int i, int j) const { return (row(d, i)[j / 64] >> (j % 64)) & 1u; }
+
+  void build_index_caches() {
+    n_ = universe_.size();
+    w_ = (n_ + 63) / 64;
+    contact_idx_.clear();
+    touching_.assign(n_ * w_, 0);
+    for (const Pair& c : contacts_) {
+      const int a = idx(c.first), b = idx(c.second);
+      contact_idx_.push_back({a, b, rails_and_overlap_.contains(c), c});
+      row(touching_, a)[b / 64] |= std::uint64_t{1} << (b % 64);
+      row(touching_, b)[a / 64] |= std::uint64_t{1} << (a % 64);
     }
-    std::vector<std::uint64_t> desc(n * w, 0);
-    auto bits = [&](int i) { return desc.data() + static_cast<std::size_t>(i) * w; };
-    auto has = [&](int i, int j) { return (bits(i)[j / 64] >> (j % 64)) & 1u; };
-    {
-      std::vector<char> state(n, 0);  // 0 new, 1 open, 2 done
-      for (std::size_t root = 0; root < n; ++root) {
-        if (state[root]) continue;
-        std::vector<std::pair<int, std::size_t>> stack{{static_cast<int>(root), 0}};
-        state[root] = 1;
-        while (!stack.empty()) {
-          auto& [x, k] = stack.back();
-          const auto& ks = kids[static_cast<std::size_t>(x)];
-          if (k < ks.size()) {
-            const int c = ks[k++];
-            if (!state[static_cast<std::size_t>(c)]) {
-              state[static_cast<std::size_t>(c)] = 1;
-              stack.push_back({c, 0});
-            }
-            continue;
-          }
-          for (const int c : ks) {
-            bits(x)[c / 64] |= std::uint64_t{1} << (c % 64);
-            for (std::size_t word = 0; word < w; ++word) bits(x)[word] |= bits(c)[word];
-          }
-          state[static_cast<std::size_t>(x)] = 2;
-          stack.pop_back();
-        }
-      }
-    }
-    for (const Pair& c : contacts_)
-      if (!rails_and_overlap_.contains(c) && (has(idx(c.first), idx(c.second)) || has(idx(c.second), idx(c.first))))
-        return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.first),
-                           node_name(c.second));
-    for (const Rule& l : layered_) {
-      const int a = idx(l.a), b = idx(l.b);
-      if (has(a, b) || has(b, a)) return fmt::format("(would nest layered {} and {})", node_name(l.a), node_name(l.b));
-      for (std::size_t word = 0; word < w; ++word)
-        if (const std::uint64_t common = bits(a)[word] & bits(b)[word]; common != 0)
-          return fmt::format("(would give layered {} and {} the common descendant {})", node_name(l.a), node_name(l.b),
-                             node_name(universe_[word * 64 + static_cast<std::size_t>(std::countr_zero(common))]));
-      auto in_p = [&](NodeId u) { return u == l.a || has(a, idx(u)); };
-      auto in_q = [&](NodeId v) { return v == l.b || has(b, idx(v)); };
-      for (const Pair& c : contacts_) {
-        if (key(c.first, c.second) == key(l.a, l.b)) continue;
-        if ((in_p(c.first) && in_q(c.second)) || (in_p(c.second) && in_q(c.first)))
-          return fmt::format("(layered {} and {} would include interacting {} and {})", node_name(l.a), node_name(l.b),
-                             node_name(c.first), node_name(c.second));
-      }
-    }
-    // Hinge layering puts two parts on adjacent levels: if one of them is strictly inside a
-    // part P, the other reaches into P's levels, so it cannot also be layered with P.
+    rebuild_layer_caches();
+  }
+
+  void rebuild_layer_caches() {
+    if (n_ == 0) return;  // layerings forced before the index exists are cached by run()
+    layered_idx_.clear();
+    for (const Rule& l : layered_) layered_idx_.push_back({idx(l.a), idx(l.b)});
+    hinge_checks_.clear();
     for (const Rule& hl : layered_) {
       if (hl.kind != RuleKind::LayerHinge) continue;
       for (const auto& [u, v] : {std::pair{hl.a, hl.b}, std::pair{hl.b, hl.a}})
         for (const Rule& l : layered_) {
           if (&l == &hl || (l.a != v && l.b != v)) continue;
           const NodeId p = l.a == v ? l.b : l.a;
-          if (has(idx(p), idx(u)))
-            return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})", node_name(u),
-                               node_name(p), node_name(v), node_name(u));
+          hinge_checks_.push_back({idx(p), idx(u), u, v, p});
         }
     }
+  }
+
+  void reset_orientation() {
+    oriented_.clear();
+    desc_.assign(n_ * w_, 0);
+  }
+
+  // The descendant rows after adding from ⊃ to (the graph stays acyclic): every ancestor
+  // of `from`, and `from`, gains `to` and its descendants. `changed` marks the rows that grew.
+  void add_edge(std::vector<std::uint64_t>& d, int f, int t, std::vector<char>* changed) const {
+    std::vector<std::uint64_t> gain(row(d, t), row(d, t) + w_);
+    gain[static_cast<std::size_t>(t / 64)] |= std::uint64_t{1} << (t % 64);
+    for (std::size_t x = 0; x < n_; ++x) {
+      const int xi = static_cast<int>(x);
+      if (xi != f && !has(d, xi, f)) continue;
+      std::uint64_t* r = row(d, xi);
+      bool grew = false;
+      for (std::size_t k = 0; k < w_; ++k) {
+        grew |= (gain[k] & ~r[k]) != 0;
+        r[k] |= gain[k];
+      }
+      if (changed && grew) (*changed)[x] = 1;
+    }
+  }
+
+  void commit(std::pair<NodeId, NodeId> edge) {
+    oriented_.push_back(edge);
+    add_edge(desc_, idx(edge.first), idx(edge.second), nullptr);
+  }
+
+  // The first violation, in a fixed order of checks, of the committed inclusions plus
+  // from ⊃ to: no cycle, no inclusion path between interacting parts, no common descendant
+  // (following C edges) for a layered pair. The committed inclusions violate nothing, so
+  // only the checks that read a grown descendant row can fail.
+  std::string violation_if_added(NodeId from, NodeId to) const {
+    const int f = idx(from), t = idx(to);
+    if (f == t || has(desc_, t, f)) return "(would make an inclusion cycle)";
+    std::vector<std::uint64_t> d = desc_;
+    std::vector<char> changed(n_, 0);
+    add_edge(d, f, t, &changed);
+    return violation_in(d, &changed);
+  }
+
+  // The same checks over descendant rows `d`: all of them, or only those reading a row
+  // marked in `changed`.
+  std::string violation_in(const std::vector<std::uint64_t>& d, const std::vector<char>* changed) const {
+    auto grew = [&](int i) { return !changed || (*changed)[static_cast<std::size_t>(i)]; };
+    for (const ContactIdx& c : contact_idx_)
+      if (!c.rails && (grew(c.a) || grew(c.b)) && (has(d, c.a, c.b) || has(d, c.b, c.a)))
+        return fmt::format("(would put interacting {} and {} on one inclusion path)", node_name(c.pair.first),
+                           node_name(c.pair.second));
+    std::vector<std::uint64_t> p(w_), q(w_);
+    for (std::size_t li = 0; li < layered_.size(); ++li) {
+      const Rule& l = layered_[li];
+      const auto [a, b] = layered_idx_[li];
+      if (!grew(a) && !grew(b)) continue;
+      if (has(d, a, b) || has(d, b, a)) return fmt::format("(would nest layered {} and {})", node_name(l.a), node_name(l.b));
+      for (std::size_t word = 0; word < w_; ++word)
+        if (const std::uint64_t common = row(d, a)[word] & row(d, b)[word]; common != 0)
+          return fmt::format("(would give layered {} and {} the common descendant {})", node_name(l.a), node_name(l.b),
+                             node_name(universe_[word * 64 + static_cast<std::size_t>(std::countr_zero(common))]));
+      // P = a and its descendants, Q = b and its: is there a contact from P into Q?
+      std::copy(row(d, a), row(d, a) + w_, p.begin());
+      std::copy(row(d, b), row(d, b) + w_, q.begin());
+      p[static_cast<std::size_t>(a / 64)] |= std::uint64_t{1} << (a % 64);
+      q[static_cast<std::size_t>(b / 64)] |= std::uint64_t{1} << (b % 64);
+      bool maybe = false;
+      for (std::size_t u = 0; u < n_ && !maybe; ++u) {
+        if (!((p[u / 64] >> (u % 64)) & 1u)) continue;
+        const std::uint64_t* tu = row(touching_, static_cast<int>(u));
+        for (std::size_t k = 0; k < w_ && !maybe; ++k) maybe = (tu[k] & q[k]) != 0;
+      }
+      if (!maybe) continue;
+      auto in = [](const std::vector<std::uint64_t>& s, int i) { return (s[static_cast<std::size_t>(i / 64)] >> (i % 64)) & 1u; };
+      for (const ContactIdx& c : contact_idx_) {
+        if (c.pair == key(l.a, l.b)) continue;
+        if ((in(p, c.a) && in(q, c.b)) || (in(p, c.b) && in(q, c.a)))
+          return fmt::format("(layered {} and {} would include interacting {} and {})", node_name(l.a), node_name(l.b),
+                             node_name(c.pair.first), node_name(c.pair.second));
+      }
+    }
+    // Hinge layering puts two parts on adjacent levels: if one of them is strictly inside a
+    // part P, the other reaches into P's levels, so it cannot also be layered with P.
+    for (const HingeCheck& h : hinge_checks_)
+      if (grew(h.p) && has(d, h.p, h.u))
+        return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})", node_name(h.u_node),
+                           node_name(h.p_node), node_name(h.v_node), node_name(h.u_node));
     return "";
+  }
+
+  // After a layering: whether restarting would re-orient the prefix exactly as it stands
+  // (see run()). It would not when the layered pair or a pair whose requirements were
+  // dropped is oriented (their choice or its reason could change), or when the oriented
+  // inclusions break the new layering.
+  bool prefix_survives(const std::vector<Requirement>& before, Pair layered_pair) const {
+    std::set<Pair> oriented;
+    for (const auto& [from, to] : oriented_) oriented.insert(key(from, to));
+    if (oriented.contains(layered_pair)) return false;
+    // layer() only erases requirements, keeping the order of the rest.
+    std::size_t k = 0;
+    for (const Requirement& r : before) {
+      if (k < requirements_.size() && r.from == requirements_[k].from && r.to == requirements_[k].to &&
+          r.why == requirements_[k].why) {
+        ++k;
+        continue;
+      }
+      if (oriented.contains(key(r.from, r.to))) return false;
+    }
+    return violation_in(desc_, nullptr).empty();
   }
 
   std::string reason_for(const Edge& e, NodeId from, NodeId to) const {
@@ -405,6 +474,22 @@ class Orienter {
   std::set<Pair> forced_include_;
   std::vector<NodeId> universe_;
   std::map<NodeId, int> index_;
+  // Dense caches of the above for the checks (built by run()).
+  struct ContactIdx {
+    int a = 0, b = 0;
+    bool rails = false;  // in rails_and_overlap_
+    Pair pair;
+  };
+  struct HingeCheck {  // u must not be inside p (see violation_in)
+    int p = 0, u = 0;
+    NodeId u_node = 0, v_node = 0, p_node = 0;
+  };
+  std::size_t n_ = 0, w_ = 0;
+  std::vector<ContactIdx> contact_idx_;          // contacts_, in its order
+  std::vector<std::uint64_t> touching_;          // contact adjacency rows
+  std::vector<std::pair<int, int>> layered_idx_;  // layered_, in its order
+  std::vector<HingeCheck> hinge_checks_;
+  std::vector<std::uint64_t> desc_;  // descendants in the committed orientation
 };
 
 }  // namespace

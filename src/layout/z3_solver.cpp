@@ -120,18 +120,26 @@ class ComponentSolver {
  private:
   // Unsat core of the rule literals, then deletion filtering to a minimal subset.
   std::vector<const Rule*> minimal_conflict(double deadline_s, Clock::time_point start) {
-    z3::solver s(ctx_);
-    s.add(solver_.assertions());  // bounds and tracked rules; no objective bound was added yet
+    // The core of the check that just failed (no objective bound was added yet), then
+    // deletion filtering on a copy, each check within what is left of the time limit (a
+    // check that runs out keeps its rule: the conflict stays true, only less small).
     std::vector<std::size_t> core;
     {
-      s.check(tracks_);
-      const z3::expr_vector c = s.unsat_core();
+      const z3::expr_vector c = solver_.unsat_core();
+      std::map<unsigned, std::size_t> track_of;
+      for (std::size_t k = 0; k < rules_.size(); ++k) track_of[tracks_[static_cast<int>(k)].id()] = k;
       for (unsigned i = 0; i < c.size(); ++i)
-        for (std::size_t k = 0; k < rules_.size(); ++k)
-          if (z3::eq(c[i], tracks_[static_cast<int>(k)])) core.push_back(k);
+        if (const auto it = track_of.find(c[i].id()); it != track_of.end()) core.push_back(it->second);
+      std::sort(core.begin(), core.end());
     }
+    z3::solver s(ctx_);
+    s.add(solver_.assertions());  // bounds and tracked rules
     for (std::size_t i = 0; i < core.size();) {
-      if (std::chrono::duration<double>(Clock::now() - start).count() > deadline_s) break;
+      const double left_s = deadline_s - std::chrono::duration<double>(Clock::now() - start).count();
+      if (left_s <= 0) break;
+      z3::params p(ctx_);
+      p.set("timeout", static_cast<unsigned>(std::max(1.0, left_s * 1000.0)));
+      s.set(p);
       z3::expr_vector trial(ctx_);
       for (std::size_t j = 0; j < core.size(); ++j)
         if (j != i) trial.push_back(tracks_[static_cast<int>(core[j])]);

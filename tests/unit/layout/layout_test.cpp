@@ -1,4 +1,9 @@
 // The layout stage: orientation, proven-optimal depths, the checker, conflicts.
+#include <functional>
+#include <map>
+#include <random>
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "../sim/sim_support.hpp"
@@ -258,6 +263,76 @@ TEST(Layout, Z3AndCbcAgreeOnTheOptimum) {
       EXPECT_FALSE(check_layout(o, *b).has_value());
     }
   }
+}
+
+}  // namespace
+}  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// Random observation graphs, dense in contradictions: every orientation must keep its own
+// rules however many layerings it meets on the way (the walk goes on after a layering
+// instead of restarting when that changes nothing, so a missed check would show here).
+TEST(Layout, OrientationsOfDenseRandomGraphsKeepEveryRule) {
+  int contradictions = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    std::mt19937 rng(seed);
+    const int n = 8 + static_cast<int>(seed % 5) * 6;
+    auto pick = [&] { return static_cast<NodeId>(1 + rng() % static_cast<unsigned>(n)); };
+    Observations o;
+    for (int p = 1; p <= n; ++p) o.parts.push_back(p);
+    std::set<std::pair<NodeId, NodeId>> used;
+    auto fresh = [&](NodeId a, NodeId b) { return a != b && used.insert({std::min(a, b), std::max(a, b)}).second; };
+    for (int k = 0; k < n; ++k)
+      if (const NodeId a = pick(), b = pick(); fresh(a, b)) o.joints.push_back({std::min(a, b), std::max(a, b), 0});
+    for (int k = 0; k < 2 * n; ++k)
+      if (const NodeId a = pick(), b = pick(); fresh(a, b)) o.overlaps.push_back({std::min(a, b), std::max(a, b), 0});
+    for (int k = 0; k < n; ++k)
+      if (const NodeId a = pick(), b = pick(); fresh(a, b)) o.contacts.push_back({std::min(a, b), std::max(a, b), 0});
+    for (int k = 0; k < n / 2; ++k) {
+      const NodePair& j = o.joints[rng() % o.joints.size()];
+      if (const NodeId d = pick(); d != j.a && d != j.b) o.detachments.push_back({d, j.a, j.b, 0, 0});
+    }
+    const Orientation r = orient_graph(o);
+    EXPECT_EQ(r.rules.size(), orient_graph(o).rules.size()) << "seed " << seed;
+    contradictions += r.restarts;
+
+    std::map<NodeId, std::set<NodeId>> below;  // descendants through the inclusions
+    std::function<const std::set<NodeId>&(NodeId)> reach = [&](NodeId x) -> const std::set<NodeId>& {
+      if (const auto it = below.find(x); it != below.end()) return it->second;
+      std::set<NodeId> s;
+      below[x];  // a cycle would stop here (and fail the first check below)
+      for (const Rule& q : r.rules)
+        if (q.kind == RuleKind::Include && q.a == x) {
+          s.insert(q.b);
+          const auto& t = reach(q.b);
+          s.insert(t.begin(), t.end());
+        }
+      return below[x] = std::move(s);
+    };
+    std::set<std::pair<NodeId, NodeId>> decided;
+    for (const Rule& q : r.rules) {
+      if (q.kind == RuleKind::Include) {
+        EXPECT_FALSE(reach(q.b).contains(q.a)) << "cycle: " << describe(q);
+      }
+      if (q.kind == RuleKind::LayerOverlap || q.kind == RuleKind::LayerHinge) {
+        EXPECT_FALSE(reach(q.a).contains(q.b) || reach(q.b).contains(q.a)) << "nested: " << describe(q);
+        for (const NodeId x : reach(q.a)) {
+          EXPECT_FALSE(reach(q.b).contains(x)) << "common " << x << ": " << describe(q);
+        }
+      }
+      if (q.kind != RuleKind::Interact && q.kind != RuleKind::SameSide) decided.insert({std::min(q.a, q.b), std::max(q.a, q.b)});
+    }
+    for (const NodePair& c : o.contacts)
+      EXPECT_FALSE(reach(c.a).contains(c.b) || reach(c.b).contains(c.a)) << "seed " << seed << ": interacting " << c.a
+                                                                        << " and " << c.b << " on one inclusion path";
+    for (const auto& e : {o.joints, o.overlaps})
+      for (const NodePair& p : e) {
+        EXPECT_TRUE(decided.contains({p.a, p.b})) << "seed " << seed << ": " << p.a << "–" << p.b;
+      }
+  }
+  EXPECT_GT(contradictions, 40);  // the walk did meet layerings
 }
 
 }  // namespace
