@@ -31,6 +31,7 @@ struct Item {
   double radius_m = 0.0;   // farthest outline point from the origin
   double area_m2 = 0.0;
   double bulge_m = 0.0;    // how far the printed part may reach past the outline: the hinge bulges' radius, if any
+  double footprint_radius_m = 0.0;  // farthest point of the outline and the hinge bulges from the origin
 };
 
 // sqrt of squares: std::hypot's overflow care costs several times more and is not needed
@@ -103,9 +104,14 @@ class Analysis {
       for (const Loop& l : it.local)
         for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, len(p.x, p.y));
       it.area_m2 = region_area(it.local);
+      it.footprint_radius_m = it.radius_m;
       if (it.node != kChassisNode)
         for (const Hinge& h : scene_.hinges)
-          if (h.geom0 == g.id || h.geom1 == g.id) it.bulge_m = opt_.bulge_radius_m;
+          for (const auto& [id, at] : {std::pair(h.geom0, h.anchor0_m), std::pair(h.geom1, h.anchor1_m)})
+            if (id == g.id) {
+              it.bulge_m = opt_.bulge_radius_m;
+              it.footprint_radius_m = std::max(it.footprint_radius_m, len(at.x, at.y) + opt_.bulge_radius_m);
+            }
       index_of_geom_[g.id] = items_.size();
       items_.push_back(std::move(it));
       if (!is_background(g)) out_.parts.push_back(g.id);
@@ -121,8 +127,8 @@ class Analysis {
         b.max = {std::max(b.max.x, q.x_m + it.radius_m), std::max(b.max.y, q.y_m + it.radius_m)};
       }
       swept_.push_back(b);
-      // Its travel: how far its outline's points can have moved since frame 0, summed frame
-      // by frame (none kept for a geom that never moves).
+      // Its travel: how far the points of its footprint (outline and bulges) can have moved
+      // since frame 0, summed frame by frame (none kept for a geom that never moves).
       std::vector<double> c(traj_.frames.size(), 0.0);
       for (std::size_t f = 1; f < traj_.frames.size(); ++f) c[f] = c[f - 1] + step_motion(f, it);
       if (!c.empty() && c.back() == 0.0) c.clear();
@@ -273,6 +279,15 @@ class Analysis {
       }
       budget = gap - needed;
     }
+    // A finer budget for a pair the look left with none, measured at most every few looks
+    // while it stays none (`measure` is only called then).
+    int refine_cooldown = 0;
+    template <class Measure>
+    void refine(Measure&& measure) {
+      if (budget > 0.0 || refine_cooldown-- > 0) return;
+      budget = measure();
+      refine_cooldown = budget <= 0.0 ? 8 : 0;
+    }
     // The frame to look at after f: the first one by which the two may have moved the budget.
     std::size_t next(std::size_t f, const Analysis& o, const Item& A, const Item& B) const {
       const std::size_t n = o.traj_.frames.size();
@@ -303,7 +318,7 @@ class Analysis {
     const Pose2 a = pose(f - 1, it.geom), b = pose(f, it.geom);
     double turn = std::fabs(b.angle_rad - a.angle_rad);
     if (turn > std::numbers::pi) turn = std::fabs(std::remainder(turn, 2.0 * std::numbers::pi));
-    return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.radius_m;
+    return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.footprint_radius_m;
   }
   // The distance between two outlines that do not overlap: between disjoint polygons it is
   // reached at a vertex of one of them (0 when a vertex lies inside the other).
@@ -313,6 +328,16 @@ class Analysis {
       for (const Loop& l : *from)
         for (const Vec2& v : l) d = std::min(d, distance_to_region(v, *to));
     return d;
+  }
+
+  // The gap between the two footprints at frame f, for a pair that passes_near() found
+  // apart there: what is left before a near pass, once the clearance is taken off. Pairs
+  // that rest within the bulges' reach of each other but farther than the clearance (a
+  // trigger by a hinged lever) are then skipped over instead of clipped frame by frame.
+  double near_pass_budget(std::size_t f, const Item& A, const Item& B) {
+    const Region ra = transformed(footprint(A), pose(f, A.geom));
+    const Region rb = transformed(footprint(B), pose(f, B.geom));
+    return outline_gap(ra, rb) - opt_.clearance_m;
   }
 
   Result<void> overlaps_and_rest_check(bool rest_only = false) {
@@ -352,6 +377,8 @@ class Analysis {
               !meet(swept_[p], swept_[q], reach(A, B)))
             continue;
           if (auto r = in_time("near passes", p); !r) return r;
+          // Their bounding circles meet in most frames (gun.phz: bullets stacked in a
+          // magazine), so the footprints' own gap sets how many frames are skipped.
           Advance adv;
           for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
             if (passes_near(f, A, B)) {
@@ -359,6 +386,7 @@ class Analysis {
               break;
             }
             adv.look(f, *this, A, B, reach(A, B));
+            adv.refine([&] { return near_pass_budget(f, A, B); });
           }
           continue;
         }
@@ -369,7 +397,7 @@ class Analysis {
         for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
           // What must still be seen: an overlap, and a near pass while none is found.
           if (!near(f, A, B, reach(A, B))) {
-            adv.look(f, *this, A, B, one_body || near_found.contains(key) ? 0.0 : reach(A, B));
+            adv.look(f, *this, A, B, near_found.contains(key) ? 0.0 : reach(A, B));
             continue;
           }
           const Region ra = transformed(A.local, pose(f, A.geom));
@@ -382,8 +410,11 @@ class Analysis {
             found[key] = static_cast<int>(f);
             break;
           }
-          if (!one_body && !near_found.contains(key) && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
-          adv.look(f, *this, A, B, one_body || near_found.contains(key) ? 0.0 : reach(A, B), &ra, &rb, area > 0.0);
+          const bool near_wanted = !one_body && !near_found.contains(key);
+          if (near_wanted && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
+          const bool still_wanted = near_wanted && !near_found.contains(key);
+          adv.look(f, *this, A, B, still_wanted ? reach(A, B) : 0.0, &ra, &rb, area > 0.0);
+          if (still_wanted && area == 0.0) adv.refine([&] { return near_pass_budget(f, A, B); });  // the footprints hold the outlines
         }
       }
     }
@@ -535,9 +566,11 @@ class Analysis {
       const Axle& axle = out_.axles[ax];
       const TrajectoryJoint& j0 = traj_.joints[static_cast<std::size_t>(axle.joints.front())];
       std::vector<Vec2> at(traj_.frames.size());
+      std::vector<double> travel(at.size(), 0.0);  // the axle's, summed frame by frame
       Box2 path;  // of the axle over the motion
       for (std::size_t f = 0; f < at.size(); ++f) {
         at[f] = joint_world(f, j0);
+        if (f > 0) travel[f] = travel[f - 1] + len(at[f].x - at[f - 1].x, at[f].y - at[f - 1].y);
         path.min = {std::min(path.min.x, at[f].x), std::min(path.min.y, at[f].y)};
         path.max = {std::max(path.max.x, at[f].x), std::max(path.max.y, at[f].y)};
       }
@@ -546,12 +579,25 @@ class Analysis {
         if (!meet(path, swept_[static_cast<std::size_t>(&mover - items_.data())], r)) continue;
         if (std::find(axle.nodes.begin(), axle.nodes.end(), mover.node) != axle.nodes.end()) continue;
         if (auto late = in_time("detachments", static_cast<std::size_t>(&mover - items_.data())); !late) return late;
+        // Conservative advancement: while the axle is a gap g outside the mover's bounding
+        // circle, the frames until the two together could have moved g are skipped.
         int hit = -1;
-        for (std::size_t f = 0; f < traj_.frames.size() && hit < 0; ++f) {
+        for (std::size_t f = 0; f < traj_.frames.size() && hit < 0;) {
           const Pose2 m = pose(f, mover.geom);
-          if (len(at[f].x - m.x_m, at[f].y - m.y_m) > mover.radius_m + r) continue;  // no trigonometry when far
+          const double gap = len(at[f].x - m.x_m, at[f].y - m.y_m) - (mover.radius_m + r);
+          if (gap > 0.0) {  // no trigonometry when far
+            std::size_t lo = f + 1, hi = traj_.frames.size();
+            while (lo < hi) {
+              const std::size_t mid = lo + (hi - lo) / 2;
+              if (travel[mid] - travel[f] + moved(mover, f, mid) >= gap) hi = mid;
+              else lo = mid + 1;
+            }
+            f = lo;
+            continue;
+          }
           const Vec2 c = apply(inverse(m), at[f]);
           if (inside_region(c, mover.local) || near_boundary(c, mover.local, r)) hit = static_cast<int>(f);
+          ++f;
         }
         if (hit < 0) continue;
         // Every pair of nodes the axle joins is detached by the mover.
