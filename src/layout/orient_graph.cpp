@@ -183,16 +183,18 @@ class Orienter {
       }
       ++out.restarts;
       // The paper restarts the orientation from scratch. Restarting walks the same edges in
-      // the same order and makes the same choices up to this edge whenever the new layering
-      // leaves the oriented prefix valid and touches none of its pairs (every check is
-      // monotone in the inclusions), so the walk goes on from here instead: the same result,
+      // the same order and makes the same choices for as long as the walk so far is left
+      // valid by the new layering and holds none of the pairs it changed (every check is
+      // monotone in the inclusions), so the walk goes back only that far: the same result,
       // without re-orienting hundreds of edges after each contradiction (Trebuchet: 221
-      // parts, 1201 overlaps).
+      // parts, 1201 overlaps; gun: 2960 detachments).
+      rewind(before, layered_pair);
       order = ordered_edges();
-      if (!prefix_survives(before, layered_pair)) {
-        reset_orientation();
-        i = 0;
-      }
+      std::set<Pair> kept;
+      for (const auto& [from, to] : oriented_) kept.insert(key(from, to));
+      i = 0;
+      while (i < order.size() && (removed_.contains(key(order[i].a, order[i].b)) || kept.contains(key(order[i].a, order[i].b))))
+        ++i;
     }
     std::set<NodeId> nodes(obs_.parts.begin(), obs_.parts.end());
     for (const auto& [from, to] : oriented_) {
@@ -368,6 +370,13 @@ class Orienter {
     add_edge(desc_, idx(edge.first), idx(edge.second), nullptr);
   }
 
+  // The walk made of the first m inclusions of `walk`.
+  void truncate(const std::vector<std::pair<NodeId, NodeId>>& walk, std::size_t m) {
+    oriented_.assign(walk.begin(), walk.begin() + static_cast<std::ptrdiff_t>(m));
+    desc_.assign(n_ * w_, 0);
+    for (const auto& [from, to] : oriented_) add_edge(desc_, idx(from), idx(to), nullptr);
+  }
+
   // The first violation, in a fixed order of checks, of the committed inclusions plus
   // from ⊃ to: no cycle, no inclusion path between interacting parts, no common descendant
   // (following C edges) for a layered pair. The committed inclusions violate nothing, so
@@ -428,25 +437,42 @@ class Orienter {
     return "";
   }
 
-  // After a layering: whether restarting would re-orient the prefix exactly as it stands
-  // (see run()). It would not when the layered pair or a pair whose requirements were
-  // dropped is oriented (their choice or its reason could change), or when the oriented
-  // inclusions break the new layering.
-  bool prefix_survives(const std::vector<Requirement>& before, Pair layered_pair) const {
-    std::set<Pair> oriented;
-    for (const auto& [from, to] : oriented_) oriented.insert(key(from, to));
-    if (oriented.contains(layered_pair)) return false;
-    // layer() only erases requirements, keeping the order of the rest.
-    std::size_t k = 0;
+  // After a layering: keeps the longest start of the walk that a restart would make again,
+  // choice for choice (run() then goes on from the first edge the walk has not decided).
+  // Layering only drops requirements, so an edge's group can only move it later in the
+  // order: the edges before the first undecided one stay the same. A restart could choose
+  // otherwise at the first inclusion whose pair is the layered one or lost a requirement
+  // (its choice, its reason or its place may change), and past the point where the kept
+  // inclusions break the new layering (validity is monotone in the walk's length: binary
+  // search).
+  void rewind(const std::vector<Requirement>& before, Pair layered_pair) {
+    std::set<Pair> changed{layered_pair};
+    std::size_t k = 0;  // layer() only erases requirements, keeping the order of the rest
     for (const Requirement& r : before) {
       if (k < requirements_.size() && r.from == requirements_[k].from && r.to == requirements_[k].to &&
           r.why == requirements_[k].why) {
         ++k;
         continue;
       }
-      if (oriented.contains(key(r.from, r.to))) return false;
+      changed.insert(key(r.from, r.to));
     }
-    return violation_in(desc_, nullptr).empty();
+    std::size_t m = oriented_.size();
+    for (std::size_t j = 0; j < oriented_.size(); ++j)
+      if (changed.contains(key(oriented_[j].first, oriented_[j].second))) {
+        m = j;
+        break;
+      }
+    const std::vector<std::pair<NodeId, NodeId>> walk = oriented_;
+    if (m < walk.size()) truncate(walk, m);
+    if (violation_in(desc_, nullptr).empty()) return;
+    std::size_t lo = 0, hi = m;  // the longest valid walk has lo inclusions
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo + 1) / 2;
+      truncate(walk, mid);
+      if (violation_in(desc_, nullptr).empty()) lo = mid;
+      else hi = mid - 1;
+    }
+    truncate(walk, lo);
   }
 
   std::string reason_for(const Edge& e, NodeId from, NodeId to) const {
