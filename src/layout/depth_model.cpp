@@ -4,9 +4,19 @@
 #include <map>
 #include <set>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <string>
+
 #include <fmt/format.h>
 
 #include "mechfab/layout.hpp"
+#include "mechfab/stage_io.hpp"
 
 namespace mechfab {
 
@@ -113,6 +123,91 @@ Orientation layering_baseline(const Observations& observations) {
   return o;
 }
 
+namespace {
+
+// The depth solve, in a child process that is killed when it overruns its time limit.
+// Z3 does not heed its own timeout (nor an interrupt) in every phase: on a 1000-part scene a
+// check given 10 s ran for four minutes. The child sends back the layout dump
+// (layout_to_json) or the error; the parent waits at most the limit and a grace period.
+Result<Layout> solve_depths_within(const Orientation& orientation, const SolveOptions& options) {
+  int fds[2];
+  if (pipe(fds) != 0) return solve_depths(orientation, options);  // no pipe: solve here, unbounded
+  const pid_t child = fork();
+  if (child < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return solve_depths(orientation, options);
+  }
+  if (child == 0) {
+    close(fds[0]);
+    std::string out;  // 'L' and the layout dump, or 'E', the error code's digit and its message
+    try {
+      auto r = solve_depths(orientation, options);
+      out = r ? fmt::format("L{}", layout_to_json(orientation, *r))
+              : fmt::format("E{}{}", static_cast<int>(r.error().code), r.error().message);
+    } catch (const std::exception& e) {
+      out = fmt::format("E{}the depth solver failed: {}", static_cast<int>(ErrorCode::Internal), e.what());
+    }
+    for (std::size_t at = 0; at < out.size();) {
+      const ssize_t n = write(fds[1], out.data() + at, out.size() - at);
+      if (n <= 0) _exit(1);
+      at += static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  using Clock = std::chrono::steady_clock;
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(options.time_limit_s * 1.1 + 2.0));
+  std::string text;
+  bool overran = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
+    if (left <= 0) {
+      overran = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = poll(&p, 1, static_cast<int>(std::min<long long>(left, 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    char buf[65536];
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child is done
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  close(fds[0]);
+  if (overran) kill(child, SIGKILL);
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (overran) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || text.empty())
+    return make_error(ErrorCode::Internal,
+                      WIFSIGNALED(status) ? fmt::format("the depth solver stopped on signal {}", WTERMSIG(status))
+                                          : std::string("the depth solver stopped without an answer"));
+  if (text[0] == 'E' && text.size() >= 2) {
+    const int code = text[1] - '0';
+    return make_error(code >= 0 && code <= static_cast<int>(ErrorCode::TimeLimit) ? static_cast<ErrorCode>(code)
+                                                                                    : ErrorCode::Internal,
+                      text.substr(2));
+  }
+  auto back = layout_from_json(std::string_view(text).substr(1));
+  if (!back) return make_error(ErrorCode::Internal, "the depth solver's answer could not be read: " + back.error().message);
+  Layout layout = std::move(back->second);
+  // The dump does not hold the free-choice marks; the conflict's rules are the orientation's.
+  for (Rule& c : layout.conflict)
+    for (const Rule& r : orientation.rules)
+      if (r.kind == c.kind && r.a == c.a && r.b == c.b && r.pivot == c.pivot && r.reason == c.reason) {
+        c.free_choice = r.free_choice;
+        break;
+      }
+  return layout;
+}
+
+}  // namespace
+
 Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode,
                                       const std::vector<ForcedRule>& forced) {
   using Clock = std::chrono::steady_clock;
@@ -121,7 +216,7 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
     const auto t0 = Clock::now();
     out.orientation = layering_baseline(observations);
     out.orient_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    auto layout = solve_depths(out.orientation, options);
+    auto layout = solve_depths_within(out.orientation, options);
     if (!layout) return std::unexpected(layout.error());
     out.layout = std::move(*layout);
     return out;
@@ -146,7 +241,7 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
     left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
                                                 options.time_limit_s -
                                                     std::chrono::duration<double>(Clock::now() - start).count()));
-    auto layout = solve_depths(out.orientation, left);
+    auto layout = solve_depths_within(out.orientation, left);
     if (!layout) return std::unexpected(layout.error());
     out.layout = std::move(*layout);
     if (out.layout.status != LayoutStatus::Infeasible) return out;
