@@ -172,14 +172,12 @@ class Orienter {
         for (const Requirement& r : requirements_)
           if (key(r.from, r.to) == key(e.a, e.b) && r.why.starts_with("forced"))
             out.broken_forced.push_back({RuleKind::Include, r.from, r.to, "forced, but it cannot hold: " + contradiction, false});
-      const std::vector<Requirement> before = requirements_;
-      Pair layered_pair = key(e.a, e.b);
+      std::set<Pair> changed;
       if (const auto alt = overlap_to_layer_instead(e)) {
-        layered_pair = key(alt->first, alt->second);
-        layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a), node_name(e.b),
-                                       contradiction));
+        changed = layer(*alt, false, fmt::format("layered instead of the joint {}–{} ({})", node_name(e.a),
+                                                 node_name(e.b), contradiction));
       } else {
-        layer({e.a, e.b}, e.hinge_set, contradiction);
+        changed = layer({e.a, e.b}, e.hinge_set, contradiction);
       }
       ++out.restarts;
       // The paper restarts the orientation from scratch. Restarting walks the same edges in
@@ -188,7 +186,7 @@ class Orienter {
       // monotone in the inclusions), so the walk goes back only that far: the same result,
       // without re-orienting hundreds of edges after each contradiction (Trebuchet: 221
       // parts, 1201 overlaps; gun: 2960 detachments).
-      rewind(before, layered_pair);
+      rewind(changed);
       order = ordered_edges();
       std::set<Pair> kept;
       for (const auto& [from, to] : oriented_) kept.insert(key(from, to));
@@ -225,16 +223,22 @@ class Orienter {
  private:
   // Removes the edge, adds the layering rule (no common descendant from now on) and drops
   // the detachment constraints between the two parts.
-  void layer(Pair p, bool hinge, std::string reason) {
+  // Returns the pairs it changed: the layered one and those that lost a requirement.
+  std::set<Pair> layer(Pair p, bool hinge, std::string reason) {
     removed_.insert(key(p.first, p.second));
     layered_.push_back({hinge ? RuleKind::LayerHinge : RuleKind::LayerOverlap, std::min(p.first, p.second),
                         std::max(p.first, p.second), std::move(reason), false});
     rebuild_layer_caches();
     const NodeId x = p.first, y = p.second;
+    std::set<Pair> changed{key(x, y)};
     std::erase_if(requirements_, [&](const Requirement& r) {
-      return r.detachment && ((r.detachment->detacher == x && (r.detachment->a == y || r.detachment->b == y)) ||
-                              (r.detachment->detacher == y && (r.detachment->a == x || r.detachment->b == x)));
+      const bool dropped =
+          r.detachment && ((r.detachment->detacher == x && (r.detachment->a == y || r.detachment->b == y)) ||
+                           (r.detachment->detacher == y && (r.detachment->a == x || r.detachment->b == x)));
+      if (dropped) changed.insert(key(r.from, r.to));
+      return dropped;
     });
+    return changed;
   }
 
   // For a blocked edge: a pair (detacher, other part of the detached joint) whose layering
@@ -445,17 +449,7 @@ class Orienter {
   // (its choice, its reason or its place may change), and past the point where the kept
   // inclusions break the new layering (validity is monotone in the walk's length: binary
   // search).
-  void rewind(const std::vector<Requirement>& before, Pair layered_pair) {
-    std::set<Pair> changed{layered_pair};
-    std::size_t k = 0;  // layer() only erases requirements, keeping the order of the rest
-    for (const Requirement& r : before) {
-      if (k < requirements_.size() && r.from == requirements_[k].from && r.to == requirements_[k].to &&
-          r.why == requirements_[k].why) {
-        ++k;
-        continue;
-      }
-      changed.insert(key(r.from, r.to));
-    }
+  void rewind(const std::set<Pair>& changed) {
     std::size_t m = oriented_.size();
     for (std::size_t j = 0; j < oriented_.size(); ++j)
       if (changed.contains(key(oriented_[j].first, oriented_[j].second))) {
