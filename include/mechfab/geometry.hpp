@@ -171,6 +171,15 @@ struct SplitCause {
   bool included = false;            ///< the split part includes it (a layout rule): another layout may avoid the split
 };
 
+/// A feature thinner than `--min-wall-mm` (a wall, tooth or spike) grown into the free
+/// space the motion leaves around it, over one z-range of a part. Millimetres.
+struct Thickening {
+  double z0_mm = 0.0, z1_mm = 0.0;
+  double thinnest_mm = 0.0;  ///< the thinnest feature there before
+  double grown_mm = 0.0;     ///< the largest distance a thin piece grew by
+  double added_mm2 = 0.0;    ///< area added at each height of the range
+};
+
 struct PartSolid {
   NodeId node = 0;
   std::string name;
@@ -188,6 +197,7 @@ struct PartSolid {
   double fin_z0_mm = 0.0, fin_z1_mm = 0.0;
   NodeId absorbed_into = 0;  ///< wholly inside a rigid partner that includes it: no mesh of its own
   std::vector<SplitCause> split_by;  ///< when carving splits it: the parts whose paths do it
+  std::vector<Thickening> thickened;  ///< thin features grown into free space, bottom to top
   std::vector<std::string> problems;  ///< why this part cannot be printed as is
 };
 

@@ -853,13 +853,20 @@ class Builder {
   const Region& sweep(const Part& host, const Part& mover) {
     const auto k = std::pair{host.node, mover.node};
     if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
-    const double step = o_.sweep_step_mm, near = 0.5 * step;
     // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
     // other's sweep: each keeps half the clearance, so together they keep it once, not twice
     // (a gear pair would otherwise get 2 x (clearance + step) of backlash).
     const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
-    const double grow = share * o_.clearance_mm + sweep_allowance_mm(o_);
-    const double rm = std::max(1.0, radius_of(mover.outline));
+    return sweeps_[k] = sweep_of(host, mover, mover.outline, share * o_.clearance_mm);
+  }
+
+  // The sweep of `shape` (in `mover`'s frame: its outline or material beyond it) in `host`'s
+  // frame, dilated by `clearance_mm` plus sweep_allowance_mm. Not cached.
+  Region sweep_of(const Part& host, const Part& mover, const Region& shape, double clearance_mm) {
+    const auto k = std::pair{host.node, mover.node};
+    const double step = o_.sweep_step_mm, near = 0.5 * step;
+    const double grow = clearance_mm + sweep_allowance_mm(o_);
+    const double rm = std::max({1.0, radius_of(mover.outline), radius_of(shape)});
     const double rh = radius_of(host.outline);
     const Box2 hb = bounds(host.outline);
     const double margin = grow + 1.0;
@@ -907,7 +914,7 @@ class Builder {
           }
       if (repeat) continue;
       kept[c].push_back(rel);
-      Region r = transformed(mover.outline, rel);
+      Region r = transformed(shape, rel);
       const Box2 rb = bounds(r);
       if (rb.max.x < window.min.x || rb.min.x > window.max.x || rb.max.y < window.min.y || rb.min.y > window.max.y)
         continue;
@@ -918,7 +925,7 @@ class Builder {
     }
     Region u = union_of(placed);
     // Cleaning (vertices closer than 1 µm merged) may move the boundary in by that much.
-    return sweeps_[k] = cleaned(offset(cleaned(u, 1e-3), grow, kArcTol), 1e-3);
+    return cleaned(offset(cleaned(u, 1e-3), grow, kArcTol), 1e-3);
   }
 
   // The carved region at height z (mid-slab), before axles and holes.
@@ -988,7 +995,12 @@ class Builder {
                b.max.y <= tb.max.y + 1e-6;
       });
       if (small && !alone && !may_split) continue;
-      if (!alone && !drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t))
+      const bool drawn_here =
+          !drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t);
+      if (!alone && drawn_here) continue;
+      // A piece on its own that is all as drawn (a part drawn as one thin bar: nothing near
+      // it carved off) stays too: it is the maker's, not a sliver.
+      if (alone && drawn_here && region_area(difference(intersection(p.outline, offset(t, 0.1, kArcTol)), r)) < 1e-6)
         continue;
       Region cut = difference(r, offset(t, 1e-4, kArcTol));
       const std::size_t left = region_pieces(cut).size();
@@ -1087,6 +1099,129 @@ class Builder {
     return dropped ? union_of(kept) : r;
   }
 
+  // Where a part can be over the whole motion, in world mm: a box round every position of
+  // its frame's origin, grown by its outline's reach. Cached.
+  const Box2& motion_box(const Part& p) {
+    if (auto it = motion_boxes_.find(p.node); it != motion_boxes_.end()) return it->second;
+    Box2 b{{1e300, 1e300}, {-1e300, -1e300}};
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+      const Pose2 q = pose_mm(f, p);
+      b.min = {std::min(b.min.x, q.x_m), std::min(b.min.y, q.y_m)};
+      b.max = {std::max(b.max.x, q.x_m), std::max(b.max.y, q.y_m)};
+    }
+    const double r = radius_of(p.outline) + o_.min_wall_mm;  // with what a thickening may add
+    return motion_boxes_[p.node] = Box2{{b.min.x - r, b.min.y - r}, {b.max.x + r, b.max.y + r}};
+  }
+
+  // What every other part's material at height zm sweeps in p's frame, dilated by the whole
+  // clearance (and the sampling allowance): its outline at its own levels, its axles, fuses
+  // and fins there, and what an earlier thickening added to it. Rigid partners are not in
+  // the way: material that meets them is fused to them.
+  Region others_paths(const Part& p, double zm) {
+    const double reach = o_.clearance_mm + sweep_allowance_mm(o_) + o_.min_wall_mm;
+    const Box2& pb = motion_box(p);
+    std::vector<Region> paths;
+    for (const Part& q : parts_) {
+      if (&q == &p || rigid(q, p)) continue;
+      const Box2& qb = motion_box(q);
+      if (qb.min.x > pb.max.x + reach || pb.min.x > qb.max.x + reach || qb.min.y > pb.max.y + reach ||
+          pb.min.y > qb.max.y + reach)
+        continue;
+      if (zm > z_lo(q) && zm < z_hi(q)) {
+        const Region& s = sweep(p, q);  // with half the clearance for a pair in contact
+        paths.push_back(contacts_.count(key(p.node, q.node)) ? offset(s, 0.5 * o_.clearance_mm, kArcTol) : s);
+      }
+      std::vector<Region> more;
+      for (const Disc& d : discs_[q.node])
+        if (zm > d.z0 && zm < d.z1) more.push_back({circle(d.c, std::max(d.r0, d.r1))});
+      for (const Fuse& f : fuses_[q.node])
+        if (zm > f.z0 && zm < f.z1) more.push_back(f.region);
+      if (auto it = fins_.find(q.node); it != fins_.end() && zm > it->second.z0 && zm < it->second.z1)
+        more.push_back(it->second.region);
+      for (const Fuse& g : grown_[q.node])
+        if (zm > g.z0 && zm < g.z1) more.push_back(g.region);
+      if (!more.empty()) paths.push_back(sweep_of(p, q, union_of(more), o_.clearance_mm));
+    }
+    return union_of(paths);
+  }
+
+  // Features thinner than a wall (has_feature_thinner_than's test at --min-wall-mm, as the
+  // verification applies it: what an opening by a disc of that diameter leaves, pieces of
+  // more than 3 (w/2)², rigid partners' material at that height counted in) are grown into
+  // the free space that the motion leaves around them: outside every other part's path at
+  // this height with the clearance, and outside the part's own holes and heads
+  // (`keep_out`). Each thin piece grows by what its width lacks, or by half a wall (a spike's
+  // tip, which has no width), and is kept only when nothing near it is thin any more;
+  // otherwise it stays as drawn and the checks refuse it with their advice. What grows is
+  // in `out.thickened` and, for the parts that follow, in their way (grown_).
+  Region thickened(Region prism, const Part& p, double z0, double z1, const Region& keep_out, PartSolid& out) {
+    const double w = o_.min_wall_mm, r = 0.5 * w, min_area = 0.75 * w * w, zm = 0.5 * (z0 + z1);
+    std::vector<Region> at;
+    for (const Part& q : parts_)
+      if (&q != &p && rigid(q, p) && zm > z_lo(q) && zm < z_hi(q))
+        at.push_back(transformed(carved(q, zm), compose(inverse(pose_mm(0, p)), pose_mm(0, q))));
+    const Region partners = union_of(at);
+    auto whole_of = [&](const Region& x) { return partners.empty() ? x : union_of({x, partners}); };
+    auto opened = [&](const Region& x) { return offset(offset(x, -r, 0.01 * r), r, 0.01 * r); };
+    auto thin_in = [&](const Region& x) {
+      const Region whole = whole_of(x);
+      std::vector<Region> found;
+      for (Region& t : region_pieces(difference(whole, opened(whole))))
+        if (region_area(t) > min_area && region_area(intersection(t, x)) > 0.5 * region_area(t)) found.push_back(std::move(t));
+      return found;
+    };
+    const std::vector<Region> thin = thin_in(prism);
+    if (thin.empty()) return prism;
+    auto necks = [&](const Region& x) { return std::abs(outer_count(offset(x, -r + 1e-3, kArcTol)) - outer_count(x)); };
+    const double before = thinnest_feature(whole_of(prism), w, min_area);
+    const Region blocked = union_of({others_paths(p, zm), keep_out});
+    Thickening rec{z0, z1, before, 0.0, 0.0};
+    std::vector<Region> added;
+    for (const Region& t : thin) {
+      // Its width: twice the radius of the largest disc inside it (a bar's width).
+      double lo = 0.0, hi = r;
+      for (int k = 0; k < 6; ++k) (offset(t, -0.5 * (lo + hi), 0.01 * r).empty() ? hi : lo) = 0.5 * (lo + hi);
+      // By what its width lacks (each side), or by half a wall (a tip's width is none), or
+      // by a little more (where it meets the rest at a narrow root).
+      std::vector<double> by{r - lo + 0.02};
+      for (const double d : {r + 0.02, r + 0.15})
+        if (d > by.back() + 1e-3) by.push_back(d);
+      for (const double d : by) {
+        const Region add = difference(offset(t, d, kArcTol), union_of({blocked, prism}));
+        if (region_area(add) < 1e-9) break;  // no free space beside it at all
+        // What the growth itself leaves thinner than a wall (cut by a path) is not added.
+        const Region grown = union_of({prism, add});
+        const Region kept = union_of({prism, intersection(opened(whole_of(grown)), add)});
+        const Region near = offset(t, d + w, kArcTol);
+        const std::vector<Region> left = thin_in(kept);
+        if (std::any_of(left.begin(), left.end(), [&](const Region& l) { return region_area(intersection(l, near)) > 1e-9; }))
+          continue;
+        std::vector<Region> held;  // only what joins the part (a path may cut the growth off it)
+        for (Region& piece : region_pieces(difference(kept, prism)))
+          if (region_area(intersection(offset(piece, 1e-3, kArcTol), prism)) > 1e-9) held.push_back(std::move(piece));
+        if (held.empty()) continue;
+        const Region gain = union_of(held);
+        // Nor what would make the part fall apart when eroded by half a wall (the wall check's
+        // test: a neck the growth made).
+        if (necks(union_of({prism, gain})) > necks(prism)) continue;
+        rec.grown_mm = std::max(rec.grown_mm, d);
+        rec.added_mm2 += region_area(gain);
+        added.push_back(gain);
+        prism = union_of({prism, gain});
+        break;
+      }
+    }
+    if (added.empty()) return prism;
+    grown_[p.node].push_back({z0, z1, union_of(added)});
+    if (!out.thickened.empty() && std::fabs(out.thickened.back().z1_mm - z0) < 1e-9 &&
+        std::fabs(out.thickened.back().added_mm2 - rec.added_mm2) < 1e-6) {
+      out.thickened.back().z1_mm = z1;  // the same growth through the next slab
+    } else {
+      out.thickened.push_back(rec);
+    }
+    return prism;
+  }
+
   PartSolid solid(std::size_t index) {
     Part& p = parts_[index];
     const Geom& g = scene_.geoms[p.geom];
@@ -1164,6 +1299,14 @@ class Builder {
       // thinner than a wall around it: cut off, as is every sliver.
       if (own && o_.min_wall_mm > 0.0 && !fused_inside(p)) prism = without_slivers(std::move(prism), p, rests_on_a_level(p, zm));
       if (own && o_.min_wall_mm > 0.0) prism = without_crumbs(std::move(prism), p, z0, z1);
+      if (own && o_.min_wall_mm > 0.0 && !prism.empty() && !fused_inside(p)) {
+        std::vector<Region> keep_out = cut_holes;
+        for (const auto& [b, t] : tapered_holes)
+          for (const Loop& l : {b, t}) keep_out.push_back({Loop(l.rbegin(), l.rend())});
+        for (const auto& [b, t] : tapered_solids)
+          for (const Loop& l : {b, t}) keep_out.push_back(offset({l}, o_.clearance_mm, kArcTol));
+        prism = thickened(std::move(prism), p, z0, z1, union_of(keep_out), out);
+      }
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
       // (holes) or apart from it (solids), which the bulges provide.
@@ -1214,6 +1357,15 @@ class Builder {
       }
       out.slabs.push_back(std::move(slab));
     }
+    if (!out.thickened.empty()) {
+      double from = o_.min_wall_mm, by = 0.0;
+      for (const Thickening& t : out.thickened) from = std::min(from, t.thinnest_mm), by = std::max(by, t.grown_mm);
+      geo_.warnings.push_back(fmt::format("{} had features thinner than --min-wall-mm {:.2f} (the thinnest {:.2f} mm) at "
+                                          "z = {:.2f}..{:.2f} mm: they were thickened by up to {:.2f} mm into the free "
+                                          "space its neighbours' paths leave",
+                                          out.name, o_.min_wall_mm, from, out.thickened.front().z0_mm,
+                                          out.thickened.back().z1_mm, by));
+    }
     return out;
   }
 
@@ -1235,6 +1387,8 @@ class Builder {
   std::vector<Drive> unbuilt_drives_;  // motors on an excluded geom or between two moving parts
   std::map<NodeId, Fuse> fins_;
   std::map<NodeId, Region> drawn_thin_;  // per part: what its own outline has thinner than a wall
+  std::map<NodeId, std::vector<Fuse>> grown_;  // per part: what thickening added, by z-range
+  std::map<NodeId, Box2> motion_boxes_;
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
   std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
   std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)

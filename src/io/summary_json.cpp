@@ -136,6 +136,15 @@ std::string summary_to_json(const BuildReport& report) {
       q["triangles"] = p.mesh.triangles.size();
       q["fins"] = p.has_fins;
       if (p.absorbed_into != 0) q["absorbed_into"] = node_name(p.absorbed_into);
+      if (!p.thickened.empty()) {
+        ordered list = ordered::array();
+        for (const Thickening& t : p.thickened)
+          list.push_back({{"z_mm", ordered::array({t.z0_mm, t.z1_mm})},
+                          {"thinnest_mm", t.thinnest_mm},
+                          {"grown_mm", t.grown_mm},
+                          {"added_mm2", t.added_mm2}});
+        q["thickened"] = std::move(list);
+      }
       q["problems"] = p.problems;
       parts[p.name] = std::move(q);
     }

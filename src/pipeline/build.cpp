@@ -506,9 +506,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   }
   if (wanted(Stage::Geometry)) {
     const auto t0 = Clock::now();
+    // The warnings of the geometry that is kept only (one built for a layout given up below says nothing).
+    Diagnostics geo_said;
     auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
-                              *report.layout, stage.geometry, diagnostics);
-    if (!geo) return stage_error("geometry", geo.error());
+                              *report.layout, stage.geometry, geo_said);
+    if (!geo) {
+      diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
+      return stage_error("geometry", geo.error());
+    }
     if (auto e = over("geometry")) return std::unexpected(*e);
     report.geometry = std::move(*geo);
     // A part split by the path of a part it includes (issue 14, item 3): another layout may
@@ -552,10 +557,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       diagnostics.warn("geometry", fmt::format("{}; laid out again with {} (layered apart instead)",
                                                fmt::join(said, ", "), more.size() == 1 ? "that inclusion forbidden"
                                                                                         : "those inclusions forbidden"));
-      for (Warning& w : scratch.warnings)
-        if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
-                         [&](const Warning& x) { return x.message == w.message; }))
-          diagnostics.warnings.push_back(std::move(w));
+      geo_said = std::move(scratch);
       report.orientation = std::move(again->orientation);
       report.layout = std::move(again->layout);
       report.layout_retries += again->retries;
@@ -563,6 +565,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       report.geometry = std::move(*g);
       if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
     }
+    diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
     if (auto e = over("geometry")) return std::unexpected(*e);
     report.clearance_mm = options.clearance_mm;
     report.min_wall_mm = options.min_wall_mm;

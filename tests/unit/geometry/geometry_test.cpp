@@ -2,9 +2,11 @@
 // the crankshaft of three-leg, fins on the slider; and on a hand-made part.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <set>
 
 #include "../built_support.hpp"
@@ -181,6 +183,93 @@ TEST(Geometry, ACrumbThatCarvingLeavesApartIsCutOff) {
   const Box2 kept = bounds(p.slabs.front().bottom);
   EXPECT_NEAR(kept.min.x, -10.0, 1e-3);  // the bar itself stays
   EXPECT_LT(kept.max.x, 8.0);            // the end past the path is gone
+}
+
+// A bar drawn 0.5 mm wide (thinner than --min-wall-mm 0.8) with a long part sliding 0.75 mm
+// above it, on the same level, and, when `both_sides`, another one 0.75 mm below it: just
+// clear of the bar once dilated by the clearance and the sweep's allowance (0.71 mm).
+struct ThinBar {
+  Scene scene;
+  Trajectory traj;
+  Observations obs;
+  Layout layout;
+  GeometryOptions o;
+  explicit ThinBar(bool both_sides) {
+    Geom bar;  // 20 x 0.5 mm, along x
+    bar.id = 5, bar.kind = ShapeKind::Box, bar.size_m = {0.020, 0.0005}, bar.body = 5;
+    Geom above = bar;  // 30 x 3 mm, its lower edge 0.75 mm above the bar's upper one
+    above.id = 6, above.size_m = {0.030, 0.003}, above.body = 6, above.pos_m = {0.0, 0.00025 + 0.00075 + 0.0015};
+    Geom below = above;
+    below.id = 7, below.body = 7, below.pos_m = {0.0, -above.pos_m.y};
+    scene.geoms = {bar, above};
+    traj.geoms = {5, 6};
+    obs.parts = {5, 6};
+    layout.intervals = {{5, {1, 1}}, {6, {1, 1}}};
+    if (both_sides) {
+      scene.geoms.push_back(below);
+      traj.geoms.push_back(7);
+      obs.parts.push_back(7);
+      layout.intervals[7] = {1, 1};
+    }
+    for (int k = 0; k <= 40; ++k) {  // the sliders go 2 mm along the bar and back
+      const double x = 0.002 * std::sin(2.0 * std::numbers::pi * k / 40.0);
+      traj.frames.push_back(Frame{});
+      traj.frames.back().time_s = 0.01 * k;
+      traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{x, above.pos_m.y, 0}};
+      if (both_sides) traj.frames.back().poses.push_back(Pose2{x, below.pos_m.y, 0});
+    }
+    o.scale_mm_per_m = 1000.0;
+  }
+};
+
+// Item 2 of issue 14: a wall drawn thinner than a wall is grown into the free space the
+// motion leaves beside it (here only below it), and says so; the slider above keeps its
+// clearance in every frame.
+TEST(Geometry, AWallDrawnThinIsThickenedIntoTheFreeSpaceBesideIt) {
+  ThinBar t(false);
+  Diagnostics d;
+  auto g = build_geometry(t.scene, t.traj, t.obs, Orientation{}, t.layout, t.o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  const PartSolid& p = part(*g, 5);
+  EXPECT_TRUE(p.problems.empty()) << (p.problems.empty() ? "" : p.problems[0]);
+  ASSERT_EQ(p.thickened.size(), 1u);
+  EXPECT_NEAR(p.thickened[0].thinnest_mm, 0.5, 0.01);
+  EXPECT_NEAR(p.thickened[0].z0_mm, level_bottom_mm(1, t.o), 1e-9);
+  EXPECT_NEAR(p.thickened[0].z1_mm, level_top_mm(1, t.o), 1e-9);
+  ASSERT_EQ(p.slabs.size(), 1u);
+  const Region& bar = p.slabs[0].bottom;
+  // No feature thinner than a wall is left (the verification's test) ...
+  EXPECT_FALSE(has_feature_thinner_than(bar, t.o.min_wall_mm - 0.01, 0.75 * t.o.min_wall_mm * t.o.min_wall_mm));
+  // ... it grew downwards only, away from the slider ...
+  const Box2 b = bounds(bar);
+  EXPECT_LT(b.max.y, 0.25 + 0.75 - t.o.clearance_mm - sweep_allowance_mm(t.o) + 1e-3);
+  EXPECT_LT(b.min.y, 0.25 - t.o.min_wall_mm);
+  EXPECT_NEAR(p.thickened[0].grown_mm, -0.25 - b.min.y, 0.02);
+  EXPECT_NEAR(p.thickened[0].added_mm2, region_area(bar) - 20.0 * 0.5, 1e-6);
+  // ... and the slider passes it with the clearance in every frame.
+  const PartSolid& slider = part(*g, 6);
+  for (const Frame& f : t.traj.frames) {
+    const Pose2 at{1000.0 * f.poses[1].x_m, 1000.0 * f.poses[1].y_m, 0.0};
+    const Region placed = transformed(slider.slabs[0].bottom, at);
+    EXPECT_LT(region_area(intersection(offset(bar, t.o.clearance_mm - 0.01, 0.01), placed)), 1e-9) << f.time_s;
+  }
+  EXPECT_TRUE(std::any_of(g->warnings.begin(), g->warnings.end(),
+                          [](const std::string& w) { return w.find("P5 had features thinner") != std::string::npos; }));
+}
+
+// With a slider on each side, 0.75 mm off, there is no room: the bar stays as drawn and the
+// wall check refuses it (the refusal's advice says the fix).
+TEST(Geometry, AWallDrawnThinWithNoRoomBesideItStaysAndIsRefused) {
+  ThinBar t(true);
+  Diagnostics d;
+  auto g = build_geometry(t.scene, t.traj, t.obs, Orientation{}, t.layout, t.o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  const PartSolid& p = part(*g, 5);
+  EXPECT_TRUE(p.thickened.empty());
+  ASSERT_EQ(p.problems.size(), 1u);
+  EXPECT_NE(p.problems[0].find("a wall thinner than 0.8 mm"), std::string::npos) << p.problems[0];
+  EXPECT_NEAR(p.min_wall_mm, 0.5, 0.01);
+  EXPECT_NEAR(region_area(p.slabs.at(0).bottom), 20.0 * 0.5, 1e-6);
 }
 
 // A ratchet wheel and its lever on one background axle, also hinged to each other there,

@@ -265,30 +265,63 @@ TEST_F(Cli, StagesArePrintedAsTheyEnd) {
   EXPECT_LT(read, reason) << r.err;
 }
 
-// A bar drawn 0.3 mm thin at print scale is refused, and the refusal says the fix: the size
-// at which it becomes a wall, whether that fits the bed, and how much to widen it instead.
-TEST_F(Cli, AThinBarIsRefusedWithItsFix) {
+// A bar drawn 0.3 mm thin at print scale, alone on its axle: there is room round it, so it
+// is thickened into it (issue 14, item 2), said on stderr and in the summary, and verifies.
+TEST_F(Cli, AThinBarWithRoomIsThickened) {
   const fs::path scene = write("thin.phn",
       "Sim -> { gravitySwitch = false };\n"
       "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [2, 0.004] };\n"
       "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n");
   const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
-  EXPECT_EQ(r.code, 3) << r.err;
-  // The bar is kept as drawn (only slivers the carving leaves are cut off) and refused.
-  // 0.3 mm measured to within the bisection step (1.6 mm / 128) below it: 150 x 0.8 / 0.3 =
-  // 400 mm, or up to 418 mm; widen by 167 % up to 178 %.
+  EXPECT_EQ(r.code, 0) << r.err;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("P1 has a feature 0\\.(2[89]|30) mm thin"))) << r.err;
+  EXPECT_TRUE(std::regex_search(
+      r.err, m, std::regex("P1 had features thinner than --min-wall-mm 0\\.80 \\(the thinnest 0\\.(2[89]|30) mm\\)")))
+      << r.err;
+  const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
+  const auto& grown = summary.at("geometry").at("parts").at("P1").at("thickened");
+  ASSERT_FALSE(grown.empty());
+  for (const auto& g : grown) {
+    // 0.3 mm measured to within the bisection step (1.6 mm / 128) below it; grown by what
+    // it lacks each side (0.25 mm and a margin) or by half a wall and a margin.
+    EXPECT_GE(g.at("thinnest_mm").get<double>(), 0.28);
+    EXPECT_LE(g.at("thinnest_mm").get<double>(), 0.31);
+    EXPECT_GE(g.at("grown_mm").get<double>(), 0.25);
+    EXPECT_LE(g.at("grown_mm").get<double>(), 0.4 + 0.15 + 1e-9);
+    EXPECT_GT(g.at("added_mm2").get<double>(), 0.0);
+  }
+  EXPECT_EQ(summary.at("verification").at("thin_features"), 0);
+  EXPECT_GE(summary.at("verification").at("thinnest_feature_mm").get<double>(), 0.8 - 0.05);
+}
+
+// A bar drawn 0.25 mm thin inside a disc on the same axle (another collision layer): the
+// disc's material is all round it, so there is no room to thicken it, and the refusal says
+// the fix: the size at which it becomes a wall, whether that fits the bed, and how much to
+// widen it instead.
+TEST_F(Cli, AThinBarWithNoRoomIsRefusedWithItsFix) {
+  const fs::path scene = write("thin.phn",
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addBox { geomID := 1; body := 1; pos := [0, 0]; size := [2, 0.004] };\n"
+      "Scene.addCircle { geomID := 2; body := 2; pos := [0, 0]; radius := 1.2; collideSet := 2 };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0] };\n"
+      "Scene.addHinge { geom0 := 2; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0] };\n");
+  const CliRun r = run("build " + q(scene) + " -o " + q(dir_ / "out"));
+  EXPECT_EQ(r.code, 3) << r.err;
+  // 150 mm over the disc's 2.4 m: 0.25 mm, measured to within the bisection step below it:
+  // 150 x 0.8 / 0.25 = 480 mm, or up to 506 mm; widen by 220 % up to 237 %.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("P1 has a feature 0\\.2[345] mm thin"))) << r.err;
   ASSERT_TRUE(std::regex_search(r.err, m, std::regex("at --size-mm ([0-9]+) \\(now 150\\) it becomes 0\\.8 mm"))) << r.err;
-  EXPECT_GE(std::stoi(m[1]), 400);
-  EXPECT_LE(std::stoi(m[1]), 418);
+  EXPECT_GE(std::stoi(m[1]), 480);
+  EXPECT_LE(std::stoi(m[1]), 506);
   ASSERT_TRUE(std::regex_search(
       r.err, m, std::regex("does not fit the 200 x 200 mm bed: widen the parts named above in Algodoo by ([0-9]+) %")))
       << r.err;
-  EXPECT_GE(std::stoi(m[1]), 167);
-  EXPECT_LE(std::stoi(m[1]), 178);
+  EXPECT_GE(std::stoi(m[1]), 220);
+  EXPECT_LE(std::stoi(m[1]), 237);
   const auto summary = nlohmann::json::parse(test::read_text(dir_ / "out" / "summary.json"));
   EXPECT_EQ(summary.at("verification").at("thin_features"), 1);
+  EXPECT_FALSE(summary.at("geometry").at("parts").at("P1").contains("thickened"));
 }
 
 TEST_F(Cli, UsageErrorsExitTwo) {
