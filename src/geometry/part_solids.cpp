@@ -1309,10 +1309,31 @@ class Builder {
       }
       Slab slab{z0, z1, prism, prism};
       // Tapered loops go in as loops of their own: they must lie inside the material
-      // (holes) or apart from it (solids), which the bulges provide.
+      // (holes) or apart from it (solids), which the bulges provide, and apart from each
+      // other (two joints closer than their cones are wide: the loops would cross, and the
+      // mesh would not close).
+      std::vector<Region> tapered_taken;  // the wide end of each tapered loop put in, CCW
+      auto crosses_another = [&](const Loop& wide_ccw) {
+        const Region grown = offset({wide_ccw}, 1e-3, kArcTol);
+        for (const Region& other : tapered_taken)
+          if (region_area(intersection(grown, other)) > 1e-9) {
+            const Box2 a = bounds({wide_ccw}), b = bounds(other);
+            const double apart = std::hypot(0.5 * (a.min.x + a.max.x - b.min.x - b.max.x),
+                                            0.5 * (a.min.y + a.max.y - b.min.y - b.max.y));
+            const std::string msg = fmt::format(
+                "two joints {:.1f} mm apart have conical ends at z = {:.2f} mm that overlap ({:.1f} mm across each): "
+                "move the joints apart in Algodoo",
+                apart, zm, a.max.x - a.min.x);
+            if (std::find(out.problems.begin(), out.problems.end(), msg) == out.problems.end()) out.problems.push_back(msg);
+            return true;
+          }
+        tapered_taken.push_back(grown);
+        return false;
+      };
       for (const auto& [b, t] : tapered_holes) {
         const Loop& wide = region_area({b}) < region_area({t}) ? b : t;  // CW: more negative is wider
         Loop ccw(wide.rbegin(), wide.rend());
+        if (crosses_another(ccw)) continue;
         const Region grown = offset({ccw}, 1e-3, kArcTol);
         if (region_area(difference(grown, prism)) > 1e-9) {
           out.problems.push_back(fmt::format("the conical hole of a joint at z = {:.2f} mm is not inside its material "
@@ -1325,6 +1346,7 @@ class Builder {
       }
       for (const auto& [b, t] : tapered_solids) {
         const Loop& wide = region_area({b}) > region_area({t}) ? b : t;
+        if (crosses_another(wide)) continue;
         const Region grown = offset({wide}, 1e-3, kArcTol);
         if (!prism.empty() && region_area(intersection(grown, prism)) > 1e-9) {
           out.problems.push_back(fmt::format("the conical head of a joint at z = {:.2f} mm meets other material", zm));

@@ -272,6 +272,52 @@ TEST(Geometry, AWallDrawnThinWithNoRoomBesideItStaysAndIsRefused) {
   EXPECT_NEAR(region_area(p.slabs.at(0).bottom), 20.0 * 0.5, 1e-6);
 }
 
+// Issue 14, item 5: two layered hinges on one lower part, 2.6 mm apart, each cut a conical
+// hole for its pin's head: the cones (8 mm across at the bottom) overlap, their loops crossed
+// and the part's mesh did not close (See-Saw_vs._Gears' P53, P58, P59). Now the second cone
+// is not cut, the mesh closes, and the part is refused naming the cause and the fix.
+TEST(Geometry, TwoConicalHolesThatOverlapAreRefusedNotMeshedOpen) {
+  Scene scene;
+  Geom base;  // 40 x 12 mm
+  base.id = 5, base.kind = ShapeKind::Box, base.size_m = {0.040, 0.012}, base.body = 5;
+  Geom left = base, right = base;  // 20 x 6 mm bars, each hinged to the base at its inner end
+  left.id = 6, left.body = 6, left.size_m = {0.020, 0.006}, left.pos_m = {-0.0113, 0.0};
+  right.id = 7, right.body = 7, right.size_m = {0.020, 0.006}, right.pos_m = {0.0113, 0.0};
+  scene.geoms = {base, left, right};
+  scene.hinges.resize(2);
+  scene.hinges[0].geom0 = 6, scene.hinges[0].geom1 = 5, scene.hinges[0].anchor0_m = {0.010, 0};
+  scene.hinges[0].anchor1_m = {-0.0013, 0};
+  scene.hinges[1].geom0 = 7, scene.hinges[1].geom1 = 5, scene.hinges[1].anchor0_m = {-0.010, 0};
+  scene.hinges[1].anchor1_m = {0.0013, 0};
+  Trajectory traj;
+  traj.geoms = {5, 6, 7};
+  for (int k = 0; k < 2; ++k) {
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{left.pos_m.x, 0, 0}, Pose2{right.pos_m.x, 0, 0}};
+  }
+  Observations obs;
+  obs.parts = {5, 6, 7};
+  obs.joints = {{5, 6, 0}, {5, 7, 0}};
+  Orientation orient;
+  orient.nodes = {5, 6, 7};
+  orient.rules = {Rule{RuleKind::LayerHinge, 5, 6, "test", false, 0}, Rule{RuleKind::LayerHinge, 5, 7, "test", false, 0}};
+  Layout layout;
+  layout.intervals = {{5, {1, 1}}, {6, {2, 2}}, {7, {2, 2}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  const PartSolid& p = part(*g, 5);
+  EXPECT_TRUE(p.closed_manifold);
+  ASSERT_FALSE(p.problems.empty());
+  EXPECT_TRUE(std::any_of(p.problems.begin(), p.problems.end(), [](const std::string& w) {
+    return w.find("two joints 2.6 mm apart have conical ends") != std::string::npos &&
+           w.find("move the joints apart in Algodoo") != std::string::npos;
+  })) << p.problems[0];
+}
+
 // A ratchet wheel and its lever on one background axle, also hinged to each other there,
 // on adjacent levels: both turn on the chassis' axle through a hole each. A layered pin of
 // the upper one stood where the chassis' axle is, cut by its hole into a loose disc
