@@ -22,8 +22,9 @@ int kind_number(RuleKind kind) {
     case RuleKind::LayerHinge: return 3;
     case RuleKind::Interact: return 4;
     case RuleKind::SameSide: return 5;
+    case RuleKind::ShareLevel: return 6;
   }
-  return 0;  // rejected by the model's 1..5 domain
+  return 0;  // rejected by the model's 1..6 domain
 }
 
 constexpr std::string_view kModel = R"(% mechfab depth model (paper §4.4), the same as src/layout/z3_solver.cpp.
@@ -32,8 +33,8 @@ int: top;                        % 2 × n
 int: m;                          % rules
 set of int: NODE = 1..n;
 set of int: RULE = 1..m;
-array[RULE] of 1..5: kind;       % 1 include a ⊃ b, 2 layer (overlap), 3 layer (hinge), 4 interact,
-                                 % 5 a and b on one side of pivot p
+array[RULE] of 1..6: kind;       % 1 include a ⊃ b, 2 layer (overlap), 3 layer (hinge), 4 interact,
+                                 % 5 a and b on one side of pivot p, 6 share a level
 array[RULE] of NODE: a;
 array[RULE] of NODE: b;
 array[RULE] of NODE: p;          % the pivot of kind 5 (unused otherwise)
@@ -45,6 +46,7 @@ constraint forall(k in RULE where kind[k] = 2)(l[a[k]] > h[b[k]] + 1 \/ l[b[k]] 
 constraint forall(k in RULE where kind[k] = 3)(l[a[k]] = h[b[k]] + 1 \/ l[b[k]] = h[a[k]] + 1);
 constraint forall(k in RULE where kind[k] = 4)(l[a[k]] = l[b[k]] \/ l[a[k]] = h[b[k]] \/ h[a[k]] = l[b[k]] \/ h[a[k]] = h[b[k]]);
 constraint forall(k in RULE where kind[k] = 5)((h[a[k]] < l[p[k]] /\ h[b[k]] < l[p[k]]) \/ (l[a[k]] > h[p[k]] /\ l[b[k]] > h[p[k]]));
+constraint forall(k in RULE where kind[k] = 6)(l[a[k]] <= h[b[k]] /\ l[b[k]] <= h[a[k]]);
 var 0..n * top: objective = sum(i in NODE)(h[i] - l[i]);
 solve minimize objective;
 output ["objective=\(objective)\n"];

@@ -21,6 +21,11 @@ enum class RuleKind {
   /// above it (l_a > h_p and l_b > h_p). Parts layered with a part on a background hinge
   /// whose paths cross that hinge: the chassis axle then reaches the part from the other side.
   SameSide,
+  /// l_a ≤ h_b and l_b ≤ h_a: a contact whose parts share any level, not only an end one.
+  /// The paper's Interact rule is "more restrictive than it could be" (its §4.4); this one
+  /// replaces it only for contacts in a conflict that no free-choice layering resolves, and
+  /// the verification checks that every contact is kept in 3D.
+  ShareLevel,
 };
 
 /// One interval rule and the observation that produced it (its provenance).
@@ -138,7 +143,10 @@ struct LayoutResult {
   Orientation orientation;
   Layout layout;
   double orient_ms = 0.0;
-  int retries = 0;  ///< free-choice inclusions turned into layering after an infeasible solve
+  int retries = 0;  ///< free-choice inclusions layered, or contacts relaxed, after an infeasible solve
+  /// When the layout is infeasible with the paper's contact rule and the retry with some
+  /// contacts relaxed to ShareLevel ran out of time: which, in words (empty otherwise).
+  std::string unsettled;
 };
 [[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options,
                                                     LayoutMode mode = LayoutMode::Inclusion,

@@ -18,6 +18,7 @@ std::string_view kind_name(RuleKind k) {
     case RuleKind::LayerHinge: return "layer_hinge";
     case RuleKind::Interact: return "interact";
     case RuleKind::SameSide: return "same_side";
+    case RuleKind::ShareLevel: return "share_level";
   }
   return "?";
 }
@@ -28,7 +29,8 @@ Rule rule_of(const nlohmann::json& j) {
   Rule r;
   const std::string kind = j.at("kind");
   bool known = false;
-  for (const RuleKind k : {RuleKind::Include, RuleKind::LayerOverlap, RuleKind::LayerHinge, RuleKind::Interact, RuleKind::SameSide})
+  for (const RuleKind k : {RuleKind::Include, RuleKind::LayerOverlap, RuleKind::LayerHinge, RuleKind::Interact, RuleKind::SameSide,
+                           RuleKind::ShareLevel})
     if (kind_name(k) == kind) r.kind = k, known = true;
   if (!known) throw std::invalid_argument("rule kind " + kind);
   r.a = node_of(j.at("a"));

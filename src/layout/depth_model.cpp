@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <poll.h>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "mechfab/layout.hpp"
 #include "mechfab/stage_io.hpp"
@@ -70,6 +72,7 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
       case RuleKind::LayerOverlap: ok = a.l > b.h + 1 || b.l > a.h + 1; break;
       case RuleKind::LayerHinge: ok = a.l == b.h + 1 || b.l == a.h + 1; break;
       case RuleKind::Interact: ok = a.l == b.l || a.l == b.h || a.h == b.l || a.h == b.h; break;
+      case RuleKind::ShareLevel: ok = a.l <= b.h && b.l <= a.h; break;
       case RuleKind::SameSide: {
         const auto p = layout.intervals.find(r.pivot);
         if (p == layout.intervals.end()) return fmt::format("{} names {}, which has no interval", describe(r), node_name(r.pivot));
@@ -222,13 +225,33 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
     return out;
   }
   std::vector<PresetLayering> preset;
+  std::set<std::pair<NodeId, NodeId>> share;  // contacts relaxed to ShareLevel so far
+  std::optional<LayoutResult> strict;  // the infeasible answer before the first relaxation
+  // A relaxation that runs out of time leaves the answer with the paper's rule, saying so.
+  auto unsettled = [&](const Error& e) -> Result<LayoutResult> {
+    if (!strict || e.code != ErrorCode::TimeLimit) return std::unexpected(e);
+    std::vector<std::string> pairs;
+    for (const auto& [a, b] : share)
+      if (pairs.size() < 6) pairs.push_back(fmt::format("{}–{}", node_name(a), node_name(b)));
+    if (share.size() > pairs.size()) pairs.push_back(fmt::format("{} more", share.size() - pairs.size()));
+    strict->unsettled = fmt::format("whether the contacts {} may meet at any common level (not only at an end level "
+                                    "of both) was not settled within --solver-time-s",
+                                    fmt::join(pairs, ", "));
+    return std::move(*strict);
+  };
   const auto start = Clock::now();
   for (;;) {
     const auto t0 = Clock::now();
     out.orientation = orient_graph(observations, preset, forced, options.deadline);
+    for (Rule& r : out.orientation.rules)
+      if (r.kind == RuleKind::Interact && share.contains({r.a, r.b})) {
+        r.kind = RuleKind::ShareLevel;
+        r.reason += "; at any common level: meeting at an end level of both could not hold";
+      }
     if (out.orientation.interrupted)
-      return make_error(ErrorCode::TimeLimit, fmt::format("stopped while orienting the graph, after {} restarts",
-                                                          out.orientation.restarts));
+      return unsettled(Error{ErrorCode::TimeLimit,
+                             fmt::format("stopped while orienting the graph, after {} restarts", out.orientation.restarts),
+                             {}});
     if (!out.orientation.broken_forced.empty()) {
       // The user's rule cannot be kept: say so instead of silently layering it.
       out.layout = Layout{};
@@ -242,13 +265,24 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
                                                 options.time_limit_s -
                                                     std::chrono::duration<double>(Clock::now() - start).count()));
     auto layout = solve_depths_within(out.orientation, left);
-    if (!layout) return std::unexpected(layout.error());
+    if (!layout) return unsettled(layout.error());
     out.layout = std::move(*layout);
     if (out.layout.status != LayoutStatus::Infeasible) return out;
     // Beyond the paper: a free-choice inclusion in the conflict can be layered instead.
     const auto free = std::find_if(out.layout.conflict.begin(), out.layout.conflict.end(),
                                    [](const Rule& r) { return r.kind == RuleKind::Include && r.free_choice; });
-    if (free == out.layout.conflict.end()) return out;
+    if (free == out.layout.conflict.end()) {
+      // Then the paper's own relaxation (its §4.4: parts interact wherever they share a
+      // level, the ends rule is only a simplification): the contacts in the conflict may
+      // meet at any common level. The verification checks each contact in 3D.
+      if (!strict) strict = out;
+      bool relaxed = false;
+      for (const Rule& r : out.layout.conflict)
+        if (r.kind == RuleKind::Interact) relaxed |= share.insert({r.a, r.b}).second;
+      if (!relaxed) return out;
+      ++out.retries;
+      continue;
+    }
     preset.push_back({free->a, free->b,
                       fmt::format("layered because the depth problem was infeasible with the free choice '{}'",
                                   describe(*free))});

@@ -23,6 +23,7 @@ std::string describe(const Rule& r) {
     case RuleKind::LayerOverlap: return fmt::format("{} layered with {} (overlap)", node_name(r.a), node_name(r.b));
     case RuleKind::LayerHinge: return fmt::format("{} layered with {} (hinge, adjacent)", node_name(r.a), node_name(r.b));
     case RuleKind::Interact: return fmt::format("{} interacts with {}", node_name(r.a), node_name(r.b));
+    case RuleKind::ShareLevel: return fmt::format("{} shares a level with {}", node_name(r.a), node_name(r.b));
     case RuleKind::SameSide:
       return fmt::format("{} and {} on one side of {}", node_name(r.a), node_name(r.b), node_name(r.pivot));
   }

@@ -490,12 +490,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     report.layout = std::move(result->layout);
     report.orient_ms = result->orient_ms;
     report.layout_retries = result->retries;
+    const std::string unsettled = std::move(result->unsettled);
     report.hinges = hinge_support(*report.observations, *report.orientation);
     report.thickness_mm = options.thickness_mm;
     report.spacing_mm = options.spacing_mm;
     if (report.layout->status == LayoutStatus::Infeasible) {
       std::string why = "no layout exists: these rules cannot hold together:";
       for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
+      if (!unsettled.empty()) why += fmt::format("\n  and {}", unsettled);
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
     } else {

@@ -69,8 +69,10 @@ TEST(Layout, FourBarsIsInfeasibleAndExplained) {
   const LayoutResult r = layout_of("four-bars.phn");
   ASSERT_EQ(r.layout.status, LayoutStatus::Infeasible);
   ASSERT_FALSE(r.layout.conflict.empty());
+  // The gear mesh is part of the conflict, even relaxed to any common level (the paper's
+  // own relaxation of its ends rule, tried when nothing else resolves a conflict).
   EXPECT_TRUE(std::any_of(r.layout.conflict.begin(), r.layout.conflict.end(), [](const Rule& x) {
-    return x.kind == RuleKind::Interact && x.a == 7 && x.b == 8;
+    return x.kind == RuleKind::ShareLevel && x.a == 7 && x.b == 8;
   })) << "the gear mesh is part of the conflict";
   // Minimal: dropping any one rule of the conflict makes the rest solvable.
   for (std::size_t k = 0; k < r.layout.conflict.size(); ++k) {
@@ -170,6 +172,38 @@ TEST(Layout, APartSlidingOnRailsAndPassingOverTheBackgroundIsIncluded) {
   ASSERT_TRUE(t.has_value()) << t.error().message;
   EXPECT_EQ(count(t->orientation, RuleKind::Interact), 1);
   EXPECT_FALSE(includes(t->orientation, kChassisNode, 6));
+}
+
+// Issue 14, item 4: the paper's contact rule (meet at an end level of both, its §4.4) is
+// stricter than the 3D result needs. Part 5 pushes parts 6 and 7, which erase each other
+// (so they are layered apart, both inside the chassis), and the chassis: no interval of 5
+// has an end at both 6's and 7's levels and at the chassis'. Relaxed to sharing any level,
+// the contacts in the conflict hold (Ellipse_mechanism_almost_working's P15566 was such a
+// part); the others keep the ends rule.
+TEST(Layout, AContactThatCannotMeetAtAnEndLevelSharesAnyLevel) {
+  Observations obs;
+  obs.parts = {5, 6, 7};
+  obs.overlaps = {{kChassisNode, 6, 0}, {kChassisNode, 7, 0}, {6, 7, 0}};
+  obs.erasures = {{6, 7}, {7, 6}};
+  obs.contacts = {{kChassisNode, 5, 3}, {5, 6, 4}, {5, 7, 5}};
+  auto r = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  ASSERT_NE(r->layout.status, LayoutStatus::Infeasible);
+  EXPECT_FALSE(check_layout(r->orientation, r->layout).has_value());
+  EXPECT_GE(r->retries, 1);
+  EXPECT_GE(count(r->orientation, RuleKind::ShareLevel), 1);
+  const auto& iv = r->layout.intervals;
+  const Interval c = iv.at(kChassisNode), a = iv.at(5), b6 = iv.at(6), b7 = iv.at(7);
+  EXPECT_TRUE(c.l < b6.l && b6.h < c.h && c.l < b7.l && b7.h < c.h);
+  EXPECT_TRUE(b6.l > b7.h + 1 || b7.l > b6.h + 1) << "6 and 7 layered apart";
+  for (const Interval& o : {c, b6, b7}) EXPECT_TRUE(a.l <= o.h && o.l <= a.h) << "5 shares a level with each";
+  // Without the chassis contact the ends rule holds: nothing is relaxed.
+  obs.contacts.erase(obs.contacts.begin());
+  auto strict = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(strict.has_value()) << strict.error().message;
+  EXPECT_NE(strict->layout.status, LayoutStatus::Infeasible);
+  EXPECT_EQ(count(strict->orientation, RuleKind::ShareLevel), 0);
+  EXPECT_EQ(count(strict->orientation, RuleKind::Interact), 2);
 }
 
 TEST(Layout, SmallModelsHaveTheirKnownOptimum) {

@@ -428,7 +428,8 @@ TEST_F(Cli, FourBarsIsRefusedWithItsConflict) {
   const CliRun r = run("build " + scene + " -o " + q(dir_ / "fb"));
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("no layout exists"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("P7 interacts with P8"), std::string::npos) << r.err;
+  // The gears' mesh, even relaxed to any common level (the paper's contact rule is tried first).
+  EXPECT_NE(r.err.find("P7 shares a level with P8"), std::string::npos) << r.err;
   const auto summary = nlohmann::json::parse(test::read_text(dir_ / "fb" / "summary.json"));
   EXPECT_EQ(summary.at("layout").at("status"), "infeasible");
   EXPECT_GE(summary.at("layout").at("conflict").size(), 2u);
