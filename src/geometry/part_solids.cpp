@@ -1172,6 +1172,7 @@ class Builder {
     };
     const std::vector<Region> thin = thin_in(prism);
     if (thin.empty()) return prism;
+    const Region original = prism;
     auto necks = [&](const Region& x) { return std::abs(outer_count(offset(x, -r + 1e-3, kArcTol)) - outer_count(x)); };
     const double before = thinnest_feature(whole_of(prism), w, min_area);
     const Region blocked = union_of({others_paths(p, zm), keep_out});
@@ -1203,15 +1204,21 @@ class Builder {
         const Region gain = union_of(held);
         // Nor what would make the part fall apart when eroded by half a wall (the wall check's
         // test: a neck the growth made).
-        if (necks(union_of({prism, gain})) > necks(prism)) continue;
+        // As the mesher needs it: no loop touching itself or another, no zero-area loop
+        // (a union can leave both; shapes.phz's P156627 then meshed open).
+        Region result = cleaned(union_of({prism, gain}), 1e-4, true);
+        if (necks(result) > necks(prism)) continue;
         rec.grown_mm = std::max(rec.grown_mm, d);
         rec.added_mm2 += region_area(gain);
         added.push_back(gain);
-        prism = union_of({prism, gain});
+        prism = std::move(result);
         break;
       }
     }
     if (added.empty()) return prism;
+    // A wall the erosion test still splits (a neck no growth could widen): the part is
+    // refused as drawn, and the refusal's advice measures the drawing, not a half-fixed one.
+    if (necks(prism) > 0) return original;
     grown_[p.node].push_back({z0, z1, union_of(added)});
     if (!out.thickened.empty() && std::fabs(out.thickened.back().z1_mm - z0) < 1e-9 &&
         std::fabs(out.thickened.back().added_mm2 - rec.added_mm2) < 1e-6) {
@@ -1361,7 +1368,17 @@ class Builder {
         const int before = outer_count(prism), after = outer_count(eroded);
         if (after != before) {
           // How thin (for the refusal's advice): the thinnest feature, when it is the wall.
-          const double t = thinnest_feature(prism, o_.min_wall_mm, 0.75 * o_.min_wall_mm * o_.min_wall_mm);
+          double t = thinnest_feature(prism, o_.min_wall_mm, 0.75 * o_.min_wall_mm * o_.min_wall_mm);
+          if (!(t < o_.min_wall_mm - 0.01)) {
+            // Too small a piece for the feature test (a bar a few hundredths of a millimetre
+            // across, a short neck): the widest erosion that still keeps the pieces as they are.
+            double lo = 0.0, hi = o_.min_wall_mm;
+            for (int it = 0; it < 7; ++it) {
+              const double mid = 0.5 * (lo + hi);
+              (outer_count(offset(prism, -0.5 * mid, kArcTol)) == before ? lo : hi) = mid;
+            }
+            t = lo;
+          }
           if (t < o_.min_wall_mm - 0.01) out.min_wall_mm = out.min_wall_mm > 0.0 ? std::min(out.min_wall_mm, t) : t;
           const std::string msg = fmt::format("a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm", o_.min_wall_mm,
                                               z0, z1);

@@ -247,6 +247,9 @@ TEST_P(Real, Save) {
   const ordered_json got{{"exit", r.code}, {"outcome", outcome_class(r)}};
   EXPECT_TRUE(r.code != -1 && r.code != 124) << "killed by timeout(1): the build ignored --time-limit-s";
   EXPECT_NE(r.code, 4) << "internal error: " << r.err;
+  // Issue 14, item 5: a mesh that does not close is a defect, never an outcome (shapes.phz's
+  // thickened parts once meshed open while the save was refused for thin walls anyway).
+  EXPECT_EQ(r.err.find("not a closed 2-manifold"), std::string::npos) << r.err;
   if (updating()) {
     store(real_golden(), "saves", GetParam(), got);
     GTEST_SKIP() << "golden entry rewritten";
