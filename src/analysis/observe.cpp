@@ -12,6 +12,7 @@
 #include <optional>
 #include <numbers>
 #include <numeric>
+#include <ranges>
 #include <set>
 #include <string_view>
 
@@ -22,6 +23,15 @@
 
 namespace mechfab {
 namespace {
+
+// The first frame after f by which `motion(k)` (how far things may have moved from frame f
+// to frame k, non-decreasing in k) reaches `budget`; n when none does before the end.
+template <class Motion>
+std::size_t first_reaching(std::size_t f, std::size_t n, double budget, Motion&& motion) {
+  const auto frames = std::views::iota(f + 1, std::max(f + 1, n));
+  const auto it = std::ranges::partition_point(frames, [&](std::size_t k) { return motion(k) < budget; });
+  return it == frames.end() ? n : *it;
+}
 
 
 struct Item {
@@ -292,13 +302,7 @@ class Analysis {
     std::size_t next(std::size_t f, const Analysis& o, const Item& A, const Item& B) const {
       const std::size_t n = o.traj_.frames.size();
       if (budget <= 0.0) return f + 1;
-      std::size_t lo = f + 1, hi = n;
-      while (lo < hi) {
-        const std::size_t mid = lo + (hi - lo) / 2;
-        if (o.moved(A, f, mid) + o.moved(B, f, mid) >= budget) hi = mid;
-        else lo = mid + 1;
-      }
-      return lo;
+      return first_reaching(f, n, budget, [&](std::size_t k) { return o.moved(A, f, k) + o.moved(B, f, k); });
     }
   };
   // How close two outlines must come for their printed parts to pass nearer than the
@@ -586,13 +590,8 @@ class Analysis {
           const Pose2 m = pose(f, mover.geom);
           const double gap = len(at[f].x - m.x_m, at[f].y - m.y_m) - (mover.radius_m + r);
           if (gap > 0.0) {  // no trigonometry when far
-            std::size_t lo = f + 1, hi = traj_.frames.size();
-            while (lo < hi) {
-              const std::size_t mid = lo + (hi - lo) / 2;
-              if (travel[mid] - travel[f] + moved(mover, f, mid) >= gap) hi = mid;
-              else lo = mid + 1;
-            }
-            f = lo;
+            f = first_reaching(f, traj_.frames.size(), gap,
+                               [&](std::size_t k) { return travel[k] - travel[f] + moved(mover, f, k); });
             continue;
           }
           const Vec2 c = apply(inverse(m), at[f]);

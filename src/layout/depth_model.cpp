@@ -249,9 +249,14 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
         r.reason += "; at any common level: meeting at an end level of both could not hold";
       }
     if (out.orientation.interrupted)
-      return unsettled(Error{ErrorCode::TimeLimit,
-                             fmt::format("stopped while orienting the graph, after {} restarts", out.orientation.restarts),
-                             {}});
+      return unsettled(Error{
+          ErrorCode::TimeLimit,
+          out.retries == 0
+              ? fmt::format("stopped while orienting the graph, after {} restarts", out.orientation.restarts)
+              : fmt::format("stopped while orienting the graph again (after {} infeasible depth problems, each "
+                            "retried with a choice layered or a contact relaxed), {} restarts into that round",
+                            out.retries, out.orientation.restarts),
+          {}});
     if (!out.orientation.broken_forced.empty()) {
       // The user's rule cannot be kept: say so instead of silently layering it.
       out.layout = Layout{};
