@@ -204,7 +204,7 @@ class Bench:
     def predict(done, family, n, stages):
         """Seconds for one run of `stages` at size n, from this family's largest smaller size
         (time ∝ N², or the growth seen between its two largest sizes when steeper)."""
-        rows = sorted((r["n"], r) for r in done if r["family"] == family and all(s in r["stages"] for s in stages))
+        rows = sorted((r["n"], r) for r in done if r["family"] == family and all(s in r.get("stages", {}) for s in stages))
         rows = [(m, r) for m, r in rows if m < n]
         if not rows:
             return 0.0
