@@ -57,6 +57,12 @@ int outer_count(const Region& r) {
   return n;
 }
 
+// The wall check's test: how many pieces appear or vanish when the region is eroded by
+// half of `width` (0: no wall or neck thinner than it).
+int erosion_splits(const Region& r, double width) {
+  return std::abs(outer_count(offset(r, -0.5 * width + 1e-3, kArcTol)) - outer_count(r));
+}
+
 struct Part {
   NodeId node = 0;
   std::size_t geom = 0;  // index in scene.geoms
@@ -837,6 +843,11 @@ class Builder {
     return {};
   }
 
+  // What carving leaves of rigid partner q at height zm, where it sits at rest, in host's frame.
+  Region partner_section(const Part& host, const Part& q, double zm) {
+    return transformed(carved(q, zm), compose(inverse(pose_mm(0, host)), pose_mm(0, q)));
+  }
+
   // The mover's outline where it sits at rest, in the host's frame (rigid partners).
   Region relative_outline(const Part& host, const Part& mover) const {
     return transformed(mover.outline, compose(inverse(pose_mm(0, host)), pose_mm(0, mover)));
@@ -1082,7 +1093,7 @@ class Builder {
         return true;
       for (const Part& q : parts_) {
         if (&q == &p || !rigid(q, p) || !(zm > z_lo(q) && zm < z_hi(q))) continue;
-        const Region there = transformed(carved(q, zm), compose(inverse(pose_mm(0, p)), pose_mm(0, q)));
+        const Region there = partner_section(p, q, zm);
         if (touches(piece, there)) return true;
       }
       return false;
@@ -1159,7 +1170,7 @@ class Builder {
     std::vector<Region> at;
     for (const Part& q : parts_)
       if (&q != &p && rigid(q, p) && zm > z_lo(q) && zm < z_hi(q))
-        at.push_back(transformed(carved(q, zm), compose(inverse(pose_mm(0, p)), pose_mm(0, q))));
+        at.push_back(partner_section(p, q, zm));
     const Region partners = union_of(at);
     auto whole_of = [&](const Region& x) { return partners.empty() ? x : union_of({x, partners}); };
     auto opened = [&](const Region& x) { return offset(offset(x, -r, 0.01 * r), r, 0.01 * r); };
@@ -1173,7 +1184,6 @@ class Builder {
     const std::vector<Region> thin = thin_in(prism);
     if (thin.empty()) return prism;
     const Region original = prism;
-    auto necks = [&](const Region& x) { return std::abs(outer_count(offset(x, -r + 1e-3, kArcTol)) - outer_count(x)); };
     const double before = thinnest_feature(whole_of(prism), w, min_area);
     const Region blocked = union_of({others_paths(p, zm), keep_out});
     Thickening rec{z0, z1, before, 0.0, 0.0};
@@ -1202,12 +1212,11 @@ class Builder {
           if (region_area(intersection(offset(piece, 1e-3, kArcTol), prism)) > 1e-9) held.push_back(std::move(piece));
         if (held.empty()) continue;
         const Region gain = union_of(held);
-        // Nor what would make the part fall apart when eroded by half a wall (the wall check's
-        // test: a neck the growth made).
-        // As the mesher needs it: no loop touching itself or another, no zero-area loop
-        // (a union can leave both; shapes.phz's P156627 then meshed open).
+        // The result as the mesher needs it: no loop touching itself or another, no zero-area
+        // loop (a union can leave both; shapes.phz's P156627 then meshed open). Not kept when
+        // it splits where the part did not when eroded by half a wall (a neck the growth made).
         Region result = cleaned(union_of({prism, gain}), 1e-4, true);
-        if (necks(result) > necks(prism)) continue;
+        if (erosion_splits(result, w) > erosion_splits(prism, w)) continue;
         rec.grown_mm = std::max(rec.grown_mm, d);
         rec.added_mm2 += region_area(gain);
         added.push_back(gain);
@@ -1218,7 +1227,7 @@ class Builder {
     if (added.empty()) return prism;
     // A wall the erosion test still splits (a neck no growth could widen): the part is
     // refused as drawn, and the refusal's advice measures the drawing, not a half-fixed one.
-    if (necks(prism) > 0) return original;
+    if (erosion_splits(prism, w) > 0) return original;
     grown_[p.node].push_back({z0, z1, union_of(added)});
     if (!out.thickened.empty() && std::fabs(out.thickened.back().z1_mm - z0) < 1e-9 &&
         std::fabs(out.thickened.back().added_mm2 - rec.added_mm2) < 1e-6) {
@@ -1364,9 +1373,8 @@ class Builder {
       }
       if (slab.bottom.empty()) continue;
       if (own && o_.min_wall_mm > 0.0 && !prism.empty() && !fused_inside(p)) {
-        const Region eroded = offset(prism, -0.5 * o_.min_wall_mm + 1e-3, kArcTol);
-        const int before = outer_count(prism), after = outer_count(eroded);
-        if (after != before) {
+        if (erosion_splits(prism, o_.min_wall_mm) > 0) {
+          const int before = outer_count(prism);
           // How thin (for the refusal's advice): the thinnest feature, when it is the wall.
           double t = thinnest_feature(prism, o_.min_wall_mm, 0.75 * o_.min_wall_mm * o_.min_wall_mm);
           if (!(t < o_.min_wall_mm - 0.01)) {
