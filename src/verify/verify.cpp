@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <thread>
@@ -417,6 +418,10 @@ class Verifier {
   // cap + kFar) by its own distance at f minus its own largest displacement (a rigid motion
   // moves a segment's points no more than its ends), the far ones by the moved one's
   // farthest point's displacement.
+  // Frames are visited in time order, so a collision is reported at its first frame. A pair
+  // pinned at a hinge is placed by its angle alone; if time order has not ended after
+  // kTimeOrderBudget measurements (a fast spin: no frame is near the one before it), the
+  // frames left are visited by angle instead, where neighbours are near and the rule skips.
   PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
     constexpr double kFar = 2.0;
     const double kExact = o_.exact_to_mm;
@@ -443,11 +448,26 @@ class Verifier {
     const auto pinned = pin(fixed, moving);
     auto rel_at = [&](std::size_t f) { return relative_at(fixed, moving, pinned, f); };
     double best = report_cap;
-    std::size_t f = 0;
+    constexpr int kTimeOrderBudget = 512;
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    bool by_angle = false;
     std::vector<EdgeGrid::NearEdge> near;
     Region placed = rb;
     const Box2& box = grid.box();
-    while (f < n) {
+    for (std::size_t i = 0; i < n;) {
+      if (pinned && !by_angle && out.frames_checked >= kTimeOrderBudget) {
+        by_angle = true;
+        std::vector<std::pair<double, std::size_t>> keyed;
+        keyed.reserve(n - i);
+        for (std::size_t k = i; k < n; ++k) {
+          const double turn = std::fmod(rel_at(order[k]).angle, 2.0 * std::numbers::pi);
+          keyed.emplace_back(turn < 0.0 ? turn + 2.0 * std::numbers::pi : turn, order[k]);
+        }
+        std::sort(keyed.begin(), keyed.end());
+        for (std::size_t k = i; k < n; ++k) order[k] = keyed[k - i].second;
+      }
+      const std::size_t f = order[i];
       const Rigid rel = rel_at(f);
       const double cx = std::clamp(rel.x, box.min.x, box.max.x), cy = std::clamp(rel.y, box.min.y, box.max.y);
       const double off = std::hypot(rel.x - cx, rel.y - cy);
@@ -469,9 +489,9 @@ class Verifier {
       }
       if (best <= 0.0) break;
       const double floor_ = best - kExact;  // only frames proven not to come closer are skipped
-      std::size_t g = f + 1;
-      for (; g < n; ++g) {
-        const Rigid rg = rel_at(g);
+      std::size_t j = i + 1;
+      for (; j < n; ++j) {
+        const Rigid rg = rel_at(order[j]);
         const double all = std::hypot(rg.x - rel.x, rg.y - rel.y) +
                            std::fabs(std::remainder(rg.angle - rel.angle, 2.0 * std::numbers::pi)) * rb_max;
         if (!measured) {
@@ -495,7 +515,7 @@ class Verifier {
         }
         if (closer) break;
       }
-      f = g;
+      i = j;
     }
     out.min_mm = std::max(0.0, best);
     out.collision = best <= 0.0;
