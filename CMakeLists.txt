@@ -58,6 +58,7 @@ add_library(mechfab_core STATIC
   src/io/trajectory_json.cpp
   src/io/observations_io.cpp
   src/io/layout_io.cpp
+  src/io/geometry_io.cpp
   src/io/atomic_file.cpp
   src/io/stl_io.cpp src/io/threemf_adapter.cpp
   src/pipeline/build.cpp

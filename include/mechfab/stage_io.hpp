@@ -4,6 +4,8 @@
 #include <string_view>
 #include <utility>
 
+#include "mechfab/chassis.hpp"
+#include "mechfab/geometry.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/scene.hpp"
@@ -35,6 +37,17 @@ namespace mechfab {
 /// The layout dump holds the orientation's rules and restarts (not its free-choice marks)
 /// and the layout; the orientation's nodes are the intervals' nodes.
 [[nodiscard]] Result<std::pair<Orientation, Layout>> layout_from_json(std::string_view text);
+
+/// `geometry.json` (mechfab.geometry/1): each part's solid (its slabs, levels, pose at rest,
+/// volume, fins, thickenings, problems), the joints and drives built, the warnings. Loops are
+/// flat coordinate arrays (mm); meshes are not dumped (each is mesh_stack() of its slabs).
+[[nodiscard]] std::string geometry_to_json(const Geometry& geometry);
+/// `chassis.json` (mechfab.chassis/1): the optimisation grid and densities, the outline,
+/// base and posts, the axles and motor mounts, and the wall slabs (the mesh as above).
+[[nodiscard]] std::string chassis_to_json(const Chassis& chassis);
+/// Their readers, as above: the meshes are made again from the slabs.
+[[nodiscard]] Result<Geometry> geometry_from_json(std::string_view text);
+[[nodiscard]] Result<Chassis> chassis_from_json(std::string_view text);
 
 /// `depth.svg`: each part's interval as a bar over the levels.
 [[nodiscard]] std::string depth_to_svg(const Orientation& orientation, const Layout& layout, const Scene& scene);

@@ -688,6 +688,12 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       stage_ended({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
     }
   }
+  // The solids as the stages left them (the dumps read back by geometry_from_json and
+  // chassis_from_json), printable or not: no mesh in them.
+  if (report.geometry)
+    if (auto r = out.add("geometry.json", geometry_to_json(*report.geometry)); !r) return std::unexpected(r.error());
+  if (report.chassis)
+    if (auto r = out.add("chassis.json", chassis_to_json(*report.chassis)); !r) return std::unexpected(r.error());
   // The meshes, once every solid is known and printable: never a partial mechanism.
   if (solids_ok) {
     std::vector<MeshObject> objects;

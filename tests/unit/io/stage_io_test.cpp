@@ -1,4 +1,4 @@
-// Every stage dump reads back (issue 13): X_from_json(X_to_json(x)) dumps to the same text,
+// Every stage dump reads back (issue 13, item 6): X_from_json(X_to_json(x)) dumps to the same text,
 // on the examples' real stage outputs; and `build`'s own files, read back and dumped again,
 // are byte-identical to what it wrote.
 #include <sys/wait.h>
@@ -48,12 +48,147 @@ INSTANTIATE_TEST_SUITE_P(Examples, StageDumps,
                                            "scissor.phn", "frogger.phn"),
                          [](const auto& p) { return test::example_test_name(p.param); });
 
+// The solids: geometry.json and chassis.json read back to the same text, and the meshes made
+// again from the slabs are the stages' own, vertex for vertex.
+class SolidDumps : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SolidDumps, ReadBackWithTheirMeshes) {
+  const auto& b = test::built_example(GetParam(), test::Through::Chassis);
+  const std::string g = geometry_to_json(b.geometry);
+  auto g2 = geometry_from_json(g);
+  ASSERT_TRUE(g2) << to_string(g2.error());
+  EXPECT_EQ(geometry_to_json(*g2), g);
+  ASSERT_EQ(g2->parts.size(), b.geometry.parts.size());
+  for (std::size_t k = 0; k < b.geometry.parts.size(); ++k) {
+    const PartSolid &a = b.geometry.parts[k], &r = g2->parts[k];
+    EXPECT_EQ(r.node, a.node);
+    EXPECT_EQ(r.slabs.size(), a.slabs.size()) << a.name;
+    EXPECT_EQ(r.mesh.vertices, a.mesh.vertices) << a.name;
+    EXPECT_EQ(r.mesh.triangles, a.mesh.triangles) << a.name;
+    EXPECT_EQ(r.volume_mm3, a.volume_mm3) << a.name;
+  }
+  EXPECT_EQ(g2->joints.size(), b.geometry.joints.size());
+  const std::string c = chassis_to_json(b.chassis);
+  auto c2 = chassis_from_json(c);
+  ASSERT_TRUE(c2) << to_string(c2.error());
+  EXPECT_EQ(chassis_to_json(*c2), c);
+  EXPECT_EQ(c2->present, b.chassis.present);
+  EXPECT_EQ(c2->density, b.chassis.density);
+  EXPECT_EQ(c2->axles.size(), b.chassis.axles.size());
+  EXPECT_EQ(c2->mesh.vertices, b.chassis.mesh.vertices);
+  EXPECT_EQ(c2->mesh.triangles, b.chassis.mesh.triangles);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, SolidDumps, ::testing::Values("detach.phn", "wheel.phn"),
+                         [](const auto& p) { return test::example_test_name(p.param); });
+
+// What the examples may not hold: a fin, a split, a thickening, a drive, a motor mount,
+// a tapered slab and an absent chassis's reason.
+TEST(SolidDumps, EveryFieldReadsBack) {
+  const Region square{{{0, 0}, {10, 0}, {10, 10}, {0, 10}}};
+  const Region smaller{{{1, 1}, {9, 1}, {9, 9}, {1, 9}}};
+  PartSolid p;
+  p.node = 7;
+  p.name = "P7";
+  p.color = {0.25, 0.5, 0.75, 1.0};
+  p.rest_mm = {12.5, -3.25, 0.125};
+  p.lo = 1;
+  p.hi = 2;
+  p.slabs = {{2.4, 4.4, square, square}, {4.4, 5.4, square, smaller}};
+  p.mesh = mesh_stack(p.slabs).value();
+  p.volume_mm3 = mesh_volume(p.mesh);
+  p.closed_manifold = true;
+  p.components = 1;
+  p.min_wall_mm = 0.79;
+  p.has_fins = true;
+  p.fin = smaller;
+  p.fin_z0_mm = 3.0;
+  p.fin_z1_mm = 3.8;
+  p.absorbed_into = 9;
+  p.split_by = {{11, 2.4, 4.4, 3, 17, true}};
+  p.thickened = {{2.4, 4.4, 0.5, 0.3, 1.75}};
+  p.problems = {"a wall thinner than 0.8 mm at z = 2.40..4.40 mm"};
+  Geometry g;
+  g.parts = {p, PartSolid{}};
+  g.parts[1].node = 8;
+  g.parts[1].name = "P8";
+  g.joints = {{JointKind::LayeredHinge, 7, 8, {1.5, 2.5}, 0.0, 2.4, true}, {JointKind::Background, kChassisNode, 7, {3, 4}, 0, 9, false}};
+  Drive d;
+  d.part = 7;
+  d.kind = DriveKind::Socket;
+  d.world_mm = {5, 6};
+  d.built = true;
+  d.reason = "";
+  d.shaft_z0_mm = 0.5;
+  d.top_wall_z1_mm = 9.6;
+  d.bearing_z1_mm = 13.6;
+  d.head_z0_mm = 14.0;
+  d.head_z1_mm = 25.5;
+  d.head_radius_mm = 4.0;
+  d.pin_mm = {1, 2};
+  d.pin_radius_mm = 1.0;
+  d.socket_depth_mm = 8.0;
+  g.drives = {d};
+  g.warnings = {"a warning"};
+  g.sweeps_ms = 1.5;
+  const std::string gj = geometry_to_json(g);
+  const auto g2 = geometry_from_json(gj).value();
+  EXPECT_EQ(geometry_to_json(g2), gj);
+  const PartSolid& r = g2.parts.front();
+  EXPECT_EQ(r.slabs[1].top, smaller);
+  EXPECT_EQ(r.slabs[0].top, square);
+  EXPECT_EQ(r.mesh.triangles, p.mesh.triangles);
+  EXPECT_EQ(r.fin, smaller);
+  EXPECT_EQ(r.absorbed_into, 9);
+  EXPECT_EQ(r.split_by.front().last_frame, 17);
+  EXPECT_EQ(r.thickened.front().added_mm2, 1.75);
+  EXPECT_EQ(g2.parts[1].absorbed_into, 0);
+  EXPECT_FALSE(g2.parts[1].has_fins);
+  EXPECT_TRUE(g2.parts[1].mesh.triangles.empty());
+  EXPECT_EQ(g2.joints[1].owner, kChassisNode);
+  EXPECT_EQ(g2.drives.front().kind, DriveKind::Socket);
+  EXPECT_EQ(g2.drives.front().head_z1_mm, 25.5);
+
+  Chassis c;
+  c.present = false;
+  c.absent_reason = "no part turns on the background";
+  const std::string cj = chassis_to_json(c);
+  EXPECT_EQ(chassis_to_json(chassis_from_json(cj).value()), cj);
+  c.present = true;
+  c.nx = 2;
+  c.ny = 1;
+  c.density = {0.25, 1.0};
+  c.passive = {0, 1};
+  c.mounts = {{7, {5, 6}, 9.6, 12.1, 17.6, square}};
+  c.axles = {{7, {3, 4}, {1.5, -2.0}, {{0.0, 2.4}, {4.8, 9.6}}, {8}, true}};
+  c.slabs = {{0.0, 2.0, square, square}};
+  c.mesh = mesh_stack(c.slabs).value();
+  const std::string cj2 = chassis_to_json(c);
+  const auto c2 = chassis_from_json(cj2).value();
+  EXPECT_EQ(chassis_to_json(c2), cj2);
+  EXPECT_EQ(c2.mounts.front().shelf_z_mm, 12.1);
+  EXPECT_EQ(c2.axles.front().crossed_by, std::vector<NodeId>{8});
+  EXPECT_EQ(c2.mesh.triangles, c.mesh.triangles);
+  // Not such a dump: BadInput, with the key.
+  EXPECT_EQ(chassis_from_json(R"({"schema": "mechfab.chassis/1", "present": true})").error().code, ErrorCode::BadInput);
+  c.density = {0.5};  // not nx * ny values
+  EXPECT_EQ(chassis_from_json(chassis_to_json(c)).error().code, ErrorCode::BadInput);
+}
+
 TEST(StageDumps, NotADumpIsBadInput) {
   for (const char* text : {"", "{", "{\"schema\": \"mechfab.trajectory/1\"}", "[1, 2]"}) {
     EXPECT_EQ(trajectory_from_json(text).error().code, ErrorCode::BadInput) << text;
     EXPECT_EQ(observations_from_json(text).error().code, ErrorCode::BadInput) << text;
     EXPECT_EQ(layout_from_json(text).error().code, ErrorCode::BadInput) << text;
+    EXPECT_EQ(geometry_from_json(text).error().code, ErrorCode::BadInput) << text;
+    EXPECT_EQ(chassis_from_json(text).error().code, ErrorCode::BadInput) << text;
   }
+  const std::string odd_loop = R"({"schema": "mechfab.geometry/1", "sweeps_ms": 0, "solids_ms": 0, "meshes_ms": 0,
+    "warnings": [], "joints": [], "drives": [], "parts": [{"node": "P1", "name": "P1", "color": [1, 1, 1, 1],
+    "rest_mm": [0, 0, 0], "levels": [0, 0], "volume_mm3": 0, "closed_manifold": true, "components": 1,
+    "min_wall_mm": 0, "fin": null, "absorbed_into": null, "split_by": [], "thickened": [], "problems": [],
+    "slabs": [{"z_mm": [0, 2], "bottom": [[0, 0, 1, 0, 1]]}]}]})";
+  EXPECT_EQ(geometry_from_json(odd_loop).error().code, ErrorCode::BadInput);
   const std::string bad_name = R"({"schema": "mechfab.observations/1", "parts": ["Q5"]})";
   EXPECT_EQ(observations_from_json(bad_name).error().code, ErrorCode::BadInput);
 }
@@ -73,6 +208,25 @@ TEST(StageDumps, TheBuildsFilesRegenerate) {
   EXPECT_EQ(observations_to_json(observations_from_json(o).value(), s.scene), o);
   const auto lay = layout_from_json(l).value();
   EXPECT_EQ(layout_to_json(lay.first, lay.second), l);
+  fs::remove_all(out);
+}
+
+// The same for the solids of a whole build.
+TEST(StageDumps, TheBuildsSolidsRegenerate) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-solids-{}", ::getpid());
+  fs::remove_all(out);
+  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' >/dev/null 2>&1", MECHFAB_CLI,
+                                      (test::source_dir() / "examples" / "detach.phn").string(), out.string());
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const std::string g = test::read_text(out / "geometry.json"), c = test::read_text(out / "chassis.json");
+  const auto geo = geometry_from_json(g);
+  ASSERT_TRUE(geo) << to_string(geo.error());
+  EXPECT_EQ(geometry_to_json(*geo), g);
+  EXPECT_FALSE(geo->parts.empty());
+  const auto ch = chassis_from_json(c);
+  ASSERT_TRUE(ch) << to_string(ch.error());
+  EXPECT_EQ(chassis_to_json(*ch), c);
   fs::remove_all(out);
 }
 

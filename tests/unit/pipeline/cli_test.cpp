@@ -123,7 +123,7 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
   for (const char* key : {"orient", "solve"}) EXPECT_TRUE(summary.at("timings_ms").contains(key)) << key;
   EXPECT_EQ(summary.at("status"), "done");
   for (const char* f : {"trajectory.json", "observations.json", "graph.svg", "layout.json", "depth.svg", "scene.json",
-                        "mechanism.3mf", "mechanism.stl"})
+                        "geometry.json", "chassis.json", "mechanism.3mf", "mechanism.stl"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   for (const auto& f : summary.at("outputs")) EXPECT_TRUE(fs::exists(out / f.get<std::string>())) << f;
   for (const auto& e : fs::directory_iterator(out))
