@@ -133,5 +133,18 @@ struct EdgeCrossing {
 [[nodiscard]] bool inside_region(Vec2 q, const Region& region);
 /// Distance from q to the region: 0 inside (non-zero rule), else to its nearest edge.
 [[nodiscard]] double distance_to_region(Vec2 q, const Region& region);
+/// Whether two regions may share a point: false only when they are proven apart (no edge of
+/// one touches an edge of the other, and no loop of one lies inside the other). Edges that
+/// touch or are collinear count as meeting. No allocation: a test before `intersection`.
+[[nodiscard]] bool regions_meet(const Region& a, const Region& b);
+/// The distance between two regions: 0 where `regions_meet`, else the least distance from a
+/// vertex of one to an edge of the other (where disjoint polygons come closest).
+[[nodiscard]] double region_gap(const Region& a, const Region& b);
+/// Whether the loop is convex and counter-clockwise (collinear vertices allowed).
+[[nodiscard]] bool is_convex(const Loop& loop);
+/// The area of the intersection of a simple loop (either orientation, convex or not) and a
+/// convex CCW loop (`is_convex`), by clipping the first by each edge of the second in
+/// doubles: the cheap path where `intersection` would be a Clipper call per frame.
+[[nodiscard]] double clipped_area(const Loop& subject, const Loop& convex);
 
 }  // namespace mechfab

@@ -42,6 +42,8 @@ struct Item {
   double area_m2 = 0.0;
   double bulge_m = 0.0;    // how far the printed part may reach past the outline: the hinge bulges' radius, if any
   double footprint_radius_m = 0.0;  // farthest point of the outline and the hinge bulges from the origin
+  bool convex = false;     // one convex loop: overlaps measured without Clipper
+  std::vector<Loop> pieces;  // else, for one loop: convex pieces whose areas add up to it (the same, piece by piece)
 };
 
 // sqrt of squares: std::hypot's overflow care costs several times more and is not needed
@@ -114,6 +116,19 @@ class Analysis {
       for (const Loop& l : it.local)
         for (const Vec2& p : l) it.radius_m = std::max(it.radius_m, len(p.x, p.y));
       it.area_m2 = region_area(it.local);
+      it.convex = it.local.size() == 1 && is_convex(it.local.front());
+      if (!it.convex && it.local.size() == 1) {
+        // A hand-drawn box has near-collinear wiggles: not convex, but its pieces are. Kept
+        // only if they are convex and tile it (their areas add up to its own).
+        it.pieces = convex_decomposition(it.local, 8);
+        double sum = 0.0;
+        bool ok = !it.pieces.empty();
+        for (const Loop& l : it.pieces) {
+          ok = ok && is_convex(l);
+          sum += region_area({l});
+        }
+        if (!ok || std::fabs(sum - it.area_m2) > 1e-9 * std::max(it.area_m2, 1e-12)) it.pieces.clear();
+      }
       it.footprint_radius_m = it.radius_m;
       if (it.node != kChassisNode)
         for (const Hinge& h : scene_.hinges)
@@ -249,6 +264,29 @@ class Analysis {
     return footprints_[it.geom] = parts.size() == 1 ? it.local : union_of(parts);
   }
 
+  // The area the outlines `ra` and `rb` (items a and b placed at frame f) have in common:
+  // clipped against a convex one (or its convex pieces) in doubles where one is a single
+  // loop, else by Clipper.
+  double overlap_area(const Item& a, const Region& ra, std::size_t f, const Item& b, const Region& rb) const {
+    auto by_pieces = [&](const Region& subject, const Item& cut, const Region& placed) {
+      if (cut.convex) return clipped_area(subject.front(), placed.front());
+      const Pose2 q = pose(f, cut.geom);
+      const Box2 bs = bounds(subject);
+      double sum = 0.0;
+      for (const Loop& l : cut.pieces) {
+        const Region piece = transformed({l}, q);
+        const Box2 bp = bounds(piece);
+        if (bp.max.x < bs.min.x || bs.max.x < bp.min.x || bp.max.y < bs.min.y || bs.max.y < bp.min.y) continue;
+        sum += clipped_area(subject.front(), piece.front());
+      }
+      return sum;
+    };
+    const bool a_cuts = a.convex || !a.pieces.empty(), b_cuts = b.convex || !b.pieces.empty();
+    if (b_cuts && ra.size() == 1) return by_pieces(ra, b, rb);
+    if (a_cuts && rb.size() == 1) return by_pieces(rb, a, ra);
+    return region_area(intersection(ra, rb));
+  }
+
   // Whether the two outlines pass closer than the clearance at frame f (without
   // overlapping): A grown by the clearance meets B.
   bool passes_near(std::size_t f, const Item& A, const Item& B) {
@@ -260,7 +298,7 @@ class Analysis {
     const Region rb = transformed(footprint(B), pose(f, B.geom));
     const Box2 ba = bounds(ra), bb = bounds(rb);
     if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) return false;
-    return region_area(intersection(ra, rb)) > 1e-4 * area_tol();
+    return regions_meet(ra, rb) && region_area(intersection(ra, rb)) > 1e-4 * area_tol();
   }
 
   // Conservative advancement over the frames of one pair: after a look at frame f finds
@@ -324,15 +362,9 @@ class Analysis {
     if (turn > std::numbers::pi) turn = std::fabs(std::remainder(turn, 2.0 * std::numbers::pi));
     return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.footprint_radius_m;
   }
-  // The distance between two outlines that do not overlap: between disjoint polygons it is
-  // reached at a vertex of one of them (0 when a vertex lies inside the other).
-  static double outline_gap(const Region& a, const Region& b) {
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}})
-      for (const Loop& l : *from)
-        for (const Vec2& v : l) d = std::min(d, distance_to_region(v, *to));
-    return d;
-  }
+  // The distance between two outlines: 0 where they may meet (crossing edges included), else
+  // reached at a vertex of one of them (region_gap).
+  static double outline_gap(const Region& a, const Region& b) { return region_gap(a, b); }
 
   // The gap between the two footprints at frame f, for a pair that passes_near() found
   // apart there: what is left before a near pass, once the clearance is taken off. Pairs
@@ -409,7 +441,8 @@ class Analysis {
           const Box2 ba = bounds(ra), bb = bounds(rb);
           const bool boxes_meet =
               !(ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y);
-          const double area = boxes_meet ? region_area(intersection(ra, rb)) : 0.0;
+          // (Clipper only where the outlines may meet: most near frames they are proven apart.)
+          const double area = boxes_meet && regions_meet(ra, rb) ? overlap_area(A, ra, f, B, rb) : 0.0;
           if (area > area_tol()) {
             found[key] = static_cast<int>(f);
             break;

@@ -72,6 +72,70 @@ bool inside_region(Vec2 q, const Region& region) {
   return winding != 0;
 }
 
+bool regions_meet(const Region& a, const Region& b) {
+  const Box2 ba = bounds(a), bb = bounds(b);
+  if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) return false;
+  auto side = [](Vec2 p, Vec2 q, Vec2 r) { return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x); };
+  for (const Loop& la : a)
+    for (std::size_t i = 0, n = la.size(); i < n; ++i) {
+      const Vec2 p = la[i], q = la[(i + 1) % n];
+      const double x0 = std::min(p.x, q.x), x1 = std::max(p.x, q.x), y0 = std::min(p.y, q.y), y1 = std::max(p.y, q.y);
+      if (x1 < bb.min.x || x0 > bb.max.x || y1 < bb.min.y || y0 > bb.max.y) continue;
+      for (const Loop& lb : b)
+        for (std::size_t j = 0, m = lb.size(); j < m; ++j) {
+          const Vec2 r = lb[j], s = lb[(j + 1) % m];
+          if (std::max(r.x, s.x) < x0 || std::min(r.x, s.x) > x1 || std::max(r.y, s.y) < y0 || std::min(r.y, s.y) > y1)
+            continue;
+          // Apart only when one segment lies strictly on one side of the other's line.
+          const double d1 = side(p, q, r), d2 = side(p, q, s), d3 = side(r, s, p), d4 = side(r, s, q);
+          if (!(d1 * d2 > 0.0 || d3 * d4 > 0.0)) return true;
+        }
+    }
+  // No boundaries meet: each loop of one lies wholly inside or outside the other.
+  for (const auto& [x, y] : {std::pair{&a, &b}, std::pair{&b, &a}})
+    for (const Loop& l : *x)
+      if (!l.empty() && inside_region(l.front(), *y)) return true;
+  return false;
+}
+
+bool is_convex(const Loop& l) {
+  const std::size_t n = l.size();
+  if (n < 3) return false;
+  double twice_area = 0.0;
+  for (std::size_t k = 0; k < n; ++k) twice_area += l[k].x * l[(k + 1) % n].y - l[(k + 1) % n].x * l[k].y;
+  if (!(twice_area > 0.0)) return false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 a = l[k], b = l[(k + 1) % n], c = l[(k + 2) % n];
+    const double ux = b.x - a.x, uy = b.y - a.y, vx = c.x - b.x, vy = c.y - b.y;
+    if (ux * vy - uy * vx < -1e-12 * std::sqrt((ux * ux + uy * uy) * (vx * vx + vy * vy))) return false;
+  }
+  return true;
+}
+
+// Sutherland-Hodgman: a concave subject leaves edges of zero area, never a wrong area.
+double clipped_area(const Loop& subject, const Loop& b) {
+  std::vector<Vec2> poly(subject.begin(), subject.end()), next;
+  for (std::size_t j = 0, m = b.size(); j < m && !poly.empty(); ++j) {
+    const Vec2 r = b[j], s = b[(j + 1) % m];
+    auto side = [&](Vec2 p) { return (s.x - r.x) * (p.y - r.y) - (s.y - r.y) * (p.x - r.x); };  // > 0: inside
+    next.clear();
+    for (std::size_t i = 0, n = poly.size(); i < n; ++i) {
+      const Vec2 p = poly[i], q = poly[(i + 1) % n];
+      const double dp = side(p), dq = side(q);
+      if (dp >= 0.0) next.push_back(p);
+      if ((dp >= 0.0) != (dq >= 0.0)) {
+        const double t = dp / (dp - dq);
+        next.push_back({p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)});
+      }
+    }
+    poly.swap(next);
+  }
+  double twice = 0.0;
+  for (std::size_t k = 0, n = poly.size(); k < n; ++k)
+    twice += poly[k].x * poly[(k + 1) % n].y - poly[(k + 1) % n].x * poly[k].y;
+  return std::fabs(0.5 * twice);
+}
+
 }  // namespace mechfab
 
 namespace mechfab {
@@ -219,6 +283,31 @@ double distance_to_region(Vec2 q, const Region& region) {
   double best = std::numeric_limits<double>::infinity();
   for (const Loop& l : region)
     for (std::size_t k = 0, n = l.size(); k < n; ++k) best = std::min(best, segment_distance2(q, l[k], l[(k + 1) % n]));
+  return std::sqrt(best);
+}
+
+double region_gap(const Region& a, const Region& b) {
+  if (regions_meet(a, b)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();  // squared
+  // A vertex, or an edge, whose box is farther than the best so far is passed over.
+  auto box_distance2 = [](Vec2 v, double x0, double y0, double x1, double y1) {
+    const double dx = std::max({0.0, x0 - v.x, v.x - x1}), dy = std::max({0.0, y0 - v.y, v.y - y1});
+    return dx * dx + dy * dy;
+  };
+  for (const auto& [from, to] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    const Box2 box = bounds(*to);
+    for (const Loop& l : *from)
+      for (const Vec2& v : l) {
+        if (box_distance2(v, box.min.x, box.min.y, box.max.x, box.max.y) >= best) continue;
+        for (const Loop& m : *to)
+          for (std::size_t k = 0, n = m.size(); k < n; ++k) {
+            const Vec2 p = m[k], q = m[(k + 1) % n];
+            if (box_distance2(v, std::min(p.x, q.x), std::min(p.y, q.y), std::max(p.x, q.x), std::max(p.y, q.y)) >= best)
+              continue;
+            best = std::min(best, segment_distance2(v, p, q));
+          }
+      }
+  }
   return std::sqrt(best);
 }
 

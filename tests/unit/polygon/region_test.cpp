@@ -1,4 +1,5 @@
-// Region measures: the thinnest feature of a section (walls, teeth, spikes).
+// Region measures: the thinnest feature of a section (walls, teeth, spikes); the cheap
+// tests the analysis makes before Clipper (regions_meet, region_gap, clipped_area).
 #include <cmath>
 #include <numbers>
 
@@ -97,6 +98,61 @@ TEST(ClippedToBox, ARingsHoleSurvivesAUnionOfClippedPlacements) {
   const double want = region_area(intersection(union_of(whole), boxed));
   EXPECT_NEAR(region_area(union_of(clipped)), want, 1e-6 * want);
   EXPECT_LT(want, 0.9 * region_area(boxed)) << "the test needs the hole inside the box";
+}
+
+// The analysis' cheap paths agree with Clipper: where they say apart, nothing is common;
+// where they measure, they measure what `intersection` does.
+TEST(CheapTests, RegionsMeetOnlyWhenTheyMayShareAPoint) {
+  const Region a = rect(0, 0, 4, 4);
+  EXPECT_TRUE(regions_meet(a, rect(3, 3, 6, 6)));    // corners overlap
+  EXPECT_TRUE(regions_meet(a, rect(4, 0, 6, 4)));    // edge to edge: touching counts
+  EXPECT_TRUE(regions_meet(a, rect(1, 1, 2, 2)));    // wholly inside, no edge crosses
+  EXPECT_TRUE(regions_meet(rect(1, 1, 2, 2), a));
+  EXPECT_TRUE(regions_meet(rect(-1, 1, 5, 2), a));   // a bar across: edges cross, no vertex inside
+  EXPECT_FALSE(regions_meet(a, rect(5, 0, 6, 4)));
+  EXPECT_FALSE(regions_meet(a, Region{{{5, 5}, {8, 5}, {5, 8}}}));  // boxes meet, the triangle does not
+  // A square in the hole of a frame is apart from it.
+  Region frame = rect(0, 0, 10, 10);
+  frame.push_back({{3, 3}, {3, 7}, {7, 7}, {7, 3}});  // CW hole
+  EXPECT_FALSE(regions_meet(frame, rect(4, 4, 6, 6)));
+  EXPECT_TRUE(regions_meet(frame, rect(2, 4, 6, 6)));
+}
+
+TEST(CheapTests, RegionGapIsTheDistanceOrZero) {
+  const Region a = rect(0, 0, 4, 4);
+  EXPECT_DOUBLE_EQ(region_gap(a, rect(5, 0, 6, 4)), 1.0);
+  EXPECT_NEAR(region_gap(a, rect(7, 8, 9, 9)), 5.0, 1e-12);     // corner to corner: 3-4-5
+  EXPECT_DOUBLE_EQ(region_gap(a, rect(-1, 1, 5, 2)), 0.0);       // crossing, no vertex inside
+  EXPECT_DOUBLE_EQ(region_gap(a, rect(1, 1, 2, 2)), 0.0);
+  EXPECT_NEAR(region_gap(Region{{{0, 0}, {4, 0}, {2, 1}}}, Region{{{2, 3}, {3, 5}, {1, 5}}}), 2.0, 1e-12);  // vertex to vertex
+}
+
+TEST(CheapTests, ClippedAreaIsTheIntersectionsArea) {
+  const Loop disc = circle({1.0, 0.5}, 1.3);
+  EXPECT_TRUE(is_convex(disc));
+  EXPECT_FALSE(is_convex(Loop(disc.rbegin(), disc.rend())));  // clockwise
+  // An L (not convex) against the disc, either orientation: Clipper's area.
+  const Loop ell{{0, 0}, {3, 0}, {3, 1}, {1, 1}, {1, 3}, {0, 3}};
+  EXPECT_FALSE(is_convex(ell));
+  const double want = region_area(intersection({ell}, {disc}));
+  EXPECT_GT(want, 0.5);
+  EXPECT_NEAR(clipped_area(ell, disc), want, 1e-6 * want);
+  EXPECT_NEAR(clipped_area(Loop(ell.rbegin(), ell.rend()), disc), want, 1e-6 * want);
+  EXPECT_DOUBLE_EQ(clipped_area(ell, circle({10, 10}, 1)), 0.0);
+  // A hand-drawn box: collinear wiggles of 1e-9, convex pieces that tile it.
+  Loop wiggly;
+  for (int k = 0; k <= 10; ++k) wiggly.push_back({0.4 * k, (k % 2) * 1e-9});
+  wiggly.push_back({4, 2});
+  wiggly.push_back({0, 2});
+  EXPECT_FALSE(is_convex(wiggly));
+  double tiled = 0.0, clipped = 0.0;
+  for (const Loop& piece : convex_decomposition({wiggly}, 8)) {
+    EXPECT_TRUE(is_convex(piece));
+    tiled += region_area({piece});
+    clipped += clipped_area(ell, piece);
+  }
+  EXPECT_NEAR(tiled, region_area({wiggly}), 1e-9);
+  EXPECT_NEAR(clipped, region_area(intersection({ell}, {wiggly})), 1e-6);
 }
 
 }  // namespace
