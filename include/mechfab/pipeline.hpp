@@ -67,7 +67,7 @@ struct SceneSummary {
 
 [[nodiscard]] SceneSummary summarize_scene(const Scene& scene, double size_mm);
 
-enum class StageStatus { Done, NotImplemented, Failed };
+enum class StageStatus { Done, Failed };
 [[nodiscard]] std::string_view to_string(StageStatus status);
 
 struct StageReport {

@@ -276,7 +276,7 @@ std::string summary_to_json(const BuildReport& report) {
   doc["outputs"] = report.outputs;
   ordered timings;
   for (const StageReport& s : report.stages)
-    if (s.status != StageStatus::NotImplemented) timings[std::string(to_string(s.stage))] = s.time_ms;
+    timings[std::string(to_string(s.stage))] = s.time_ms;
   if (report.layout) {
     timings["orient"] = report.orient_ms;
     timings["solve"] = report.layout->solve_ms;

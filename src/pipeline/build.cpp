@@ -59,7 +59,6 @@ std::optional<Stage> stage_from_string(std::string_view name) {
 std::string_view to_string(StageStatus status) {
   switch (status) {
     case StageStatus::Done: return "done";
-    case StageStatus::NotImplemented: return "not_implemented";
     case StageStatus::Failed: return "failed";
   }
   return "?";

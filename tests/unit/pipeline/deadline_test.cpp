@@ -1,7 +1,8 @@
 // The long stages stop at their deadline (`--time-limit-s`), checked cooperatively inside
 // them: each returns TimeLimit soon after the deadline, naming the work it was at, instead
-// of at the end of the stage. Deterministic: frogger's analysis, geometry and chassis each
-// take far longer than the deadline given here.
+// of at the end of the stage. Independent of the machine's speed: the deadline given has
+// already passed when the stage starts, so it must stop at its first check, however fast
+// the machine would run the whole stage.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -28,13 +29,20 @@ double slack_s() {
 #endif
 }
 
-constexpr double kDeadlineS = 0.05;
+constexpr double kDeadlineS = 0.0;  // how late the stage may start after its deadline
+
+// A deadline that passed a second ago (Deadline::after(0) means no limit).
+Deadline passed() {
+  Deadline d;
+  d.at = Deadline::Clock::now() - std::chrono::seconds(1);
+  return d;
+}
 
 TEST(Deadline, AnalysisStopsSoonAfterIt) {
   const auto& s = test::example("frogger.phn");
   AnalyzeOptions o = test::analyze_options(s.summary);
   Diagnostics d;
-  o.deadline = Deadline::after(kDeadlineS);
+  o.deadline = passed();
   const auto t0 = Clock::now();
   const auto r = observe(s.scene, s.trajectory, o, d);
   const double took = since(t0);
@@ -48,7 +56,7 @@ TEST(Deadline, GeometryStopsSoonAfterItAndSaysWhere) {
   const test::Built& b = test::built_example("frogger.phn", test::Through::Layout);
   GeometryOptions o = b.options.geometry;
   Diagnostics d;
-  o.deadline = Deadline::after(kDeadlineS);
+  o.deadline = passed();
   const auto t0 = Clock::now();
   const auto r = build_geometry(s.scene, s.trajectory, s.observations, b.layout.orientation, b.layout.layout, o, d);
   const double took = since(t0);
@@ -63,7 +71,7 @@ TEST(Deadline, ChassisStopsSoonAfterIt) {
   const test::Built& b = test::built_example("frogger.phn", test::Through::Geometry);
   ChassisOptions o = b.options;
   Diagnostics d;
-  o.deadline = Deadline::after(kDeadlineS);
+  o.deadline = passed();
   const auto t0 = Clock::now();
   const auto r = build_chassis(s.scene, s.trajectory, s.observations, b.layout.layout, b.geometry, o, d);
   const double took = since(t0);
