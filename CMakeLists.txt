@@ -35,22 +35,44 @@ if(MECHFAB_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# Each third-party library's adapter is an object library of its own, and only it is
+# compiled with that library's headers and flags (docs/ARCHITECTURE.md, "Boundaries"); the
+# core links the adapters' objects and, link-only, the libraries they need.
+set(MECHFAB_ADAPTERS "")
+function(mechfab_adapter name source)
+  add_library(${name} OBJECT ${source})
+  target_include_directories(${name} PRIVATE include)
+  target_link_libraries(${name} PRIVATE fmt::fmt ${ARGN})
+  mechfab_warnings(${name})
+  add_dependencies(${name} mechfab_include_boundaries)
+  set(MECHFAB_ADAPTERS ${MECHFAB_ADAPTERS} ${name} PARENT_SCOPE)
+  foreach(dep IN LISTS ARGN)
+    list(APPEND MECHFAB_ADAPTER_LIBS "$<LINK_ONLY:${dep}>")
+  endforeach()
+  set(MECHFAB_ADAPTER_LIBS ${MECHFAB_ADAPTER_LIBS} PARENT_SCOPE)
+endfunction()
+set(MECHFAB_ADAPTER_LIBS "")
+mechfab_adapter(mechfab_clipper src/polygon/clipper_adapter.cpp PkgConfig::POLYCLIPPING)
+mechfab_adapter(mechfab_box2d src/sim/box2d_adapter.cpp box2d::box2d)
+mechfab_adapter(mechfab_z3 src/layout/z3_solver.cpp PkgConfig::Z3)
+mechfab_adapter(mechfab_cbc src/layout/cbc_solver.cpp PkgConfig::CBC)
+mechfab_adapter(mechfab_libzip src/scene/phz_archive.cpp PkgConfig::LIBZIP)
+mechfab_adapter(mechfab_lib3mf src/io/threemf_adapter.cpp PkgConfig::LIB3MF)
+mechfab_adapter(mechfab_cgal src/geometry/cgal_adapter.cpp CGAL::CGAL)
+mechfab_adapter(mechfab_eigen_cholmod src/chassis/cholmod_adapter.cpp mechfab_cholmod)
+mechfab_adapter(mechfab_zlib src/io/png_io.cpp ZLIB::ZLIB)
+
 add_library(mechfab_core STATIC
-  src/polygon/clipper_adapter.cpp
   src/polygon/outline_checks.cpp
   src/polygon/convex_decomposition.cpp
   src/polygon/region.cpp
-  src/sim/box2d_adapter.cpp
   src/analysis/observe.cpp
   src/layout/orient_graph.cpp
   src/layout/depth_model.cpp
-  src/layout/z3_solver.cpp
-  src/layout/cbc_solver.cpp
   src/scene/thyme_parser.cpp
   src/scene/algodoo_scene.cpp
   src/scene/scene.cpp
   src/scene/validate_scene.cpp
-  src/scene/phz_archive.cpp
   src/scene/read_scene.cpp
   src/scene/write_thyme.cpp
   src/io/scene_json.cpp
@@ -60,21 +82,34 @@ add_library(mechfab_core STATIC
   src/io/layout_io.cpp
   src/io/geometry_io.cpp
   src/io/atomic_file.cpp
-  src/io/stl_io.cpp src/io/threemf_adapter.cpp
+  src/io/stl_io.cpp
   src/pipeline/build.cpp
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
-  src/geometry/cgal_adapter.cpp
   src/chassis/topopt.cpp
-  src/chassis/cholmod_adapter.cpp
   src/report/report_html.cpp ${MECHFAB_REPORT_JS_CPP}
   src/chassis/chassis.cpp
   src/io/chassis_io.cpp
-  src/io/png_io.cpp
   src/verify/verify.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)
-target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::POLYCLIPPING PkgConfig::Z3 PkgConfig::CBC PkgConfig::LIB3MF box2d::box2d CGAL::CGAL mechfab_cholmod ZLIB::ZLIB)
+# The boundaries (docs/ARCHITECTURE.md, "Boundaries"): every build first checks that each
+# third-party header is included by its adapter only; a breach stops the build.
+file(GLOB_RECURSE MECHFAB_BOUNDED_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp ${PROJECT_SOURCE_DIR}/include/*.hpp
+  ${PROJECT_SOURCE_DIR}/app/*.cpp)
+add_custom_command(OUTPUT include_boundaries.stamp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake
+  COMMAND ${CMAKE_COMMAND} -E touch include_boundaries.stamp
+  DEPENDS ${MECHFAB_BOUNDED_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake
+  COMMENT "Checking that each third-party header is included by its adapter only"
+  VERBATIM)
+add_custom_target(mechfab_include_boundaries DEPENDS include_boundaries.stamp)
+add_dependencies(mechfab_core mechfab_include_boundaries)
+foreach(adapter IN LISTS MECHFAB_ADAPTERS)
+  target_sources(mechfab_core PRIVATE $<TARGET_OBJECTS:${adapter}>)
+endforeach()
+target_link_libraries(mechfab_core PUBLIC fmt::fmt PRIVATE nlohmann_json::nlohmann_json ${MECHFAB_ADAPTER_LIBS})
 mechfab_warnings(mechfab_core)
 
 if(MECHFAB_FUZZ)

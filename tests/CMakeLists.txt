@@ -25,6 +25,13 @@ target_compile_definitions(mechfab_tests PRIVATE
 add_dependencies(mechfab_tests mechfab)
 gtest_discover_tests(mechfab_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
+# The include check the build runs (cmake/check_includes.cmake) fails on a tree with breaches.
+add_test(NAME IncludeBoundaries.ABreachIsNamedAndStopsTheBuild
+  COMMAND ${CMAKE_COMMAND} -DSCRIPT=${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake
+          -DFIXTURE=${PROJECT_SOURCE_DIR}/tests/fixtures/include_boundaries
+          -P ${PROJECT_SOURCE_DIR}/tests/include_boundaries_test.cmake)
+set_tests_properties(IncludeBoundaries.ABreachIsNamedAndStopsTheBuild PROPERTIES LABELS "unit")
+
 # Simulation and observation tests on whole scenes: slower, labelled "scene".
 add_executable(mechfab_scene_tests
   unit/sim/simulate_test.cpp
