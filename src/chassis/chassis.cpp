@@ -678,6 +678,10 @@ class Builder {
             if (zm > a0 && zm < a1) with.push_back({circle(a.world_mm, r)});
         if (with.size() > 1) region = union_of(with);
       }
+      // Differences of many sweeps leave micro-spikes (frogger at --size-mm 100: 2e-5 mm wide,
+      // 1e-3 mm long), which the mesher's snapping folds into edges used twice: the mesh would
+      // not close. Cleaned off at 0.1 µm, far below what prints.
+      region = cleaned(region, 1e-4, true);
       if (region.empty()) continue;
       if (!c.slabs.empty() && c.slabs.back().z1_mm == z0 && c.slabs.back().bottom == region) {
         c.slabs.back().z1_mm = z1;

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "mechfab/geometry.hpp"
 
@@ -110,6 +114,38 @@ TEST(StackMesher, ManifoldCheckRejectsAnOpenMesh) {
   Mesh open = *m;
   open.triangles.pop_back();
   EXPECT_FALSE(is_closed_manifold(open));
+}
+
+// A micro-spike (a difference of many sweeps left it in frogger's chassis at --size-mm 100)
+// folds into edges used twice when the mesher snaps: the stack does not close as drawn. The
+// chassis stage cleans each section at 1e-4 mm first (chassis.cpp), and then it closes.
+TEST(StackMesher, AMicroSpikeIsCleanedBeforeMeshing) {
+  std::ifstream in(std::string(MECHFAB_SOURCE_DIR) + "/tests/fixtures/chassis_micro_spike.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto doc = nlohmann::json::parse(text.str());
+  Region r;
+  for (const auto& flat : doc.at("loops")) {
+    Loop l;
+    for (std::size_t k = 0; k + 1 < flat.size(); k += 2) l.push_back({flat[k].get<double>(), flat[k + 1].get<double>()});
+    r.push_back(std::move(l));
+  }
+  ASSERT_EQ(r.size(), 2u);
+  const auto raw = mesh_stack({prism(2.0, 4.4, r)});
+  ASSERT_TRUE(raw);
+  EXPECT_FALSE(is_closed_manifold(*raw)) << "the fixture no longer shows the defect: the mesher copes on its own now";
+  const Region clean = cleaned(r, 1e-4, true);
+  // Cleaning moves the outline by at most 1e-4 mm: the area by at most that times the perimeter.
+  double perimeter = 0.0;
+  for (const Loop& l : r)
+    for (std::size_t k = 0; k < l.size(); ++k)
+      perimeter += std::hypot(l[(k + 1) % l.size()].x - l[k].x, l[(k + 1) % l.size()].y - l[k].y);
+  EXPECT_NEAR(region_area(clean), region_area(r), 1e-4 * perimeter);
+  const auto fixed = mesh_stack({prism(2.0, 4.4, clean)});
+  ASSERT_TRUE(fixed);
+  EXPECT_TRUE(is_closed_manifold(*fixed));
+  EXPECT_TRUE(is_closed_manifold_as_float32(*fixed));
+  EXPECT_EQ(mesh_components(*fixed), 2);
 }
 
 }  // namespace
