@@ -240,6 +240,21 @@ std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, co
       options.clearance_mm);
 }
 
+// What to change when the assembly is larger than the bed: the bed it needs as it is, or a
+// smaller --size-mm. Only a bound for the size: the assembly shrinks less than in proportion
+// (the chassis' margins, axles and clearances keep their size in mm), so at the size that
+// would fit in proportion it still does not, and the model must go below it.
+std::string bed_advice(const Verification& v, const BuildOptions& options) {
+  const double k = std::min(options.bed_x_mm / v.footprint_mm.x, options.bed_y_mm / v.footprint_mm.y);
+  const double bound = std::floor(options.load.size_mm * k);
+  const double bx = std::ceil(v.footprint_mm.x), by = std::ceil(v.footprint_mm.y);
+  return fmt::format(
+      "\n  To fit it: print it on a bed of at least {:.0f} x {:.0f} mm (--bed-mm {:.0f}x{:.0f}), or scale it down: it "
+      "fits only below --size-mm {:.0f} (now {:.0f}), since its parts shrink with it but the chassis' margins, axles "
+      "and clearances do not (and walls drawn thin get thinner).",
+      bx, by, bx, by, bound, options.load.size_mm);
+}
+
 // The warning for overlaps at rest that the settling phase resolved, in mm of print.
 std::string settled_warning(const std::vector<RestOverlap>& overlaps, const Trajectory& t, double scale) {
   std::string pairs, moves;
@@ -681,6 +696,9 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
         if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
           thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
       if (thinnest > 0.0) why += thin_wall_advice(thinnest, options, report.summary);
+      if (!report.verification->fits_bed && report.verification->footprint_mm.x > 0.0 &&
+          report.verification->footprint_mm.y > 0.0)
+        why += bed_advice(*report.verification, options);
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
     } else {

@@ -324,6 +324,23 @@ TEST_F(Cli, AThinBarWithNoRoomIsRefusedWithItsFix) {
   EXPECT_FALSE(summary.at("geometry").at("parts").at("P1").contains("thickened"));
 }
 
+// Larger than the bed: exit 3 with the bed it needs, which works, and a bound on the size.
+TEST_F(Cli, AnAssemblyLargerThanTheBedIsRefusedWithTheBedItNeeds) {
+  const std::string scene = q(test::source_dir() / "examples" / "erase.phn");
+  const CliRun r = run("build " + scene + " -o " + q(dir_ / "big") + " --bed-mm 100");
+  ASSERT_EQ(r.code, 3) << r.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("the assembly is ([0-9]+) x ([0-9]+) mm: it does not fit the 100 x 100 mm bed")))
+      << r.err;
+  EXPECT_GT(std::max(std::stoi(m[1]), std::stoi(m[2])), 100);
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("it fits only below --size-mm ([0-9]+) \\(now 150\\)"))) << r.err;
+  EXPECT_LT(std::stoi(m[1]), 150);
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("print it on a bed of at least [0-9]+ x [0-9]+ mm \\(--bed-mm ([0-9]+x[0-9]+)\\)")))
+      << r.err;
+  const CliRun fits = run("build " + scene + " -o " + q(dir_ / "fits") + " --bed-mm " + m[1].str());
+  EXPECT_EQ(fits.code, 0) << "the advice does not work: " << fits.err;
+}
+
 TEST_F(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("frobnicate x").code, 2);
