@@ -275,9 +275,7 @@ class Analysis {
       double sum = 0.0;
       for (const Loop& l : cut.pieces) {
         const Region piece = transformed({l}, q);
-        const Box2 bp = bounds(piece);
-        if (bp.max.x < bs.min.x || bs.max.x < bp.min.x || bp.max.y < bs.min.y || bs.max.y < bp.min.y) continue;
-        sum += clipped_area(subject.front(), piece.front());
+        if (meet(bounds(piece), bs)) sum += clipped_area(subject.front(), piece.front());
       }
       return sum;
     };
@@ -296,8 +294,6 @@ class Analysis {
       it = grown_.emplace(A.geom, offset(footprint(A), opt_.clearance_m, 0.05 * opt_.clearance_m)).first;
     const Region ra = transformed(it->second, pose(f, A.geom));
     const Region rb = transformed(footprint(B), pose(f, B.geom));
-    const Box2 ba = bounds(ra), bb = bounds(rb);
-    if (ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y) return false;
     return regions_meet(ra, rb) && region_area(intersection(ra, rb)) > 1e-4 * area_tol();
   }
 
@@ -321,7 +317,7 @@ class Analysis {
         gap = std::max(gap, len(std::max({0.0, ba.min.x - bb.max.x, bb.min.x - ba.max.x}),
                                 std::max({0.0, ba.min.y - bb.max.y, bb.min.y - ba.max.y})));
         if (gap <= needed && cooldown-- <= 0) {
-          gap = std::max(gap, outline_gap(*ra, *rb));
+          gap = std::max(gap, region_gap(*ra, *rb));
           cooldown = gap <= needed ? 8 : 0;  // resting near: measured again a few looks on
         }
       }
@@ -362,9 +358,6 @@ class Analysis {
     if (turn > std::numbers::pi) turn = std::fabs(std::remainder(turn, 2.0 * std::numbers::pi));
     return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.footprint_radius_m;
   }
-  // The distance between two outlines: 0 where they may meet (crossing edges included), else
-  // reached at a vertex of one of them (region_gap).
-  static double outline_gap(const Region& a, const Region& b) { return region_gap(a, b); }
 
   // The gap between the two footprints at frame f, for a pair that passes_near() found
   // apart there: what is left before a near pass, once the clearance is taken off. Pairs
@@ -373,7 +366,7 @@ class Analysis {
   double near_pass_budget(std::size_t f, const Item& A, const Item& B) {
     const Region ra = transformed(footprint(A), pose(f, A.geom));
     const Region rb = transformed(footprint(B), pose(f, B.geom));
-    return outline_gap(ra, rb) - opt_.clearance_m;
+    return region_gap(ra, rb) - opt_.clearance_m;
   }
 
   Result<void> overlaps_and_rest_check(bool rest_only = false) {
@@ -438,11 +431,8 @@ class Analysis {
           }
           const Region ra = transformed(A.local, pose(f, A.geom));
           const Region rb = transformed(B.local, pose(f, B.geom));
-          const Box2 ba = bounds(ra), bb = bounds(rb);
-          const bool boxes_meet =
-              !(ba.max.x < bb.min.x || bb.max.x < ba.min.x || ba.max.y < bb.min.y || bb.max.y < ba.min.y);
-          // (Clipper only where the outlines may meet: most near frames they are proven apart.)
-          const double area = boxes_meet && regions_meet(ra, rb) ? overlap_area(A, ra, f, B, rb) : 0.0;
+          // (Measured only where the outlines may meet: most near frames they are proven apart.)
+          const double area = regions_meet(ra, rb) ? overlap_area(A, ra, f, B, rb) : 0.0;
           if (area > area_tol()) {
             found[key] = static_cast<int>(f);
             break;
