@@ -310,6 +310,24 @@ class Builder {
                                z_hi(*p0), false});
         pivots.push_back({p0, world_rest(*p0, a0)});
         if (h.motor) motors_.push_back({p0, a0, world_rest(*p0, a0)});
+        // Its rigid partners that reach the pivot (a cam glued onto a gear, in one Algodoo
+        // body) turn with it about that point: the chassis' axle passes through them too,
+        // through a hole each, and holds them as it holds the part.
+        const Vec2 world = world_rest(*p0, a0);
+        for (Part& q : parts_) {
+          if (&q == p0 || !rigid(q, *p0)) continue;
+          const Vec2 at = apply(inverse(pose_mm(0, q)), world);
+          if (distance_to_region(at, q.outline) > r + c + sweep_allowance_mm(o_)) continue;
+          const bool known = std::any_of(geo_.joints.begin(), geo_.joints.end(), [&](const BuiltJoint& j) {
+            return j.kind == JointKind::Background && j.other == q.node &&
+                   std::hypot(j.world_mm.x - world.x, j.world_mm.y - world.y) <= 0.5 * o_.axle_mm;
+          });
+          if (known) continue;
+          add_bulge(q, at, r + c + w, kChassisNode);
+          holes_[q.node].push_back({at, z_lo(q) - 1.0, z_hi(q) + 1.0, r + c, r + c});
+          geo_.joints.push_back({JointKind::Background, kChassisNode, q.node, world, z_lo(q), z_hi(q), false});
+          pivots.push_back({&q, world});
+        }
         continue;
       }
       Part* p1 = const_cast<Part*>(part(h.geom1));
@@ -699,6 +717,19 @@ class Builder {
       return j.kind == JointKind::Background && j.other == p.node &&
              std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) < 1e-6;
     });
+    // Its rigid partners that joints() put on this axle are fused to the shaft instead: their
+    // holes and joints here go.
+    for (const Part& q : parts_) {
+      if (&q == &p || !rigid(q, p)) continue;
+      const Vec2 atq = apply(inverse(pose_mm(0, q)), m.world);
+      std::erase_if(holes_[q.node], [&](const Hole& h) {
+        return std::hypot(h.c.x - atq.x, h.c.y - atq.y) < 1e-6 && h.r0 == h.r1 && h.z0 < z_lo(q) && h.z1 > z_hi(q);
+      });
+      std::erase_if(geo_.joints, [&](const BuiltJoint& j) {
+        return j.kind == JointKind::Background && j.other == q.node &&
+               std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) <= 0.5 * o_.axle_mm;
+      });
+    }
     // The parts that turned on the chassis' axle here turn on the shaft (through their holes):
     // the shaft is their pin, as an including part's pin is.
     for (BuiltJoint& j : geo_.joints)
@@ -1124,12 +1155,17 @@ class Builder {
     return motion_boxes_[p.node] = Box2{{b.min.x - r, b.min.y - r}, {b.max.x + r, b.max.y + r}};
   }
 
-  // What every other part's material at height zm sweeps in p's frame, dilated by the whole
-  // clearance (and the sampling allowance): its outline at its own levels, its axles, fuses
-  // and fins there, and what an earlier thickening added to it. Rigid partners are not in
-  // the way: material that meets them is fused to them.
+  // What every other part's material within the spacing of height zm (in depth) sweeps in
+  // p's frame, dilated by the whole clearance (and the sampling allowance): its outline at
+  // its own levels, its axles, fuses and fins there, and what an earlier thickening added
+  // to it. Material nearer in depth than the spacing must keep the clearance in the plane,
+  // as the carving does (a growth in the gap between two levels, over a part whose level
+  // ends there, would fuse to its top). Rigid partners are not in the way: material that
+  // meets them is fused to them.
   Region others_paths(const Part& p, double zm) {
     const double reach = o_.clearance_mm + sweep_allowance_mm(o_) + o_.min_wall_mm;
+    const double s = o_.spacing_mm - 1e-6;
+    auto near = [&](double z0, double z1) { return zm > z0 - s && zm < z1 + s; };
     const Box2& pb = motion_box(p);
     std::vector<Region> paths;
     for (const Part& q : parts_) {
@@ -1138,19 +1174,19 @@ class Builder {
       if (qb.min.x > pb.max.x + reach || pb.min.x > qb.max.x + reach || qb.min.y > pb.max.y + reach ||
           pb.min.y > qb.max.y + reach)
         continue;
-      if (zm > z_lo(q) && zm < z_hi(q)) {
-        const Region& s = sweep(p, q);  // with half the clearance for a pair in contact
-        paths.push_back(contacts_.count(key(p.node, q.node)) ? offset(s, 0.5 * o_.clearance_mm, kArcTol) : s);
+      if (near(z_lo(q), z_hi(q))) {
+        const Region& sw = sweep(p, q);  // with half the clearance for a pair in contact
+        paths.push_back(contacts_.count(key(p.node, q.node)) ? offset(sw, 0.5 * o_.clearance_mm, kArcTol) : sw);
       }
       std::vector<Region> more;
       for (const Disc& d : discs_[q.node])
-        if (zm > d.z0 && zm < d.z1) more.push_back({circle(d.c, std::max(d.r0, d.r1))});
+        if (near(d.z0, d.z1)) more.push_back({circle(d.c, std::max(d.r0, d.r1))});
       for (const Fuse& f : fuses_[q.node])
-        if (zm > f.z0 && zm < f.z1) more.push_back(f.region);
-      if (auto it = fins_.find(q.node); it != fins_.end() && zm > it->second.z0 && zm < it->second.z1)
+        if (near(f.z0, f.z1)) more.push_back(f.region);
+      if (auto it = fins_.find(q.node); it != fins_.end() && near(it->second.z0, it->second.z1))
         more.push_back(it->second.region);
       for (const Fuse& g : grown_[q.node])
-        if (zm > g.z0 && zm < g.z1) more.push_back(g.region);
+        if (near(g.z0, g.z1)) more.push_back(g.region);
       if (!more.empty()) paths.push_back(sweep_of(p, q, union_of(more), o_.clearance_mm));
     }
     return union_of(paths);

@@ -422,14 +422,17 @@ class Verifier {
   // pinned at a hinge is placed by its angle alone; if time order has not ended after
   // kTimeOrderBudget measurements (a fast spin: no frame is near the one before it), the
   // frames left are visited by angle instead, where neighbours are near and the rule skips.
-  PairClearance replay(const Body& a, const Body& b, double z, double report_cap) {
+  // The pair's smallest distance in the plane over the motion, between a's section at za
+  // and b's at zb (the same height, or the facing sides of two slabs stacked closer than
+  // the spacing).
+  PairClearance replay(const Body& a, const Body& b, double za, double zb, double report_cap) {
     constexpr double kFar = 2.0;
     const double kExact = o_.exact_to_mm;
-    PairClearance out{a.node, b.node, report_cap, 0, z, level_of(z), false, 0};
-    const Slab* sa = slab_at(*a.slabs, z);
-    const Slab* sb = slab_at(*b.slabs, z);
+    PairClearance out{a.node, b.node, report_cap, 0, za, level_of(za), false, 0};
+    const Slab* sa = slab_at(*a.slabs, za);
+    const Slab* sb = slab_at(*b.slabs, zb);
     if (!sa || !sb) return out;
-    Region ra = section(*sa, z), rb = section(*sb, z);
+    Region ra = section(*sa, za), rb = section(*sb, zb);
     auto edges = [](const Region& r) {
       std::size_t n = 0;
       for (const Loop& l : r) n += l.size();
@@ -532,7 +535,7 @@ class Verifier {
     // pair of cross-sections (prisms give the same section all along a slab).
     struct Job {
       std::size_t i, j;
-      double z;
+      double za, zb;  // the heights of a's and b's sections
     };
     std::vector<Job> jobs;
     for (std::size_t i = 0; i < bodies_.size(); ++i)
@@ -545,22 +548,31 @@ class Verifier {
           near = std::hypot(pa.x_m - pb.x_m, pa.y_m - pb.y_m) <= a.radius + b.radius + cap;
         }
         if (!near) continue;
-        const std::vector<double> zs = shared_heights(a, b);
-        if (zs.empty()) {
-          double gap = std::numeric_limits<double>::infinity();
-          for (const Slab& s : *a.slabs)
-            for (const Slab& t : *b.slabs) gap = std::min({gap, std::fabs(s.z0_mm - t.z1_mm), std::fabs(t.z0_mm - s.z1_mm)});
-          depth_gap = std::min(depth_gap, gap);
-          continue;
-        }
+        // Slabs stacked closer than the spacing (a bridge to a rigid partner that ends where
+        // another part's level begins) must keep the clearance in the plane, as if they
+        // shared the height: their facing sides are replayed. Those the spacing separates
+        // give the smallest depth gap.
+        for (const Slab& s : *a.slabs)
+          for (const Slab& t : *b.slabs)
+            for (const auto& [lo, hi, lower_is_a] : {std::tuple{&s, &t, true}, std::tuple{&t, &s, false}}) {
+              const double gap = hi->z0_mm - lo->z1_mm;
+              if (gap < -1e-6) continue;  // not stacked this way round
+              if (gap >= o_.geometry.spacing_mm - 1e-6) {
+                depth_gap = std::min(depth_gap, gap);
+                continue;
+              }
+              const double e = std::min(1e-3, 0.25 * std::min(lo->z1_mm - lo->z0_mm, hi->z1_mm - hi->z0_mm));
+              const double z_lo = lo->z1_mm - e, z_hi = hi->z0_mm + e;
+              jobs.push_back({i, j, lower_is_a ? z_lo : z_hi, lower_is_a ? z_hi : z_lo});
+            }
         std::set<std::pair<const Slab*, const Slab*>> seen;
-        for (const double z : zs) {
+        for (const double z : shared_heights(a, b)) {
           const Slab* sa = slab_at(*a.slabs, z);
           const Slab* sb = slab_at(*b.slabs, z);
           if (!sa || !sb) continue;
           const bool prisms = sa->bottom == sa->top && sb->bottom == sb->top;
           if (prisms && !seen.insert({sa, sb}).second) continue;
-          jobs.push_back({i, j, z});
+          jobs.push_back({i, j, z, z});
         }
       }
     // Two workers (the machine's cores); each job is independent.
@@ -568,7 +580,7 @@ class Verifier {
     std::atomic<std::size_t> next{0};
     auto work = [&] {
       for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < jobs.size();)  // --time-limit-s
-        results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].z, cap);
+        results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].za, jobs[k].zb, cap);
     };
     const unsigned n = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
     std::vector<std::thread> pool;
@@ -595,12 +607,7 @@ class Verifier {
         w.deficit = w.collision || w.min_mm < w.required_mm - o_.clearance_tolerance_mm;
         v_.pairs.push_back(w);
       }
-    if (std::isfinite(depth_gap)) {
-      v_.min_depth_gap_mm = depth_gap;
-      if (depth_gap < o_.geometry.spacing_mm - 1e-6)
-        v_.failures.push_back(fmt::format("two solids above one another are only {:.2f} mm apart in depth (spacing {:.2f} mm)",
-                                          depth_gap, o_.geometry.spacing_mm));
-    }
+    if (std::isfinite(depth_gap)) v_.min_depth_gap_mm = depth_gap;
   }
 
   const Body* body(NodeId n) const {
@@ -795,13 +802,17 @@ class Verifier {
     h.hole_clear = wall && clear_of(section(*wall, zw), j.world_mm, r + 0.9 * c);
     const double inner = r + c + 0.05, outer = inner + 0.3;  // just outside the bearing hole
     if (wall) {
-      const Slab* top = slab_at(p->slabs, own1 - 1e-3);
+      // Below the wall, the body's top at the part's own top: its rigid partners (a cam fused
+      // onto a driven gear's hub) hold the shaft as the part does.
+      std::vector<Region> body_top;
+      for (const auto& [body, parts] : body_groups())
+        if (std::find(parts.begin(), parts.end(), p) != parts.end())
+          for (const PartSolid* q : parts)
+            if (const Slab* s = slab_at(q->slabs, own1 - 1e-3)) body_top.push_back(transformed(section(*s, own1 - 1e-3), q->rest_mm));
       const Slab* head = slab_at(p->slabs, rim);
-      const Pose2 to_world = p->rest_mm;
-      auto world_section = [&](const Slab* s, double z) { return transformed(section(*s, z), to_world); };
-      h.held = top && head && covers_ring(section(*wall, zw), j.world_mm, inner, outer) &&
-               covers_ring(world_section(top, own1 - 1e-3), j.world_mm, inner, outer) &&
-               covers_ring(world_section(head, rim), j.world_mm, inner, outer);
+      h.held = !body_top.empty() && head && covers_ring(section(*wall, zw), j.world_mm, inner, outer) &&
+               covers_ring(union_of(body_top), j.world_mm, inner, outer) &&
+               covers_ring(transformed(section(*head, rim), p->rest_mm), j.world_mm, inner, outer);
     }
     if (!h.held) ++v_.unheld_axles;
     if (!h.ok()) {

@@ -8,8 +8,6 @@ ZOO = sliders.SCENES + linkages.SCENES + gears.SCENES + cams.SCENES
 _names = [n for n, _ in ZOO]
 assert len(set(_names)) == len(_names), "zoo scene names must be unique"
 
-# Why a mechanism is refused, in a maker's words (examples/zoo/README.md): one entry per
-# mechanism that tests/golden/zoo.json pins as refused.
 # Why a mechanism that prints has no handle (--drive; the build's warning says it too).
 HANDLE_NOTES = {
     "scotch-yoke": "The yoke slides over the crank's pivot between the crank and the top "
@@ -20,10 +18,6 @@ HANDLE_NOTES = {
                  "chassis' axle, and the mechanism is turned by hand at the carrier.",
 }
 
-NOTES = {
-    "cam-shaft": "The followers' rods pass over the gears' axles, and with the layout found "
-                 "there are parts both below and above each gear there, so no chassis wall can "
-                 "hold its axle (true in 3D for that layout; mechfab does not yet look for a "
-                 "layout that keeps one side of each axle free). Shorten the rods so their "
-                 "paths stay clear of the axles.",
-}
+# Why a mechanism is refused, in a maker's words (examples/zoo/README.md): one entry per
+# mechanism that tests/golden/zoo.json pins as refused (none is, today).
+NOTES = {}

@@ -274,6 +274,32 @@ TEST(Verify, CatchesARigidBodyInPieces) {
   }));
 }
 
+// Two solids stacked with no gap in depth fuse where they lie over one another in the
+// plane, wherever the pair also shares heights (an included part on its includer's axle).
+// Grow the included part's top slab up to the includer's level above: the facing sides are
+// replayed as one height, and the pair is a collision there.
+TEST(Verify, SolidsStackedCloserThanTheSpacingKeepTheClearanceInThePlane) {
+  auto b = build("three-leg.phn");
+  ASSERT_TRUE(verified("three-leg.phn", *b).ok());
+  const GeometryOptions& g = b->options.geometry;
+  const BuiltJoint& j = *std::find_if(b->geometry.joints.begin(), b->geometry.joints.end(),
+                                      [](const BuiltJoint& x) { return x.kind == JointKind::IncludedHinge; });
+  PartSolid& other = *std::find_if(b->geometry.parts.begin(), b->geometry.parts.end(),
+                                   [&](const PartSolid& p) { return p.node == j.other; });
+  Slab& top = other.slabs.back();
+  ASSERT_NEAR(top.z1_mm, level_top_mm(other.hi, g), 1e-9);
+  top.z1_mm += g.spacing_mm;  // now it touches the includer's level above
+  const Verification v = verified("three-leg.phn", *b);
+  EXPECT_FALSE(v.ok());
+  const auto p = std::find_if(v.pairs.begin(), v.pairs.end(), [&](const PairClearance& x) {
+    return x.collision && std::min(x.a, x.b) == std::min(j.owner, j.other) && std::max(x.a, x.b) == std::max(j.owner, j.other);
+  });
+  ASSERT_NE(p, v.pairs.end()) << "the includer and the grown part meet face to face";
+  EXPECT_NEAR(p->z_mm, top.z1_mm, 2e-3) << "at the height where they touch";
+  ASSERT_TRUE(v.min_depth_gap_mm.has_value());
+  EXPECT_GE(*v.min_depth_gap_mm, g.spacing_mm - 1e-6) << "the figure is over solids the spacing separates";
+}
+
 // A layered hinge is held along z by the conical head of the upper part's axle. Take the
 // head's faces out of one joint (as if the axle ended flat): that part could slide off, and
 // the verification says so.
