@@ -26,6 +26,10 @@ enum class RuleKind {
   /// replaces it only for contacts in a conflict that no free-choice layering resolves, and
   /// the verification checks that every contact is kept in 3D.
   ShareLevel,
+  /// h_a < l_b: a lies on levels below b. A part whose path crosses the pivot of a part
+  /// turned by a motor on the background stays under it, so that the driven part's shaft
+  /// can come out through the top wall to its handle.
+  Below,
 };
 
 /// One interval rule and the observation that produced it (its provenance).
@@ -147,10 +151,19 @@ struct LayoutResult {
   /// When the layout is infeasible with the paper's contact rule and the retry with some
   /// contacts relaxed to ShareLevel ran out of time: which, in words (empty otherwise).
   std::string unsettled;
+  /// Driven parts whose crossing paths were put below them, and those where that had no
+  /// layout (their handles are then refused by the geometry, which says why).
+  std::vector<NodeId> drives_cleared;
+  std::vector<NodeId> drives_blocked;
 };
+/// `driven`: the parts a motor turns on the background, whose shafts come out through the
+/// top wall to a handle. Once a layout is found, the parts whose paths cross such a pivot
+/// are asked to lie below the driven part (Below rules) and the depths are solved again;
+/// the first answer stays where that is infeasible.
 [[nodiscard]] Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options,
                                                     LayoutMode mode = LayoutMode::Inclusion,
-                                                    const std::vector<ForcedRule>& forced = {});
+                                                    const std::vector<ForcedRule>& forced = {},
+                                                    const std::vector<NodeId>& driven = {});
 
 /// Independent checker: the first rule the intervals violate, in words; nullopt when all
 /// hold. Used on every answer (a violation is an internal error).

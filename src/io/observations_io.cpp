@@ -145,7 +145,8 @@ std::string graph_to_svg(const Observations& o, const Scene& scene, const Orient
         case RuleKind::ShareLevel:
           line(r.a, r.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\" stroke-dasharray=\"8,3\"");
           break;
-        case RuleKind::SameSide: break;  // a side choice, not an edge of the graph
+        case RuleKind::SameSide:  // a side choice, not an edge of the graph
+        case RuleKind::Below: break;
       }
     }
   } else {

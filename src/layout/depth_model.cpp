@@ -73,6 +73,7 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
       case RuleKind::LayerHinge: ok = a.l == b.h + 1 || b.l == a.h + 1; break;
       case RuleKind::Interact: ok = a.l == b.l || a.l == b.h || a.h == b.l || a.h == b.h; break;
       case RuleKind::ShareLevel: ok = a.l <= b.h && b.l <= a.h; break;
+      case RuleKind::Below: ok = a.h < b.l; break;
       case RuleKind::SameSide: {
         const auto p = layout.intervals.find(r.pivot);
         if (p == layout.intervals.end()) return fmt::format("{} names {}, which has no interval", describe(r), node_name(r.pivot));
@@ -211,8 +212,10 @@ Result<Layout> solve_depths_within(const Orientation& orientation, const SolveOp
 
 }  // namespace
 
-Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode,
-                                      const std::vector<ForcedRule>& forced) {
+namespace {
+
+Result<LayoutResult> layout_rules(const Observations& observations, const SolveOptions& options, LayoutMode mode,
+                                  const std::vector<ForcedRule>& forced) {
   using Clock = std::chrono::steady_clock;
   LayoutResult out;
   if (mode == LayoutMode::Layering) {
@@ -293,6 +296,63 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
                                   describe(*free))});
     ++out.retries;
   }
+}
+
+// The parts whose paths cross the pivot where `part` turns on the background.
+std::vector<NodeId> crossing_pivot(const Observations& observations, NodeId part) {
+  std::vector<NodeId> out;
+  for (const Detachment& d : observations.detachments)
+    if ((d.a == kChassisNode && d.b == part) || (d.b == kChassisNode && d.a == part))
+      if (std::find(out.begin(), out.end(), d.detacher) == out.end()) out.push_back(d.detacher);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode,
+                                      const std::vector<ForcedRule>& forced, const std::vector<NodeId>& driven) {
+  auto out = layout_rules(observations, options, mode, forced);
+  if (!out || out->layout.status == LayoutStatus::Infeasible) return out;
+  // A handle needs its shaft's way up to the top wall free: the paths that cross the driven
+  // part's pivot above it would cut the shaft.
+  for (const NodeId part : driven) {
+    const auto p = out->layout.intervals.find(part);
+    if (p == out->layout.intervals.end()) continue;
+    std::vector<Rule> below;
+    bool above = false;
+    for (const NodeId d : crossing_pivot(observations, part)) {
+      const auto q = out->layout.intervals.find(d);
+      if (q == out->layout.intervals.end()) continue;
+      above |= q->second.h >= p->second.l;
+      below.push_back({RuleKind::Below, d, part,
+                       fmt::format("the path of {} crosses the pivot where the motor turns {}: below it, so that the "
+                                   "shaft of {} comes out through the top wall to its handle",
+                                   node_name(d), node_name(part), node_name(part)),
+                       false});
+    }
+    if (!above) continue;
+    Orientation o = out->orientation;
+    o.rules.insert(o.rules.end(), below.begin(), below.end());
+    SolveOptions left = options;
+    left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(), options.time_limit_s));
+    auto again = solve_depths_within(o, left);
+    if (!again) {
+      if (again.error().code == ErrorCode::TimeLimit) {
+        out->drives_blocked.push_back(part);
+        continue;
+      }
+      return std::unexpected(again.error());
+    }
+    if (again->status == LayoutStatus::Infeasible) {
+      out->drives_blocked.push_back(part);
+      continue;
+    }
+    out->orientation = std::move(o);
+    out->layout = std::move(*again);
+    out->drives_cleared.push_back(part);
+  }
+  return out;
 }
 
 }  // namespace mechfab

@@ -26,6 +26,7 @@ std::string describe(const Rule& r) {
     case RuleKind::ShareLevel: return fmt::format("{} shares a level with {}", node_name(r.a), node_name(r.b));
     case RuleKind::SameSide:
       return fmt::format("{} and {} on one side of {}", node_name(r.a), node_name(r.b), node_name(r.pivot));
+    case RuleKind::Below: return fmt::format("{} below {}", node_name(r.a), node_name(r.b));
   }
   return "?";
 }

@@ -225,6 +225,24 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
 // The fix for walls thinner than --min-wall-mm, in the maker's terms: walls drawn thin grow
 // with the model, so the size at which the thinnest becomes a wall, whether the model then
 // fits the bed, and otherwise how much to widen the thin parts in Algodoo.
+// The printed parts a motor turns on the background: with a drive, their shafts come out
+// through the top wall, and the layout keeps the way up to it free where it can.
+std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, DriveKind drive) {
+  std::vector<NodeId> out;
+  if (drive == DriveKind::None) return out;
+  auto background = [&](GeomId g) {
+    if (g == 0) return true;
+    const auto it = std::find_if(scene.geoms.begin(), scene.geoms.end(), [&](const Geom& x) { return x.id == g; });
+    return it == scene.geoms.end() || it->body == 0;
+  };
+  for (const Hinge& h : scene.hinges) {
+    if (!h.motor || background(h.geom0) == background(h.geom1)) continue;
+    const GeomId p = background(h.geom0) ? h.geom1 : h.geom0;
+    if (std::count(obs.parts.begin(), obs.parts.end(), p) && !std::count(out.begin(), out.end(), p)) out.push_back(p);
+  }
+  return out;
+}
+
 std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, const SceneSummary& summary) {
   const double k = options.min_wall_mm / thinnest_mm;
   const double size = std::ceil(options.load.size_mm * k);
@@ -484,7 +502,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     const bool build_bound = deadline.remaining_s() < so.time_limit_s;
     so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
     so.deadline = deadline;
-    auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced);
+    auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced,
+                                   driven_parts(report.scene, *report.observations, options.drive));
     report.layout_mode = options.layout_mode;
     if (!result && result.error().code == ErrorCode::TimeLimit && (build_bound || deadline.expired()))
       return std::unexpected(out_of_time("layout", result.error().message));
@@ -563,7 +582,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       SolveOptions so = stage.solve;
       so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
       so.deadline = deadline;
-      auto again = layout_mechanism(*report.observations, so, options.layout_mode, forced);
+      auto again = layout_mechanism(*report.observations, so, options.layout_mode, forced,
+                                    driven_parts(report.scene, *report.observations, options.drive));
       if (!again || again->layout.status == LayoutStatus::Infeasible || !again->orientation.broken_forced.empty()) break;
       Diagnostics scratch;
       auto g = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation,

@@ -10,9 +10,6 @@ assert len(set(_names)) == len(_names), "zoo scene names must be unique"
 
 # Why a mechanism that prints has no handle (--drive; the build's warning says it too).
 HANDLE_NOTES = {
-    "scotch-yoke": "The yoke slides over the crank's pivot between the crank and the top "
-                   "wall, so a shaft there would be cut: the crank turns on the chassis' axle, "
-                   "and is turned by hand at the crank.",
     "planetary": "The sun's shaft would take the place of the axle that joins the island of "
                  "wall inside the carrier's path to the rest of the chassis: the sun keeps the "
                  "chassis' axle, and the mechanism is turned by hand at the carrier.",

@@ -145,6 +145,59 @@ TEST(Layout, SameSideKeepsBothPartsOnOneSideOfThePivot) {
   EXPECT_NE(why->find("on one side of P1"), std::string::npos) << *why;
 }
 
+// A scotch yoke: the motor turns the crank 5 on the background, its pin 6 (welded) runs in
+// the yoke 7, which slides on the chassis' rails and over the crank's pivot. Laid out for a
+// handle on 5, the yoke's path stays below the crank, so the shaft of 5 has its way up to
+// the top wall; without a drive the layout is the paper's.
+TEST(Layout, APathAcrossAMotorsPivotStaysBelowTheDrivenPart) {
+  Observations obs;
+  obs.parts = {5, 6, 7};
+  obs.joints = {{kChassisNode, 5, 0}, {5, 6, 0}};
+  obs.overlaps = {{5, 6, 0}, {5, 7, 0}};
+  obs.contacts = {{kChassisNode, 7, 64}, {6, 7, 40}};
+  obs.detachments = {{7, kChassisNode, 5, 0, 112}};
+  obs.free_assemblies = {{7}};
+  auto plain = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(plain.has_value());
+  ASSERT_EQ(plain->layout.status, LayoutStatus::Optimal);
+  EXPECT_TRUE(plain->drives_cleared.empty());
+  auto driven = layout_mechanism(obs, SolveOptions{}, LayoutMode::Inclusion, {}, {5});
+  ASSERT_TRUE(driven.has_value());
+  ASSERT_EQ(driven->layout.status, LayoutStatus::Optimal);
+  EXPECT_FALSE(check_layout(driven->orientation, driven->layout).has_value());
+  const Interval crank = driven->layout.intervals.at(5), yoke = driven->layout.intervals.at(7);
+  EXPECT_LT(yoke.h, crank.l);
+  // The paper's layout has the yoke on the crank's top side (the zoo's scotch-yoke did).
+  ASSERT_GE(plain->layout.intervals.at(7).h, plain->layout.intervals.at(5).l);
+  EXPECT_EQ(driven->drives_cleared, std::vector<NodeId>{5});
+  EXPECT_TRUE(driven->drives_blocked.empty());
+  EXPECT_TRUE(std::any_of(driven->orientation.rules.begin(), driven->orientation.rules.end(), [](const Rule& r) {
+    return r.kind == RuleKind::Below && r.a == 7 && r.b == 5 && r.reason.find("top wall") != std::string::npos;
+  }));
+  // Where the crank must include the crossing part (forced here), nothing of it can be
+  // below the crank: the first layout stays, and the drive is said to be blocked.
+  Observations nested;
+  nested.parts = {5, 7};
+  nested.joints = {{kChassisNode, 5, 0}};
+  nested.overlaps = {{5, 7, 0}};
+  nested.detachments = {{7, kChassisNode, 5, 0, 10}};
+  const std::vector<ForcedRule> forced{{ForcedRule::Kind::Include, 5, 7, "test"}};
+  auto blocked = layout_mechanism(nested, SolveOptions{}, LayoutMode::Inclusion, forced, {5});
+  ASSERT_TRUE(blocked.has_value());
+  ASSERT_NE(blocked->layout.status, LayoutStatus::Infeasible);
+  EXPECT_EQ(blocked->drives_blocked, std::vector<NodeId>{5});
+  EXPECT_TRUE(blocked->drives_cleared.empty());
+  EXPECT_GT(blocked->layout.intervals.at(7).l, blocked->layout.intervals.at(5).l);
+  // The checker knows the rule.
+  const Orientation o = tiny({{RuleKind::Below, 7, 5, "t"}});
+  Layout wrong;
+  wrong.intervals = {{5, {1, 1}}, {7, {1, 2}}};
+  wrong.objective = 1;
+  const auto why = check_layout(o, wrong);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("P7 below P5"), std::string::npos) << *why;
+}
+
 // A part that slides on background geoms (C) and passes over another background geom in
 // a layer it does not collide with (O): the chassis includes it. Every background geom
 // stands at every level between the chassis' walls, so inclusion keeps the contact; the
