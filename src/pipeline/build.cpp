@@ -222,9 +222,6 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                      box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, paths);
 }
 
-// The fix for walls thinner than --min-wall-mm, in the maker's terms: walls drawn thin grow
-// with the model, so the size at which the thinnest becomes a wall, whether the model then
-// fits the bed, and otherwise how much to widen the thin parts in Algodoo.
 // The printed parts a motor turns on the background: with a drive, their shafts come out
 // through the top wall, and the layout keeps the way up to it free where it can.
 std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, DriveKind drive) {
@@ -243,6 +240,9 @@ std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, Dr
   return out;
 }
 
+// The fix for walls thinner than --min-wall-mm, in the maker's terms: walls drawn thin grow
+// with the model, so the size at which the thinnest becomes a wall, whether the model then
+// fits the bed, and otherwise how much to widen the thin parts in Algodoo.
 std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, const SceneSummary& summary) {
   const double k = options.min_wall_mm / thinnest_mm;
   const double size = std::ceil(options.load.size_mm * k);

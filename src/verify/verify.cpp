@@ -411,8 +411,10 @@ class Verifier {
     return static_cast<int>(std::floor(z / (o_.geometry.thickness_mm + o_.geometry.spacing_mm)));
   }
 
-  // Smallest clearance between b and a at height z over every frame, measured in the frame
-  // of the one with more edges (it goes in the grid; the other is moved into it).
+  // Smallest clearance between b and a in the plane over every frame, between a's section
+  // at za and b's at zb (one height, or the facing sides of two slabs stacked closer than
+  // the spacing), measured in the frame of the one with more edges (it goes in the grid; the
+  // other is moved into it).
   // After an exact measurement at frame f, frame g is skipped while no edge of the moved one
   // can have come nearer than the best so far: each edge near the grid (within
   // cap + kFar) by its own distance at f minus its own largest displacement (a rigid motion
@@ -422,9 +424,6 @@ class Verifier {
   // pinned at a hinge is placed by its angle alone; if time order has not ended after
   // kTimeOrderBudget measurements (a fast spin: no frame is near the one before it), the
   // frames left are visited by angle instead, where neighbours are near and the rule skips.
-  // The pair's smallest distance in the plane over the motion, between a's section at za
-  // and b's at zb (the same height, or the facing sides of two slabs stacked closer than
-  // the spacing).
   PairClearance replay(const Body& a, const Body& b, double za, double zb, double report_cap) {
     constexpr double kFar = 2.0;
     const double kExact = o_.exact_to_mm;
