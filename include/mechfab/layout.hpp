@@ -143,6 +143,10 @@ enum class LayoutMode {
 /// hold nothing, so they are kept on one side of P (SameSide rules, appended to `o`).
 void add_background_axle_sides(const Observations& observations, Orientation& o);
 
+/// The parts whose paths cross the pivot where `part` turns on the background (the
+/// detachers of its background hinge), in node order.
+[[nodiscard]] std::vector<NodeId> pivot_crossers(const Observations& observations, NodeId part);
+
 struct LayoutResult {
   Orientation orientation;
   Layout layout;

@@ -151,5 +151,8 @@ struct Box2 {
 
 /// A geom that belongs to the background (the future chassis): body 0.
 [[nodiscard]] inline bool is_background(const Geom& geom) { return geom.body == 0; }
+/// A joint's side that is the background: geom 0 (a hinge to the world), a body-0 geom, or
+/// an id the scene does not hold.
+[[nodiscard]] bool is_background(const Scene& scene, GeomId id);
 
 }  // namespace mechfab

@@ -174,15 +174,10 @@ class Builder {
     std::map<GeomId, std::size_t> at;
     for (std::size_t k = 0; k < traj_.geoms.size(); ++k) at[traj_.geoms[k]] = k;
     // Background axles: hinges between a part and the background.
-    auto is_background = [&](GeomId id) {
-      if (id == 0) return true;
-      auto it = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == id; });
-      return it == scene_.geoms.end() || it->body == 0;
-    };
     std::set<NodeId> parts(obs_.parts.begin(), obs_.parts.end());
     for (std::size_t h = 0; h < scene_.hinges.size(); ++h) {
       const Hinge& hg = scene_.hinges[h];
-      const bool b0 = is_background(hg.geom0), b1 = is_background(hg.geom1);
+      const bool b0 = is_background(scene_, hg.geom0), b1 = is_background(scene_, hg.geom1);
       if (b0 == b1) continue;
       const GeomId p = b0 ? hg.geom1 : hg.geom0;
       if (!parts.count(p)) continue;
@@ -283,7 +278,7 @@ class Builder {
         if (l.force_n.x != 0.0 || l.force_n.y != 0.0) loaded.insert(l.background);
     for (const Hinge& hg : scene_.hinges)
       for (const GeomId id : {hg.geom0, hg.geom1})
-        if (id != 0 && is_background(id)) loaded.insert(id);
+        if (id != 0 && is_background(scene_, id)) loaded.insert(id);
     std::vector<Region> base;
     for (const Geom& g : scene_.geoms)
       if (g.body == 0 && !std::count(scene_.excluded.begin(), scene_.excluded.end(), g.id)) {

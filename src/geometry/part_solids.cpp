@@ -275,16 +275,23 @@ class Builder {
   void joints() {
     const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, w = o_.min_wall_mm;
     head_ = std::min(1.0, 0.5 * o_.thickness_mm);        // 45° head: as high as it is wide
-    auto is_background = [&](GeomId g) {
-      if (g == 0) return true;
-      auto it = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == g; });
-      return it == scene_.geoms.end() || it->body == 0;
-    };
     std::vector<LayeredHinge> layered;
     std::vector<IncludedHinge> included;
     std::vector<std::pair<Part*, Vec2>> pivots;  // background hinges: the part and the point (world, rest)
+    auto on_pivot = [&](const Part* q, Vec2 at) {
+      return std::any_of(pivots.begin(), pivots.end(), [&](const auto& pv) {
+        return pv.first == q && std::hypot(pv.second.x - at.x, pv.second.y - at.y) <= 0.5 * o_.axle_mm;
+      });
+    };
+    // The chassis owns the axle at `world`; q turns on it through a clearance hole (at `at`,
+    // in q's frame).
+    auto onto_axle = [&](Part& q, Vec2 at, Vec2 world) {
+      add_bulge(q, at, r + c + w, kChassisNode);
+      holes_[q.node].push_back({at, z_lo(q) - 1.0, z_hi(q) + 1.0, r + c, r + c});
+      geo_.joints.push_back({JointKind::Background, kChassisNode, q.node, world, z_lo(q), z_hi(q), false});
+    };
     for (const Hinge& h : scene_.hinges) {
-      const bool bg0 = is_background(h.geom0), bg1 = is_background(h.geom1);
+      const bool bg0 = is_background(scene_, h.geom0), bg1 = is_background(scene_, h.geom1);
       if (bg0 && bg1) continue;
       const GeomId g0 = bg0 ? h.geom1 : h.geom0;
       const Vec2 a0 = local_mm(bg0 ? h.anchor1_m : h.anchor0_m);
@@ -303,29 +310,18 @@ class Builder {
                                                "ride along with them",
                                                node_name(h.geom0), node_name(h.geom1))));
       if (bg0 || bg1) {
-        // The chassis owns the axle; the part turns on it through a clearance hole.
-        add_bulge(*p0, a0, r + c + w, kChassisNode);
-        holes_[p0->node].push_back({a0, z_lo(*p0) - 1.0, z_hi(*p0) + 1.0, r + c, r + c});
-        geo_.joints.push_back({JointKind::Background, kChassisNode, p0->node, world_rest(*p0, a0), z_lo(*p0),
-                               z_hi(*p0), false});
-        pivots.push_back({p0, world_rest(*p0, a0)});
-        if (h.motor) motors_.push_back({p0, a0, world_rest(*p0, a0)});
+        const Vec2 world = world_rest(*p0, a0);
+        onto_axle(*p0, a0, world);
+        pivots.push_back({p0, world});
+        if (h.motor) motors_.push_back({p0, a0, world});
         // Its rigid partners that reach the pivot (a cam glued onto a gear, in one Algodoo
         // body) turn with it about that point: the chassis' axle passes through them too,
         // through a hole each, and holds them as it holds the part.
-        const Vec2 world = world_rest(*p0, a0);
         for (Part& q : parts_) {
-          if (&q == p0 || !rigid(q, *p0)) continue;
+          if (&q == p0 || !rigid(q, *p0) || on_pivot(&q, world)) continue;
           const Vec2 at = apply(inverse(pose_mm(0, q)), world);
           if (distance_to_region(at, q.outline) > r + c + sweep_allowance_mm(o_)) continue;
-          const bool known = std::any_of(geo_.joints.begin(), geo_.joints.end(), [&](const BuiltJoint& j) {
-            return j.kind == JointKind::Background && j.other == q.node &&
-                   std::hypot(j.world_mm.x - world.x, j.world_mm.y - world.y) <= 0.5 * o_.axle_mm;
-          });
-          if (known) continue;
-          add_bulge(q, at, r + c + w, kChassisNode);
-          holes_[q.node].push_back({at, z_lo(q) - 1.0, z_hi(q) + 1.0, r + c, r + c});
-          geo_.joints.push_back({JointKind::Background, kChassisNode, q.node, world, z_lo(q), z_hi(q), false});
+          onto_axle(q, at, world);
           pivots.push_back({&q, world});
         }
         continue;
@@ -359,20 +355,12 @@ class Builder {
     // the first arm's pivot): both turn about that point relative to the chassis, so both
     // turn on the chassis' axle there, through a hole each; a pin of one of them would sit
     // where the axle is.
-    auto on_pivot = [&](const Part* q, Vec2 at) {
-      return std::any_of(pivots.begin(), pivots.end(), [&](const auto& pv) {
-        return pv.first == q && std::hypot(pv.second.x - at.x, pv.second.y - at.y) <= 0.5 * o_.axle_mm;
-      });
-    };
     std::set<std::pair<NodeId, std::pair<double, double>>> turned;  // parts already put on a pivot's axle
     auto onto_pivot = [&](Part* a, Part* b, Vec2 world) {
       if (!on_pivot(a, world) && !on_pivot(b, world)) return false;
       for (Part* q : {a, b}) {
         if (on_pivot(q, world) || !turned.insert({q->node, {world.x, world.y}}).second) continue;
-        const Vec2 at = apply(inverse(pose_mm(0, *q)), world);
-        add_bulge(*q, at, r + c + w, kChassisNode);
-        holes_[q->node].push_back({at, z_lo(*q) - 1.0, z_hi(*q) + 1.0, r + c, r + c});
-        geo_.joints.push_back({JointKind::Background, kChassisNode, q->node, world, z_lo(*q), z_hi(*q), false});
+        onto_axle(*q, apply(inverse(pose_mm(0, *q)), world), world);
       }
       return true;
     };
@@ -709,25 +697,17 @@ class Builder {
   void build_drive(Drive& d, const Motor& m, double r) {
     Part& p = *m.part;
     const Vec2 at = m.at;
-    // The part's own shaft replaces its hole on the chassis' axle.
-    std::erase_if(holes_[p.node], [&](const Hole& h) {
-      return std::hypot(h.c.x - at.x, h.c.y - at.y) < 1e-9 && h.r0 == h.r1 && h.z0 < z_lo(p) && h.z1 > z_hi(p);
-    });
-    std::erase_if(geo_.joints, [&](const BuiltJoint& j) {
-      return j.kind == JointKind::Background && j.other == p.node &&
-             std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) < 1e-6;
-    });
-    // Its rigid partners that joints() put on this axle are fused to the shaft instead: their
-    // holes and joints here go.
+    // The part's own shaft replaces its hole on the chassis' axle; its rigid partners that
+    // joints() put on this axle are fused to the shaft instead. Their holes and joints here go.
     for (const Part& q : parts_) {
-      if (&q == &p || !rigid(q, p)) continue;
-      const Vec2 atq = apply(inverse(pose_mm(0, q)), m.world);
+      if (&q != &p && !rigid(q, p)) continue;
+      const Vec2 atq = &q == &p ? at : apply(inverse(pose_mm(0, q)), m.world);
       std::erase_if(holes_[q.node], [&](const Hole& h) {
         return std::hypot(h.c.x - atq.x, h.c.y - atq.y) < 1e-6 && h.r0 == h.r1 && h.z0 < z_lo(q) && h.z1 > z_hi(q);
       });
       std::erase_if(geo_.joints, [&](const BuiltJoint& j) {
         return j.kind == JointKind::Background && j.other == q.node &&
-               std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) <= 0.5 * o_.axle_mm;
+               std::hypot(j.world_mm.x - m.world.x, j.world_mm.y - m.world.y) < 1e-6;
       });
     }
     // The parts that turned on the chassis' axle here turn on the shaft (through their holes):

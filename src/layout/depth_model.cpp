@@ -298,16 +298,6 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
   }
 }
 
-// The parts whose paths cross the pivot where `part` turns on the background.
-std::vector<NodeId> crossing_pivot(const Observations& observations, NodeId part) {
-  std::vector<NodeId> out;
-  for (const Detachment& d : observations.detachments)
-    if ((d.a == kChassisNode && d.b == part) || (d.b == kChassisNode && d.a == part))
-      if (std::find(out.begin(), out.end(), d.detacher) == out.end()) out.push_back(d.detacher);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 }  // namespace
 
 Result<LayoutResult> layout_mechanism(const Observations& observations, const SolveOptions& options, LayoutMode mode,
@@ -321,7 +311,7 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
     if (p == out->layout.intervals.end()) continue;
     std::vector<Rule> below;
     bool above = false;
-    for (const NodeId d : crossing_pivot(observations, part)) {
+    for (const NodeId d : pivot_crossers(observations, part)) {
       const auto q = out->layout.intervals.find(d);
       if (q == out->layout.intervals.end()) continue;
       above |= q->second.h >= p->second.l;

@@ -521,20 +521,25 @@ Orientation orient_graph(const Observations& observations, const std::vector<Pre
   return Orienter(observations, preset, forced).run(deadline);
 }
 
+std::vector<NodeId> pivot_crossers(const Observations& observations, NodeId part) {
+  std::vector<NodeId> out;
+  for (const Detachment& d : observations.detachments)
+    if ((d.a == kChassisNode && d.b == part) || (d.b == kChassisNode && d.a == part))
+      if (std::find(out.begin(), out.end(), d.detacher) == out.end()) out.push_back(d.detacher);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 void add_background_axle_sides(const Observations& observations, Orientation& o) {
   std::set<Pair> layered;
   for (const Rule& r : o.rules)
     if (r.kind == RuleKind::LayerOverlap || r.kind == RuleKind::LayerHinge) layered.insert(key(r.a, r.b));
-  std::map<NodeId, std::vector<NodeId>> crossers;  // part on a background hinge -> layered detachers
-  for (const Detachment& d : observations.detachments) {
-    if (d.a != kChassisNode && d.b != kChassisNode) continue;
-    const NodeId part = d.a == kChassisNode ? d.b : d.a;
-    if (!layered.contains(key(part, d.detacher))) continue;
-    auto& v = crossers[part];
-    if (std::find(v.begin(), v.end(), d.detacher) == v.end()) v.push_back(d.detacher);
-  }
-  for (auto& [part, v] : crossers) {
-    std::sort(v.begin(), v.end());
+  std::set<NodeId> pivoted;  // parts on a background hinge that some path crosses
+  for (const Detachment& d : observations.detachments)
+    if (d.a == kChassisNode || d.b == kChassisNode) pivoted.insert(d.a == kChassisNode ? d.b : d.a);
+  for (const NodeId part : pivoted) {
+    std::vector<NodeId> v = pivot_crossers(observations, part);  // those layered with it
+    std::erase_if(v, [&](NodeId d) { return !layered.contains(key(part, d)); });
     for (std::size_t k = 1; k < v.size(); ++k)
       o.rules.push_back({RuleKind::SameSide, v[0], v[k],
                          fmt::format("{} and {} cross the background hinge of {} and are layered with it: on one side "

@@ -227,14 +227,9 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
 std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, DriveKind drive) {
   std::vector<NodeId> out;
   if (drive == DriveKind::None) return out;
-  auto background = [&](GeomId g) {
-    if (g == 0) return true;
-    const auto it = std::find_if(scene.geoms.begin(), scene.geoms.end(), [&](const Geom& x) { return x.id == g; });
-    return it == scene.geoms.end() || it->body == 0;
-  };
   for (const Hinge& h : scene.hinges) {
-    if (!h.motor || background(h.geom0) == background(h.geom1)) continue;
-    const GeomId p = background(h.geom0) ? h.geom1 : h.geom0;
+    if (!h.motor || is_background(scene, h.geom0) == is_background(scene, h.geom1)) continue;
+    const GeomId p = is_background(scene, h.geom0) ? h.geom1 : h.geom0;
     if (std::count(obs.parts.begin(), obs.parts.end(), p) && !std::count(out.begin(), out.end(), p)) out.push_back(p);
   }
   return out;

@@ -75,4 +75,10 @@ bool is_excluded(const Scene& scene, GeomId id) {
   return std::find(scene.excluded.begin(), scene.excluded.end(), id) != scene.excluded.end();
 }
 
+bool is_background(const Scene& scene, GeomId id) {
+  if (id == 0) return true;
+  const auto it = std::find_if(scene.geoms.begin(), scene.geoms.end(), [&](const Geom& g) { return g.id == id; });
+  return it == scene.geoms.end() || is_background(*it);
+}
+
 }  // namespace mechfab
