@@ -70,14 +70,15 @@ struct HingeCheck {
   bool axle = false;        ///< the axle is there over the other part's depth
   bool attached = false;    ///< joined to its owner (on both sides for an inclusion)
   bool hole_clear = false;  ///< the other part leaves the clearance around it
-  /// Layered hinges (an axle ending in the part below): mesh faces of either part inside the
+  /// Layered hinges (an axle ending in the part at the other end of its stack): mesh faces of either part inside the
   /// joint that look down more than 45° from vertical, which print as unsupported overhangs.
   int steep_faces = 0;
   int joint_faces = 0;      ///< faces inside the joint that were looked at
-  int cone_faces = 0;       ///< layered hinges: faces of the axle's 45° head inside the part below
+  int cone_faces = 0;       ///< layered hinges: faces of the axle's 45° head inside the part at its end
   /// Nothing lets the part slide off its axle along z: for an inclusion the owner's material
-  /// on both sides of it, for a layered hinge the axle's conical head inside the part below
-  /// (and the owner above), for a background hinge the chassis walls on both sides.
+  /// on both sides of it, for a layered hinge the axle's conical head inside the part at the
+  /// far end of its stack (and the owner at the near end), for a background hinge the chassis
+  /// walls on both sides.
   bool held = false;
   bool ok() const { return axle && attached && hole_clear && steep_faces == 0 && held; }
 };

@@ -10,7 +10,8 @@
 //     the includer through a clearance hole of the included part; a hinge between
 //     adjacent (layered) parts gets an axle of the upper part down through the lower one,
 //     ending in a 45° conical head in a matching conical hole (it locks both ways along z
-//     and prints without support);
+//     and prints without support), or of the lower part up through the upper one when the
+//     lower part has no room for the cone;
 //   - rigidly joined parts (one Algodoo body) are fused: the includer is cut by the exact
 //     outline of the included part (faces touch), layered ones are bridged across the gap.
 // Levels: level k spans z in [(t+s)k, (t+s)k + t]; a part on [l, h] spans
@@ -102,8 +103,8 @@ struct Cut {  // a carving over a z-range
 class Builder {
  public:
   Builder(const Scene& scene, const Trajectory& traj, const Observations& obs, const Orientation& orientation,
-          const Layout& layout, const GeometryOptions& opt)
-      : scene_(scene), traj_(traj), obs_(obs), layout_(layout), o_(opt) {
+          const Layout& layout, const GeometryOptions& opt, std::vector<Vec2> upward_pins = {})
+      : scene_(scene), traj_(traj), obs_(obs), layout_(layout), o_(opt), upward_pins_(std::move(upward_pins)) {
     for (const Rule& r : orientation.rules) {
       if (r.kind == RuleKind::Include) kids_[r.a].insert(r.b);
       if (r.kind == RuleKind::LayerHinge) layered_hinge_.insert(key(r.a, r.b));
@@ -111,6 +112,9 @@ class Builder {
     for (const NodePair& p : obs.overlaps) overlaps_.insert(key(p.a, p.b));
     for (const NodePair& p : obs.contacts) contacts_.insert(key(p.a, p.b));
   }
+
+  // The layered pins (world, at rest) whose cone, or the hole for it, found no room in run().
+  const std::vector<Vec2>& failed_pins() const { return failed_pins_; }
 
   Result<Geometry> run() {
     using Clock = std::chrono::steady_clock;
@@ -468,6 +472,9 @@ class Builder {
   // part owns it; it goes down through every other part of the pin and ends in a 45° cone
   // (as high as it is wide) in a matching conical hole at the bottom of the lowest one, so
   // the stack locks along z and prints without support; the others turn on it through holes.
+  // A pin in `upward_pins_` (its cone found no room in the lowest part: see build_geometry)
+  // is the other way up: the lowest part owns it, and its cone widens upward into a conical
+  // hole at the top of the highest one (a 45° overhang, which prints as well).
   void layered_pins(const std::vector<LayeredHinge>& hinges) {
     const double r = o_.axle_mm / 2.0, cl = o_.clearance_mm * std::numbers::sqrt2, w = o_.min_wall_mm;
     std::vector<int> group(hinges.size());
@@ -491,33 +498,60 @@ class Builder {
         for (Part* p : {h->upper, h->lower})
           if (std::find(parts.begin(), parts.end(), p) == parts.end()) parts.push_back(p);
       std::sort(parts.begin(), parts.end(), [](const Part* a, const Part* b) { return a->iv.l < b->iv.l; });
+      if (parts.size() < 2) continue;  // (a hinge has two parts)
       Part* top = parts.back();
       Part* bottom = parts.front();
       const Vec2 world = pin.front()->world;
-      const Vec2 at_top = apply(inverse(pose_mm(0, *top)), world);
-      const double zb = z_lo(*bottom), zt = z_lo(*top);
-      add_bulge(*top, at_top, r + w, parts[parts.size() - 2]->node);
-      discs_[top->node].push_back({at_top, zb, zb + head_, r + head_, r});
-      discs_[top->node].push_back({at_top, zb + head_, zt, r, r});
+      layered_pins_.push_back(world);
+      const bool upward = std::any_of(upward_pins_.begin(), upward_pins_.end(), [&](Vec2 u) {
+        return std::hypot(u.x - world.x, u.y - world.y) < 0.05;
+      });
+      Part* owner = upward ? bottom : top;  // the pin's owner; `cone` takes its head
+      Part* cone = upward ? top : bottom;
+      const Vec2 at_owner = apply(inverse(pose_mm(0, *owner)), world);
+      // The pin spans [z0, z1]: from the cone's end of the stack to the owner's own material.
+      const double z0 = upward ? z_hi(*bottom) : z_lo(*bottom), z1 = upward ? z_hi(*top) : z_lo(*top);
+      add_bulge(*owner, at_owner, r + w, parts[upward ? 1 : parts.size() - 2]->node);
+      if (upward) {
+        discs_[owner->node].push_back({at_owner, z0, z1 - head_, r, r});
+        discs_[owner->node].push_back({at_owner, z1 - head_, z1, r, r + head_});
+      } else {
+        discs_[owner->node].push_back({at_owner, z0, z0 + head_, r + head_, r});
+        discs_[owner->node].push_back({at_owner, z0 + head_, z1, r, r});
+      }
       for (Part* p : parts) {
-        if (p == top) continue;
+        if (p == owner) continue;
         const Vec2 at = apply(inverse(pose_mm(0, *p)), world);
-        if (p == bottom) {
-          add_bulge(*p, at, r + head_ + cl + w, top->node);
-          holes_[p->node].push_back({at, zb, zb + head_, r + head_ + cl, r + cl});
-          holes_[p->node].push_back({at, zb + head_, z_hi(*p) + 1.0, r + cl, r + cl});
+        if (p == cone) {
+          add_bulge(*p, at, r + head_ + cl + w, owner->node);
+          if (upward) {
+            holes_[p->node].push_back({at, z_lo(*p) - 1.0, z1 - head_, r + cl, r + cl});
+            holes_[p->node].push_back({at, z1 - head_, z1, r + cl, r + head_ + cl});
+          } else {
+            holes_[p->node].push_back({at, z0, z0 + head_, r + head_ + cl, r + cl});
+            holes_[p->node].push_back({at, z0 + head_, z_hi(*p) + 1.0, r + cl, r + cl});
+          }
         } else {
-          add_bulge(*p, at, r + cl + w, top->node);
+          add_bulge(*p, at, r + cl + w, owner->node);
           holes_[p->node].push_back({at, z_lo(*p) - 1.0, z_hi(*p) + 1.0, r + cl, r + cl});
         }
       }
       for (const LayeredHinge* h : pin)
-        geo_.joints.push_back({JointKind::LayeredHinge, top->node, h->lower == top ? h->upper->node : h->lower->node,
-                               world, zb, zt, false});
+        geo_.joints.push_back({JointKind::LayeredHinge, owner->node, h->lower == owner ? h->upper->node : h->lower->node,
+                               world, z0, z1, false});
     }
   }
 
   Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
+
+  // A layered pin's cone (or the hole for it) found no room: noted by the pin (see failed_pins).
+  void cone_failed(const Part& p, Vec2 c) {
+    const Vec2 w = world_rest(p, c);
+    for (const Vec2 pin : layered_pins_)
+      if (std::hypot(pin.x - w.x, pin.y - w.y) < 0.05 &&
+          std::none_of(failed_pins_.begin(), failed_pins_.end(), [&](Vec2 f) { return f.x == pin.x && f.y == pin.y; }))
+        failed_pins_.push_back(pin);
+  }
   Drive unbuilt(NodeId part, Vec2 world, std::string why) const {
     Drive d;
     d.part = part;
@@ -1294,14 +1328,18 @@ class Builder {
       const bool own = zm > z_lo(p) && zm < z_hi(p);
       Region prism = own ? carved(p, zm) : Region{};
       std::vector<Region> extra;
-      std::vector<std::pair<Loop, Loop>> tapered_solids;  // bottom, top
+      struct Taper {
+        Loop b, t;  // bottom, top
+        Vec2 c;     // centre, in the part's frame
+      };
+      std::vector<Taper> tapered_solids;
       for (const Disc& d : discs_[p.node]) {
         if (!(zm > d.z0 && zm < d.z1)) continue;
         if (d.r0 == d.r1) {
           extra.push_back({circle(d.c, d.r0)});
         } else {
           const double t0 = (z0 - d.z0) / (d.z1 - d.z0), t1 = (z1 - d.z0) / (d.z1 - d.z0);
-          tapered_solids.push_back({circle(d.c, d.r0 + (d.r1 - d.r0) * t0), circle(d.c, d.r0 + (d.r1 - d.r0) * t1)});
+          tapered_solids.push_back({circle(d.c, d.r0 + (d.r1 - d.r0) * t0), circle(d.c, d.r0 + (d.r1 - d.r0) * t1), d.c});
         }
       }
       for (const Fuse& f : fuses_[p.node])
@@ -1312,7 +1350,7 @@ class Builder {
         extra.push_back(prism);
         prism = union_of(extra);
       }
-      std::vector<std::pair<Loop, Loop>> tapered_holes;
+      std::vector<Taper> tapered_holes;
       std::vector<Region> cut_holes;
       for (const Hole& h : holes_[p.node]) {
         if (!(zm > h.z0 && zm < h.z1)) continue;
@@ -1321,7 +1359,7 @@ class Builder {
         } else {
           const double t0 = (z0 - h.z0) / (h.z1 - h.z0), t1 = (z1 - h.z0) / (h.z1 - h.z0);
           tapered_holes.push_back(
-              {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, 48, Turn::Cw), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, 48, Turn::Cw)});
+              {circle(h.c, h.r0 + (h.r1 - h.r0) * t0, 48, Turn::Cw), circle(h.c, h.r0 + (h.r1 - h.r0) * t1, 48, Turn::Cw), h.c});
         }
       }
       for (const Pocket& f : pockets_[p.node])
@@ -1333,9 +1371,9 @@ class Builder {
       if (own && o_.min_wall_mm > 0.0) prism = without_crumbs(std::move(prism), p, z0, z1);
       if (own && o_.min_wall_mm > 0.0 && !prism.empty() && !fused_inside(p)) {
         std::vector<Region> keep_out = cut_holes;
-        for (const auto& [b, t] : tapered_holes)
+        for (const auto& [b, t, c] : tapered_holes)
           for (const Loop& l : {b, t}) keep_out.push_back({Loop(l.rbegin(), l.rend())});
-        for (const auto& [b, t] : tapered_solids)
+        for (const auto& [b, t, c] : tapered_solids)
           for (const Loop& l : {b, t}) keep_out.push_back(offset({l}, o_.clearance_mm, kArcTol));
         prism = thickened(std::move(prism), p, z0, z1, union_of(keep_out), out);
       }
@@ -1362,12 +1400,13 @@ class Builder {
         tapered_taken.push_back(grown);
         return false;
       };
-      for (const auto& [b, t] : tapered_holes) {
+      for (const auto& [b, t, c] : tapered_holes) {
         const Loop& wide = region_area({b}) < region_area({t}) ? b : t;  // CW: more negative is wider
         Loop ccw(wide.rbegin(), wide.rend());
         if (crosses_another(ccw)) continue;
         const Region grown = offset({ccw}, 1e-3, kArcTol);
         if (region_area(difference(grown, prism)) > 1e-9) {
+          cone_failed(p, c);
           out.problems.push_back(fmt::format("the conical hole of a joint at z = {:.2f} mm is not inside its material "
                                              "(the part is too narrow there)",
                                              zm));
@@ -1376,11 +1415,12 @@ class Builder {
         slab.bottom.push_back(b);
         slab.top.push_back(t);
       }
-      for (const auto& [b, t] : tapered_solids) {
+      for (const auto& [b, t, c] : tapered_solids) {
         const Loop& wide = region_area({b}) > region_area({t}) ? b : t;
         if (crosses_another(wide)) continue;
         const Region grown = offset({wide}, 1e-3, kArcTol);
         if (!prism.empty() && region_area(intersection(grown, prism)) > 1e-9) {
+          cone_failed(p, c);
           out.problems.push_back(fmt::format("the conical head of a joint at z = {:.2f} mm meets other material", zm));
           continue;
         }
@@ -1459,6 +1499,7 @@ class Builder {
   std::map<std::pair<NodeId, NodeId>, Region> sweeps_;
   std::map<NodeId, std::map<std::vector<NodeId>, Region>> carved_;
   double head_ = 1.0;
+  std::vector<Vec2> upward_pins_, layered_pins_, failed_pins_;
   Geometry geo_;
 };
 
@@ -1473,6 +1514,19 @@ Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory
   Builder b(scene, trajectory, observations, orientation, layout, options);
   auto g = b.run();
   if (!g) return g;
+  // A layered pin's cone needs room in the part at the end of the stack it points to. Where
+  // that part is too narrow there, the pin may fit the other way up: built again with those
+  // pins turned, and kept when that leaves fewer problems.
+  if (!b.failed_pins().empty()) {
+    Builder flipped(scene, trajectory, observations, orientation, layout, options, b.failed_pins());
+    auto f = flipped.run();
+    auto problems = [](const Geometry& x) {
+      std::size_t n = 0;
+      for (const PartSolid& p : x.parts) n += p.problems.size();
+      return n;
+    };
+    if (f && problems(*f) < problems(*g)) g = std::move(f);
+  }
   for (const std::string& w : g->warnings) diagnostics.warn("geometry", w);
   return g;
 }

@@ -722,11 +722,16 @@ class Verifier {
           const Slab* above = slab_at(owner->slabs, zo1 + o_.geometry.spacing_mm + 1e-3);
           h.attached = below && above && covers(section(*below, zo0 - o_.geometry.spacing_mm - 1e-3), at_owner, 0.95 * r) &&
                        covers(section(*above, zo1 + o_.geometry.spacing_mm + 1e-3), at_owner, 0.95 * r);
-        } else {
+        } else if (owner->lo > other->hi) {  // the pin points down from the owner, above
           const double zb = owner->slabs.front().z0_mm;
           const double z_own = level_bottom_mm(owner->lo, o_.geometry) + 1e-3;
           const Slab* s = slab_at(owner->slabs, z_own);
           h.attached = s && covers(section(*s, z_own), at_owner, 0.95 * r) && zb <= zo0 + 1e-6;
+        } else {  // up from the owner, below
+          const double zt = owner->slabs.back().z1_mm;
+          const double z_own = level_top_mm(owner->hi, o_.geometry) - 1e-3;
+          const Slab* s = slab_at(owner->slabs, z_own);
+          h.attached = s && covers(section(*s, z_own), at_owner, 0.95 * r) && zt >= zo1 - 1e-6;
         }
       }
       if (j.kind == JointKind::LayeredHinge)
@@ -840,12 +845,17 @@ class Verifier {
       const Vec3 n{u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
       const double len = std::hypot(n.x, n.y, n.z);
       if (len <= 0.0) continue;
+      // The part's own bottom face rests over the gap below, as every part above the bed does
+      // (a pin pointing up starts below the part above it): not a feature of the joint.
+      if (n.z / len < -0.999 && std::abs(m.z - level_bottom_mm(p.lo, o_.geometry)) < 1e-6) continue;
       ++h.joint_faces;
       if (n.z / len < -std::sqrt(0.5) - 1e-6) ++h.steep_faces;
-      // The axle's head, a frustum widest at its foot: faces of the owner below its own levels
-      // looking up and out at 45° (within 5°), under the matching conical ceiling of the part below.
-      if (is_owner && m.z < level_bottom_mm(p.lo, o_.geometry) && n.z / len > std::cos(50.0 * std::numbers::pi / 180.0) &&
-          n.z / len < std::cos(40.0 * std::numbers::pi / 180.0))
+      // The axle's head, a frustum widest at its far end: faces of the owner below its own
+      // levels looking up and out at 45° (within 5°), under the matching conical ceiling of the
+      // part below; or above them looking down and out, over the conical floor of the part above.
+      const double up = std::abs(n.z / len);
+      if (is_owner && up > std::cos(50.0 * std::numbers::pi / 180.0) && up < std::cos(40.0 * std::numbers::pi / 180.0) &&
+          ((n.z > 0.0 && m.z < level_bottom_mm(p.lo, o_.geometry)) || (n.z < 0.0 && m.z > level_top_mm(p.hi, o_.geometry))))
         ++h.cone_faces;
     }
   }

@@ -318,6 +318,85 @@ TEST(Geometry, TwoConicalHolesThatOverlapAreRefusedNotMeshedOpen) {
   })) << p.problems[0];
 }
 
+// A layered pin's cone needs room in the part at the end of the stack it points to. Here
+// the lower part, a bar, is cut back beside the pin by the path of a block at its level, so
+// the cone at its bottom would not be inside it: the pin is turned, owned by the bar and
+// pointing up, with its cone in a conical hole at the top of the wide disc above. Without
+// the block the pin points down as before. Either way the hinge verifies as held.
+TEST(Geometry, ALayeredPinTurnsUpWhenTheLowerPartHasNoRoomForItsCone) {
+  auto run = [](bool block) {
+    Scene scene;
+    Geom disc, bar, cube;
+    disc.id = 5, disc.kind = ShapeKind::Circle, disc.radius_m = 0.015, disc.body = 5;
+    bar.id = 6, bar.kind = ShapeKind::Box, bar.size_m = {0.030, 0.005}, bar.pos_m = {0.0125, 0.0}, bar.body = 6;
+    cube.id = 7, cube.kind = ShapeKind::Box, cube.size_m = {0.006, 0.006}, cube.pos_m = {0.0, 0.0069}, cube.body = 7;
+    scene.geoms = {disc, bar};
+    if (block) scene.geoms.push_back(cube);  // its edge 3.9 mm from the pin: the cone's hole reaches 4.07 mm
+    scene.hinges.resize(1);
+    scene.hinges[0].geom0 = 6, scene.hinges[0].geom1 = 5, scene.hinges[0].anchor0_m = {-0.0125, 0};
+    Trajectory traj;
+    for (const Geom& g : scene.geoms) traj.geoms.push_back(g.id);
+    for (int k = 0; k < 2; ++k) {
+      traj.frames.push_back(Frame{});
+      traj.frames.back().time_s = 0.01 * k;
+      for (const Geom& g : scene.geoms) traj.frames.back().poses.push_back(Pose2{g.pos_m.x, g.pos_m.y, 0});
+    }
+    Observations obs;
+    obs.parts = {5, 6};
+    obs.joints = {{5, 6, 0}};
+    obs.overlaps = {{5, 6, 0}};
+    Orientation orient;
+    orient.nodes = {5, 6};
+    orient.rules = {Rule{RuleKind::LayerHinge, 5, 6, "test", false, 0}};
+    Layout layout;
+    layout.intervals = {{5, {2, 2}}, {6, {1, 1}}};
+    if (block) {
+      obs.parts.push_back(7);
+      obs.contacts = {{6, 7, 0}};
+      orient.nodes.push_back(7);
+      orient.rules.push_back(Rule{RuleKind::Interact, 6, 7, "test", false, 0});
+      layout.intervals[7] = {1, 1};
+    }
+    GeometryOptions o;
+    o.scale_mm_per_m = 1000.0;
+    Diagnostics d;
+    auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+    if (!g) throw std::runtime_error(g.error().message);
+    VerifyOptions vo;
+    vo.geometry = o;
+    auto v = verify(scene, traj, obs, *g, nullptr, vo);
+    if (!v) throw std::runtime_error(v.error().message);
+    return std::pair{std::move(*g), std::move(*v)};
+  };
+  const GeometryOptions o;
+  for (const bool block : {false, true}) {
+    SCOPED_TRACE(block ? "a block beside the pin, at the bar's level" : "nothing beside the pin");
+    const auto [g, v] = run(block);
+    for (const PartSolid& p : g.parts) EXPECT_TRUE(p.problems.empty()) << p.name << ": " << p.problems.front();
+    const auto j = std::find_if(g.joints.begin(), g.joints.end(), [](const BuiltJoint& x) { return x.kind == JointKind::LayeredHinge; });
+    ASSERT_NE(j, g.joints.end());
+    if (block) {  // up from the bar's top through the disc to the disc's top
+      EXPECT_EQ(j->owner, 6);
+      EXPECT_EQ(j->other, 5);
+      EXPECT_NEAR(j->z0_mm, level_top_mm(1, o), 1e-9);
+      EXPECT_NEAR(j->z1_mm, level_top_mm(2, o), 1e-9);
+    } else {  // down from the disc's bottom through the bar to the bar's bottom
+      EXPECT_EQ(j->owner, 5);
+      EXPECT_EQ(j->other, 6);
+      EXPECT_NEAR(j->z0_mm, level_bottom_mm(1, o), 1e-9);
+      EXPECT_NEAR(j->z1_mm, level_bottom_mm(2, o), 1e-9);
+    }
+    const auto h = std::find_if(v.hinges.begin(), v.hinges.end(), [](const HingeCheck& x) { return x.kind == JointKind::LayeredHinge; });
+    ASSERT_NE(h, v.hinges.end());
+    EXPECT_TRUE(h->axle);
+    EXPECT_TRUE(h->attached);
+    EXPECT_TRUE(h->hole_clear);
+    EXPECT_EQ(h->steep_faces, 0);
+    EXPECT_GT(h->cone_faces, 0) << "the axle's head holds it along z";
+    EXPECT_TRUE(h->ok());
+  }
+}
+
 // A ratchet wheel and its lever on one background axle, also hinged to each other there,
 // on adjacent levels: both turn on the chassis' axle through a hole each. A layered pin of
 // the upper one stood where the chassis' axle is, cut by its hole into a loose disc
