@@ -109,6 +109,8 @@ struct SolveOptions {
   /// The build's deadline (`--time-limit-s`): the orientation checks it per edge and
   /// restart, and layout_mechanism returns TimeLimit once it has passed.
   Deadline deadline;
+  /// Stop at the first answer of each component (status Feasible): a feasibility check.
+  bool first_answer = false;
 };
 
 /// Solves the depth problem (§4.4–4.5) on each independent component with Z3, tightening

@@ -124,6 +124,7 @@ Result<Layout> solve_depths_cbc(const Orientation& orientation, const SolveOptio
     model.solver()->messageHandler()->setLogLevel(0);
     const double left = options.time_limit_s - std::chrono::duration<double>(Clock::now() - start).count();
     model.setMaximumSeconds(std::max(0.01, left));
+    if (options.first_answer) model.setMaximumSolutions(1);
     model.branchAndBound();
     if (model.isProvenInfeasible()) {
       // Explanations come from the Z3 path (unsat cores).

@@ -272,9 +272,37 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
     left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
                                                 options.time_limit_s -
                                                     std::chrono::duration<double>(Clock::now() - start).count()));
-    auto layout = solve_depths_within(out.orientation, left);
-    if (!layout) return unsettled(layout.error());
-    out.layout = std::move(*layout);
+    // First the problem with every contact relaxed to sharing any level, for its first
+    // answer only. The paper's ends rule implies that relaxation, so when it has no answer
+    // the rules have none either, and its conflict is theirs: shown fast where proving it
+    // with the 4-way contact disjunctions outlasts any time limit (rainingmen.phz: 23215
+    // contacts; infeasible in 3 s relaxed, unsettled in 30 s as it was).
+    Orientation relaxed = out.orientation;
+    bool any_contact = false;
+    for (Rule& r : relaxed.rules)
+      if (r.kind == RuleKind::Interact) {
+        r.kind = RuleKind::ShareLevel;
+        any_contact = true;
+      }
+    bool strict_needed = true;
+    if (any_contact) {
+      SolveOptions check = left;
+      check.first_answer = true;
+      check.solver = DepthSolver::Z3;  // its unsat cores explain an infeasible answer
+      auto pre = solve_depths_within(relaxed, check);
+      if (pre && pre->status == LayoutStatus::Infeasible) {
+        out.layout = std::move(*pre);
+        strict_needed = false;
+      }
+    }
+    if (strict_needed) {
+      left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
+                                                  options.time_limit_s -
+                                                      std::chrono::duration<double>(Clock::now() - start).count()));
+      auto layout = solve_depths_within(out.orientation, left);
+      if (!layout) return unsettled(layout.error());
+      out.layout = std::move(*layout);
+    }
     if (out.layout.status != LayoutStatus::Infeasible) return out;
     // Beyond the paper: a free-choice inclusion in the conflict can be layered instead.
     const auto free = std::find_if(out.layout.conflict.begin(), out.layout.conflict.end(),
@@ -284,10 +312,10 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
       // level, the ends rule is only a simplification): the contacts in the conflict may
       // meet at any common level. The verification checks each contact in 3D.
       if (!strict) strict = out;
-      bool relaxed = false;
+      bool more = false;
       for (const Rule& r : out.layout.conflict)
-        if (r.kind == RuleKind::Interact) relaxed |= share.insert({r.a, r.b}).second;
-      if (!relaxed) return out;
+        if (r.kind == RuleKind::Interact) more |= share.insert({r.a, r.b}).second;
+      if (!more) return out;
       ++out.retries;
       continue;
     }

@@ -190,10 +190,13 @@ class Orienter {
       // parts, 1201 overlaps; gun: 2960 detachments).
       rewind(changed);
       order = ordered_edges();
-      std::set<Pair> kept;
-      for (const auto& [from, to] : oriented_) kept.insert(key(from, to));
+      std::vector<Pair> kept;  // sorted
+      kept.reserve(oriented_.size());
+      for (const auto& [from, to] : oriented_) kept.push_back(key(from, to));
+      std::sort(kept.begin(), kept.end());
       i = 0;
-      while (i < order.size() && (removed_.contains(key(order[i].a, order[i].b)) || kept.contains(key(order[i].a, order[i].b))))
+      while (i < order.size() && (removed_.contains(key(order[i].a, order[i].b)) ||
+                                  std::binary_search(kept.begin(), kept.end(), key(order[i].a, order[i].b))))
         ++i;
     }
     std::set<NodeId> nodes(obs_.parts.begin(), obs_.parts.end());
@@ -230,7 +233,7 @@ class Orienter {
     removed_.insert(key(p.first, p.second));
     layered_.push_back({hinge ? RuleKind::LayerHinge : RuleKind::LayerOverlap, std::min(p.first, p.second),
                         std::max(p.first, p.second), std::move(reason), false});
-    rebuild_layer_caches();
+    if (n_ != 0) cache_layering(layered_.size() - 1);  // (before the index exists, run() caches them all)
     const NodeId x = p.first, y = p.second;
     std::set<Pair> changed{key(x, y)};
     std::erase_if(requirements_, [&](const Requirement& r) {
@@ -264,18 +267,28 @@ class Orienter {
 
   // Chassis edges first, then H with a constraint, H without, O with, O without.
   std::vector<Edge> ordered_edges() const {
-    std::set<Pair> with_constraint;
-    for (const Requirement& r : requirements_) with_constraint.insert(key(r.from, r.to));
-    auto constrained = [&](const Edge& e) { return with_constraint.contains(key(e.a, e.b)); };
+    std::vector<Pair> with_constraint;  // sorted: built once per restart, looked up per edge
+    with_constraint.reserve(requirements_.size());
+    for (const Requirement& r : requirements_) with_constraint.push_back(key(r.from, r.to));
+    std::sort(with_constraint.begin(), with_constraint.end());
+    auto constrained = [&](const Edge& e) {
+      return std::binary_search(with_constraint.begin(), with_constraint.end(), key(e.a, e.b));
+    };
     auto group = [&](const Edge& e) {
       if (e.a == kChassisNode || e.b == kChassisNode) return 0;
       return (e.hinge_set ? 1 : 3) + (constrained(e) ? 0 : 1);
     };
-    std::vector<Edge> out = edges_;
-    std::stable_sort(out.begin(), out.end(), [&](const Edge& x, const Edge& y) {
-      const int gx = group(x), gy = group(y);
-      return gx != gy ? gx < gy : key(x.a, x.b) < key(y.a, y.b);
+    // Each edge's group looked up once (the sort would look it up per comparison).
+    std::vector<std::pair<int, std::size_t>> by;  // (group, index in edges_)
+    by.reserve(edges_.size());
+    for (std::size_t k = 0; k < edges_.size(); ++k) by.push_back({group(edges_[k]), k});
+    std::stable_sort(by.begin(), by.end(), [&](const auto& x, const auto& y) {
+      const Edge &ex = edges_[x.second], &ey = edges_[y.second];
+      return x.first != y.first ? x.first < y.first : key(ex.a, ex.b) < key(ey.a, ey.b);
     });
+    std::vector<Edge> out;
+    out.reserve(edges_.size());
+    for (const auto& [g, k] : by) out.push_back(edges_[k]);
     return out;
   }
 
@@ -332,19 +345,34 @@ class Orienter {
     rebuild_layer_caches();
   }
 
+  // The index caches of layered_: its pairs, and the hinge checks, grouped by hinge layering
+  // and side (u, v) in layered_'s order, each group's checks in layered_'s order.
   void rebuild_layer_caches() {
     if (n_ == 0) return;  // layerings forced before the index exists are cached by run()
     layered_idx_.clear();
-    for (const Rule& l : layered_) layered_idx_.push_back({idx(l.a), idx(l.b)});
-    hinge_checks_.clear();
-    for (const Rule& hl : layered_) {
-      if (hl.kind != RuleKind::LayerHinge) continue;
-      for (const auto& [u, v] : {std::pair{hl.a, hl.b}, std::pair{hl.b, hl.a}})
-        for (const Rule& l : layered_) {
-          if (&l == &hl || (l.a != v && l.b != v)) continue;
-          const NodeId p = l.a == v ? l.b : l.a;
-          hinge_checks_.push_back({idx(p), idx(u), u, v, p});
-        }
+    hinge_groups_.clear();
+    for (std::size_t k = 0; k < layered_.size(); ++k) cache_layering(k);
+  }
+  // Adds layered_[k], the last one cached so far + 1, to the caches: the same caches as a
+  // rebuild, at the cost of one pass over layered_ (gun.phz: 1368 layerings, 234 by hinge).
+  void cache_layering(std::size_t k) {
+    const Rule& nl = layered_[k];
+    layered_idx_.push_back({idx(nl.a), idx(nl.b)});
+    for (HingeGroup& g : hinge_groups_)
+      if (nl.a == g.v || nl.b == g.v) {
+        const NodeId p = nl.a == g.v ? nl.b : nl.a;
+        g.checks.push_back({idx(p), idx(g.u), g.u, g.v, p});
+      }
+    if (nl.kind != RuleKind::LayerHinge) return;
+    for (const auto& [u, v] : {std::pair{nl.a, nl.b}, std::pair{nl.b, nl.a}}) {
+      HingeGroup g{u, v, {}};
+      for (std::size_t j = 0; j <= k; ++j) {
+        const Rule& l = layered_[j];
+        if (j == k || (l.a != v && l.b != v)) continue;
+        const NodeId p = l.a == v ? l.b : l.a;
+        g.checks.push_back({idx(p), idx(u), u, v, p});
+      }
+      hinge_groups_.push_back(std::move(g));
     }
   }
 
@@ -436,10 +464,11 @@ class Orienter {
     }
     // Hinge layering puts two parts on adjacent levels: if one of them is strictly inside a
     // part P, the other reaches into P's levels, so it cannot also be layered with P.
-    for (const HingeCheck& h : hinge_checks_)
-      if (grew(h.p) && has(d, h.p, h.u))
-        return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})", node_name(h.u_node),
-                           node_name(h.p_node), node_name(h.v_node), node_name(h.u_node));
+    for (const HingeGroup& g : hinge_groups_)
+      for (const HingeCheck& h : g.checks)
+        if (grew(h.p) && has(d, h.p, h.u))
+          return fmt::format("(would put {} inside {}, which {} is layered with while adjacent to {})",
+                             node_name(h.u_node), node_name(h.p_node), node_name(h.v_node), node_name(h.u_node));
     return "";
   }
 
@@ -510,7 +539,11 @@ class Orienter {
   std::vector<ContactIdx> contact_idx_;          // contacts_, in its order
   std::vector<std::uint64_t> touching_;          // contact adjacency rows
   std::vector<std::pair<int, int>> layered_idx_;  // layered_, in its order
-  std::vector<HingeCheck> hinge_checks_;
+  struct HingeGroup {  // the checks of one hinge layering's side: u adjacent to v
+    NodeId u = 0, v = 0;
+    std::vector<HingeCheck> checks;
+  };
+  std::vector<HingeGroup> hinge_groups_;
   std::vector<std::uint64_t> desc_;  // descendants in the committed orientation
 };
 

@@ -48,6 +48,7 @@ class ComponentSolver {
       l_.emplace(n, l);
       h_.emplace(n, h);
       solver_.add(l >= 0 && l <= h && h <= top);
+      bounds_.push_back(l >= 0 && l <= h && h <= top);
       objective_ = objective_ + (h - l);
     }
     for (std::size_t k = 0; k < rules_.size(); ++k) {
@@ -70,11 +71,12 @@ class ComponentSolver {
       const z3::expr t = ctx_.bool_const(fmt::format("rule_{}", k).c_str());
       solver_.add(z3::implies(t, c));
       tracks_.push_back(t);
+      rule_exprs_.push_back(c);
     }
   }
 
   // Returns the best intervals found; `optimal` tells whether the optimum was proven.
-  Result<void> solve(double deadline_s, Clock::time_point start, Layout& out, bool& infeasible) {
+  Result<void> solve(double deadline_s, Clock::time_point start, bool first_answer, Layout& out, bool& infeasible) {
     infeasible = false;
     std::optional<std::map<NodeId, Interval>> best;
     long best_value = 0;
@@ -106,6 +108,7 @@ class ComponentSolver {
       }
       best = std::move(iv);
       best_value = value;
+      if (first_answer) break;
       solver_.add(objective_ <= static_cast<int>(value - 1));  // tighten: any better answer?
     }
     if (infeasible) return {};
@@ -134,8 +137,11 @@ class ComponentSolver {
         if (const auto it = track_of.find(c[i].id()); it != track_of.end()) core.push_back(it->second);
       std::sort(core.begin(), core.end());
     }
+    // The filtering works on the core's rules alone (and the bounds): whether a subset of
+    // them can hold does not depend on the rules left out, and each check is then small.
     z3::solver s(ctx_);
-    s.add(solver_.assertions());  // bounds and tracked rules
+    for (const z3::expr& b : bounds_) s.add(b);
+    for (const std::size_t k : core) s.add(z3::implies(tracks_[static_cast<int>(k)], rule_exprs_[k]));
     for (std::size_t i = 0; i < core.size();) {
       const double left_s = deadline_s - std::chrono::duration<double>(Clock::now() - start).count();
       if (left_s <= 0) break;
@@ -159,6 +165,7 @@ class ComponentSolver {
   z3::solver solver_;
   z3::expr objective_;
   z3::expr_vector tracks_;
+  std::vector<z3::expr> rule_exprs_, bounds_;  // each rule's constraint (tracked by tracks_), each node's bounds
   std::map<NodeId, z3::expr> l_, h_;
   std::vector<const Rule*> conflict_;
 };
@@ -178,7 +185,7 @@ Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOption
       ++out.components;
       ComponentSolver solver(nodes, rules, top);
       bool infeasible = false;
-      if (auto r = solver.solve(options.time_limit_s, start, out, infeasible); !r) return std::unexpected(r.error());
+      if (auto r = solver.solve(options.time_limit_s, start, options.first_answer, out, infeasible); !r) return std::unexpected(r.error());
       if (infeasible) {
         out.status = LayoutStatus::Infeasible;
         out.intervals.clear();

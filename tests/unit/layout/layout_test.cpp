@@ -259,6 +259,39 @@ TEST(Layout, AContactThatCannotMeetAtAnEndLevelSharesAnyLevel) {
   EXPECT_EQ(count(strict->orientation, RuleKind::Interact), 2);
 }
 
+// Two hinges layered by the user, each pair on adjacent levels, and four contacts across
+// them (rainingmen.phz's ragdolls, 23215 contacts). Parts 7 and 8 each share a level with
+// both 5 and 6, so each spans the boundary between them, and 7 and 8 cannot be adjacent.
+// Even with every contact relaxed to sharing any level there is no layout: that is shown on
+// the relaxed problem first, in one solve, and the conflict says so in those terms.
+TEST(Layout, AConflictAmongContactsIsProvenWithTheContactsRelaxed) {
+  Observations obs;
+  obs.parts = {5, 6, 7, 8};
+  obs.joints = {{5, 6, 0}, {7, 8, 0}};
+  obs.overlaps = {{5, 6, 0}, {7, 8, 0}};
+  obs.contacts = {{5, 7, 1}, {5, 8, 2}, {6, 7, 3}, {6, 8, 4}};
+  const std::vector<ForcedRule> forced{{ForcedRule::Kind::Layer, 5, 6, "test"}, {ForcedRule::Kind::Layer, 7, 8, "test"}};
+  auto r = layout_mechanism(obs, SolveOptions{}, LayoutMode::Inclusion, forced);
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  ASSERT_EQ(r->layout.status, LayoutStatus::Infeasible);
+  EXPECT_EQ(r->retries, 0) << "no round with the paper's contact rule first";
+  EXPECT_EQ(r->layout.conflict.size(), 6u);
+  int share = 0, hinge = 0;
+  for (const Rule& c : r->layout.conflict) {
+    share += c.kind == RuleKind::ShareLevel;
+    hinge += c.kind == RuleKind::LayerHinge;
+    EXPECT_NE(c.kind, RuleKind::Interact) << describe(c);
+  }
+  EXPECT_EQ(share, 4);
+  EXPECT_EQ(hinge, 2);
+  // One contact fewer and there is a layout, with the paper's rule for the other three.
+  obs.contacts.pop_back();
+  auto ok = layout_mechanism(obs, SolveOptions{}, LayoutMode::Inclusion, forced);
+  ASSERT_TRUE(ok.has_value()) << ok.error().message;
+  ASSERT_NE(ok->layout.status, LayoutStatus::Infeasible);
+  EXPECT_FALSE(check_layout(ok->orientation, ok->layout).has_value());
+}
+
 TEST(Layout, SmallModelsHaveTheirKnownOptimum) {
   // A ⊃ B ⊃ C: |C| = 0, |B| = 2, |A| = 4.
   auto chain = solve_depths(tiny({{RuleKind::Include, 1, 2, "t"}, {RuleKind::Include, 2, 3, "t"}}), {});
