@@ -5,16 +5,19 @@
 // unions use poses spaced by `sweep_sample_m` (a sliver narrower than that between poses
 // is within the area tolerance); overlaps and detachments use every recorded frame.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <numbers>
 #include <numeric>
 #include <ranges>
 #include <set>
 #include <string_view>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -33,6 +36,32 @@ std::size_t first_reaching(std::size_t f, std::size_t n, double budget, Motion&&
   return it == frames.end() ? n : *it;
 }
 
+// Runs work(k) for every k in [0, n) on the machine's cores (two here, at most four), each
+// k once, and returns the first error one of them met (the others then stop taking more).
+// Each k writes only its own results, merged in k's order by the caller: the answer does
+// not depend on which thread ran what.
+template <class Work>
+Result<void> parallel_for(std::size_t n, Work&& work) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::optional<Error> first;
+  std::mutex m;
+  auto run = [&] {
+    for (std::size_t k; !failed.load() && (k = next.fetch_add(1)) < n;)
+      if (Result<void> r = work(k); !r) {
+        const std::lock_guard lock(m);
+        if (!first) first = r.error();
+        failed = true;
+      }
+  };
+  const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads && t < n; ++t) pool.emplace_back(run);
+  run();
+  for (std::thread& t : pool) t.join();
+  if (first) return std::unexpected(*first);
+  return {};
+}
 
 struct Item {
   std::size_t geom = 0;    // index into scene.geoms / trajectory poses
@@ -253,15 +282,19 @@ class Analysis {
 
   // What the printed part may occupy in the plane: its outline and a bulge disc around each
   // of its hinges (the geometry adds one where the outline is too narrow for the axle).
-  const Region& footprint(const Item& it) {
-    if (auto f = footprints_.find(it.geom); f != footprints_.end()) return f->second;
-    const Geom& g = scene_.geoms[it.geom];
-    std::vector<Region> parts{it.local};
-    if (it.node != kChassisNode)
-      for (const Hinge& h : scene_.hinges)
-        for (const auto& [id, at] : {std::pair(h.geom0, h.anchor0_m), std::pair(h.geom1, h.anchor1_m)})
-          if (id == g.id) parts.push_back({circle(at, opt_.bulge_radius_m, 32)});
-    return footprints_[it.geom] = parts.size() == 1 ? it.local : union_of(parts);
+  // (Computed for every item by footprints() before the pairs are looked at in parallel.)
+  const Region& footprint(const Item& it) const { return footprints_.at(it.geom); }
+  void footprints() {
+    for (const Item& it : items_) {
+      const Geom& g = scene_.geoms[it.geom];
+      std::vector<Region> parts{it.local};
+      if (it.node != kChassisNode)
+        for (const Hinge& h : scene_.hinges)
+          for (const auto& [id, at] : {std::pair(h.geom0, h.anchor0_m), std::pair(h.geom1, h.anchor1_m)})
+            if (id == g.id) parts.push_back({circle(at, opt_.bulge_radius_m, 32)});
+      const Region& f = footprints_[it.geom] = parts.size() == 1 ? it.local : union_of(parts);
+      grown_[it.geom] = offset(f, opt_.clearance_m, 0.05 * opt_.clearance_m);
+    }
   }
 
   // The area the outlines `ra` and `rb` (items a and b placed at frame f) have in common:
@@ -287,12 +320,9 @@ class Analysis {
 
   // Whether the two outlines pass closer than the clearance at frame f (without
   // overlapping): A grown by the clearance meets B.
-  bool passes_near(std::size_t f, const Item& A, const Item& B) {
+  bool passes_near(std::size_t f, const Item& A, const Item& B) const {
     if (!near(f, A, B, reach(A, B))) return false;
-    auto it = grown_.find(A.geom);
-    if (it == grown_.end())
-      it = grown_.emplace(A.geom, offset(footprint(A), opt_.clearance_m, 0.05 * opt_.clearance_m)).first;
-    const Region ra = transformed(it->second, pose(f, A.geom));
+    const Region ra = transformed(grown_.at(A.geom), pose(f, A.geom));
     const Region rb = transformed(footprint(B), pose(f, B.geom));
     return regions_meet(ra, rb) && region_area(intersection(ra, rb)) > 1e-4 * area_tol();
   }
@@ -363,7 +393,7 @@ class Analysis {
   // apart there: what is left before a near pass, once the clearance is taken off. Pairs
   // that rest within the bulges' reach of each other but farther than the clearance (a
   // trigger by a hinged lever) are then skipped over instead of clipped frame by frame.
-  double near_pass_budget(std::size_t f, const Item& A, const Item& B) {
+  double near_pass_budget(std::size_t f, const Item& A, const Item& B) const {
     const Region ra = transformed(footprint(A), pose(f, A.geom));
     const Region rb = transformed(footprint(B), pose(f, B.geom));
     return region_gap(ra, rb) - opt_.clearance_m;
@@ -376,42 +406,65 @@ class Analysis {
           const auto a = node_of(c.a), b = node_of(c.b);
           if (a && b && *a != *b) touching_.insert({std::min(*a, *b), std::max(*a, *b)});
         }
-    std::map<std::pair<NodeId, NodeId>, int> found;
-    std::map<std::pair<NodeId, NodeId>, int> near_found;  // passes closer than the clearance
+    if (!rest_only && footprints_.empty()) footprints();
+    // The geom pairs grouped by node pair, each group in the order of the pairs: within a
+    // group the first pair to find an overlap (or a near pass) ends the search for the rest;
+    // the groups are independent, and looked at in parallel.
+    struct Group {
+      std::pair<NodeId, NodeId> key;
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
+      // Results: the first frames found, whether some geom pair pushes each other, and the
+      // rest overlaps (with their pair, for the order they are reported in).
+      std::optional<int> found, near_found;
+      bool collide = false;
+      std::vector<std::pair<std::pair<std::size_t, std::size_t>, RestOverlap>> rest;
+    };
+    std::vector<Group> groups;
+    {
+      std::map<std::pair<NodeId, NodeId>, std::size_t> group_of;
+      for (std::size_t p = 0; p < items_.size(); ++p)
+        for (std::size_t q = p + 1; q < items_.size(); ++q) {
+          const Item& A = items_[p];
+          const Item& B = items_[q];
+          if (A.node == B.node) continue;
+          const auto key = std::pair(std::min(A.node, B.node), std::max(A.node, B.node));
+          const auto [it, fresh] = group_of.try_emplace(key, groups.size());
+          if (fresh) groups.push_back({key, {}, {}, {}, false, {}});
+          groups[it->second].pairs.push_back({p, q});
+        }
+    }
     const double rest_tol = std::pow(1.0 / opt_.scale_mm_per_m, 2);  // (1 mm of print)^2
-    for (std::size_t p = 0; p < items_.size(); ++p) {
-      for (std::size_t q = p + 1; q < items_.size(); ++q) {
+    auto look = [&](Group& g) -> Result<void> {
+      const auto key = g.key;
+      for (const auto& [p, q] : g.pairs) {
         const Item& A = items_[p];
         const Item& B = items_[q];
-        if (A.node == B.node) continue;
         const Geom& ga = scene_.geoms[A.geom];
         const Geom& gb = scene_.geoms[B.geom];
-        const auto key = std::pair(std::min(A.node, B.node), std::max(A.node, B.node));
         if (collide(ga, gb)) {
-          collide_nodes_.insert(key);
+          g.collide = true;
           // Colliding outlines cannot overlap in the simulation; overlapping at rest is bad input.
           if (near(0, A, B)) {
             Region common = intersection(transformed(A.local, pose(0, A.geom)), transformed(B.local, pose(0, B.geom)));
             const double area = region_area(common);
             if (area > rest_tol) {
-              rest_overlaps_.push_back({std::min(ga.id, gb.id), std::max(ga.id, gb.id),
-                                        area * opt_.scale_mm_per_m * opt_.scale_mm_per_m, std::move(common)});
+              g.rest.push_back({{p, q},
+                                {std::min(ga.id, gb.id), std::max(ga.id, gb.id),
+                                 area * opt_.scale_mm_per_m * opt_.scale_mm_per_m, std::move(common)}});
               continue;
             }
           }
           // Parts that push each other but pass closer than the clearance where they do not
           // touch: in contact for the layout and the geometry (added to C below). A pair
           // that touches in some frame is in C anyway: not looked for.
-          if (rest_only || near_found.contains(key) || touching_.contains(key) ||
-              !meet(swept_[p], swept_[q], reach(A, B)))
-            continue;
+          if (rest_only || g.near_found || touching_.contains(key) || !meet(swept_[p], swept_[q], reach(A, B))) continue;
           if (auto r = in_time("near passes", p); !r) return r;
           // Their bounding circles meet in most frames (gun.phz: bullets stacked in a
           // magazine), so the footprints' own gap sets how many frames are skipped.
           Advance adv;
           for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
             if (passes_near(f, A, B)) {
-              near_found[key] = static_cast<int>(f);
+              g.near_found = static_cast<int>(f);
               break;
             }
             adv.look(f, *this, A, B, reach(A, B));
@@ -419,14 +472,14 @@ class Analysis {
           }
           continue;
         }
-        if (rest_only || found.contains(key) || !meet(swept_[p], swept_[q], reach(A, B))) continue;
+        if (rest_only || g.found || !meet(swept_[p], swept_[q], reach(A, B))) continue;
         if (auto r = in_time("overlaps", p); !r) return r;
         const bool one_body = ga.body != 0 && ga.body == gb.body;  // fused: never apart
         Advance adv;
         for (std::size_t f = 0; f < traj_.frames.size(); f = adv.next(f, *this, A, B)) {
           // What must still be seen: an overlap, and a near pass while none is found.
           if (!near(f, A, B, reach(A, B))) {
-            adv.look(f, *this, A, B, near_found.contains(key) ? 0.0 : reach(A, B));
+            adv.look(f, *this, A, B, g.near_found ? 0.0 : reach(A, B));
             continue;
           }
           const Region ra = transformed(A.local, pose(f, A.geom));
@@ -434,17 +487,30 @@ class Analysis {
           // (Measured only where the outlines may meet: most near frames they are proven apart.)
           const double area = regions_meet(ra, rb) ? overlap_area(A, ra, f, B, rb) : 0.0;
           if (area > area_tol()) {
-            found[key] = static_cast<int>(f);
+            g.found = static_cast<int>(f);
             break;
           }
-          const bool near_wanted = !one_body && !near_found.contains(key);
-          if (near_wanted && passes_near(f, A, B)) near_found[key] = static_cast<int>(f);
-          const bool still_wanted = near_wanted && !near_found.contains(key);
+          const bool near_wanted = !one_body && !g.near_found;
+          if (near_wanted && passes_near(f, A, B)) g.near_found = static_cast<int>(f);
+          const bool still_wanted = near_wanted && !g.near_found;
           adv.look(f, *this, A, B, still_wanted ? reach(A, B) : 0.0, &ra, &rb, area > 0.0);
           if (still_wanted && area == 0.0) adv.refine([&] { return near_pass_budget(f, A, B); });  // the footprints hold the outlines
         }
       }
+      return {};
+    };
+    if (auto r = parallel_for(groups.size(), [&](std::size_t k) { return look(groups[k]); }); !r) return r;
+    std::map<std::pair<NodeId, NodeId>, int> found;
+    std::map<std::pair<NodeId, NodeId>, int> near_found;  // passes closer than the clearance
+    std::vector<std::pair<std::pair<std::size_t, std::size_t>, RestOverlap>> rest;
+    for (Group& g : groups) {
+      if (g.collide) collide_nodes_.insert(g.key);
+      if (g.found) found[g.key] = *g.found;
+      if (g.near_found) near_found[g.key] = *g.near_found;
+      for (auto& r : g.rest) rest.push_back(std::move(r));
     }
+    std::stable_sort(rest.begin(), rest.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (auto& [pq, r] : rest) rest_overlaps_.push_back(std::move(r));
     // A pair that overlaps at some frame is in O already; the others that pass near are O
     // (they do not push each other) or C (they do) from their first near frame.
     for (const auto& [k, f] : near_found) {
@@ -540,8 +606,15 @@ class Analysis {
     for (const NodePair& o : out_.overlaps) overlapping[{o.a, o.b}] = true;
     std::set<std::pair<NodeId, NodeId>> joined;
     for (const NodePair& h : out_.joints) joined.insert({h.a, h.b});
-    for (const Item& host : items_) {
-      if (host.node == kChassisNode) continue;
+    // Per host (in parallel): the movers that erase it alone, and those that do together.
+    struct Found {
+      std::vector<Erasure> erasures;
+      std::optional<CumulativeErasure> cumulative;
+    };
+    std::vector<Found> found(items_.size());
+    auto look = [&](std::size_t h) -> Result<void> {
+      const Item& host = items_[h];
+      if (host.node == kChassisNode) return {};
       const std::vector<Vec2> pts = samples(host);
       std::vector<const Item*> partners;
       std::vector<std::vector<Pose2>> partner_poses;
@@ -550,7 +623,7 @@ class Analysis {
         if (mover.node == kChassisNode || mover.node == host.node) continue;
         const auto key = std::pair(std::min(host.node, mover.node), std::max(host.node, mover.node));
         if (!overlapping.contains(key) || joined.contains(key)) continue;
-        if (auto r = in_time("erasures", static_cast<std::size_t>(&host - items_.data())); !r) return r;
+        if (auto r = in_time("erasures", h); !r) return r;
         std::vector<Pose2> rel = relative_poses(host, mover);
         bool all = true;
         for (std::size_t k = 0; k < pts.size(); ++k) {
@@ -560,14 +633,14 @@ class Analysis {
         }
         // The exact area test only when every sample point is swept (a cheap, exact reject).
         if (all && covers(host, host.local, {{&mover, &rel}})) {
-          out_.erasures.push_back({mover.node, host.node});
+          found[h].erasures.push_back({mover.node, host.node});
           continue;
         }
         partners.push_back(&mover);
         partner_poses.push_back(std::move(rel));
       }
       if (partners.size() < 2 || !std::all_of(point_covered.begin(), point_covered.end(), [](bool b) { return b; }))
-        continue;
+        return {};
       std::vector<std::pair<const Item*, const std::vector<Pose2>*>> all_movers;
       for (std::size_t k = 0; k < partners.size(); ++k) all_movers.push_back({partners[k], &partner_poses[k]});
       if (covers(host, host.local, all_movers)) {
@@ -576,8 +649,14 @@ class Analysis {
         for (const Item* p : partners) c.erasers.push_back(p->node);
         std::sort(c.erasers.begin(), c.erasers.end());
         c.erasers.erase(std::unique(c.erasers.begin(), c.erasers.end()), c.erasers.end());
-        out_.cumulative_erasures.push_back(std::move(c));
+        found[h].cumulative = std::move(c);
       }
+      return {};
+    };
+    if (auto r = parallel_for(items_.size(), look); !r) return r;
+    for (Found& f : found) {
+      out_.erasures.insert(out_.erasures.end(), f.erasures.begin(), f.erasures.end());
+      if (f.cumulative) out_.cumulative_erasures.push_back(std::move(*f.cumulative));
     }
     std::sort(out_.erasures.begin(), out_.erasures.end(), [](const Erasure& x, const Erasure& y) {
       return std::pair(x.eraser, x.erased) < std::pair(y.eraser, y.erased);
@@ -588,8 +667,9 @@ class Analysis {
 
   Result<void> detachments() {
     const double r = opt_.axle_m * 0.5 + opt_.path_margin_m;
-    std::set<std::tuple<NodeId, NodeId, NodeId>> seen;
-    for (std::size_t ax = 0; ax < out_.axles.size(); ++ax) {
+    // Per axle (in parallel): the movers whose outline reaches it, and the first frame it does.
+    std::vector<std::vector<std::pair<const Item*, int>>> hits(out_.axles.size());
+    auto look = [&](std::size_t ax) -> Result<void> {
       const Axle& axle = out_.axles[ax];
       const TrajectoryJoint& j0 = traj_.joints[static_cast<std::size_t>(axle.joints.front())];
       std::vector<Vec2> at(traj_.frames.size());
@@ -621,18 +701,23 @@ class Analysis {
           if (inside_region(c, mover.local) || near_boundary(c, mover.local, r)) hit = static_cast<int>(f);
           ++f;
         }
-        if (hit < 0) continue;
+        if (hit >= 0) hits[ax].push_back({&mover, hit});
+      }
+      return {};
+    };
+    if (auto late = parallel_for(out_.axles.size(), look); !late) return late;
+    std::set<std::tuple<NodeId, NodeId, NodeId>> seen;
+    for (std::size_t ax = 0; ax < out_.axles.size(); ++ax)
+      for (const auto& [mover, hit] : hits[ax])
         // Every pair of nodes the axle joins is detached by the mover.
-        for (const int jk : axle.joints) {
+        for (const int jk : out_.axles[ax].joints) {
           const TrajectoryJoint& j = traj_.joints[static_cast<std::size_t>(jk)];
           const auto a = node_of(j.geom0), b = node_of(j.geom1);
           if (!a || !b || *a == *b) continue;
           const NodeId lo = std::min(*a, *b), hi = std::max(*a, *b);
-          if (seen.insert({mover.node, lo, hi}).second)
-            out_.detachments.push_back({mover.node, lo, hi, static_cast<int>(ax), hit});
+          if (seen.insert({mover->node, lo, hi}).second)
+            out_.detachments.push_back({mover->node, lo, hi, static_cast<int>(ax), hit});
         }
-      }
-    }
     return {};
   }
 
