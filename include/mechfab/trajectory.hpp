@@ -26,6 +26,10 @@ struct SimulateOptions {
   double scale_mm_per_m = 1000.0;
   /// Safety cap on recorded frames (memory); reaching it stops with stop_reason "max_frames".
   std::size_t max_frames = 60000;
+  /// The same cap on recorded poses (frames × geoms): every later stage works per frame and
+  /// geom, and trajectory.json holds each pose. 196414_.phz (679 geoms, a fast wheel) had
+  /// reached 60000 frames after 4 s of motion: a 1.8 GB trajectory.json, 29 s of analysis.
+  std::size_t max_poses = 12'000'000;
   /// The build's deadline (`--time-limit-s`), checked every physics step: TimeLimit once passed.
   Deadline deadline;
   /// Geom pairs that push each other but interpenetrate at rest (observations'

@@ -438,6 +438,8 @@ class Simulation {
     std::vector<double> driver_angle{driver_ ? dbl(driver_->GetJointAngle()) : 0.0};
     const double driver_start = driver_angle.front();
     double t = 0, last_motion_t = 0;
+    const std::size_t max_frames =
+        std::min(opt_.max_frames, std::max<std::size_t>(1000, opt_.max_poses / std::max<std::size_t>(1, infos_.size())));
     const long steps = static_cast<long>(std::ceil(opt_.max_time_s / dt));
     out_.stop_reason = "max_time";
     for (long s = 1; s <= steps; ++s) {
@@ -460,7 +462,7 @@ class Simulation {
         prev = std::move(now);
         continue;
       }
-      if (out_.frames.size() >= opt_.max_frames) {
+      if (out_.frames.size() >= max_frames) {
         out_.stop_reason = "max_frames";
         diag_.warn("simulate", fmt::format("stopped at t = {:.2f} s after {} frames (the motion is too fast or too long "
                                            "for --sample-mm); observations cover this part of the motion only",

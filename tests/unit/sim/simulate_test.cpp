@@ -1,6 +1,7 @@
 // The simulate stage: periods, sampling density, explosions, determinism, real scenes.
 #include <cmath>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "mechfab/stage_io.hpp"
@@ -95,6 +96,27 @@ TEST(Simulate, IsDeterministic) {
   auto b = simulate(scene, opt, d2);
   ASSERT_TRUE(a && b);
   EXPECT_EQ(trajectory_to_json(*a), trajectory_to_json(*b));
+}
+
+// The recorded poses (frames × geoms) are capped as well as the frames: a scene of many
+// geoms stops sooner, with the frame cap's reason and warning.
+TEST(Simulate, ThePoseCapStopsAManyGeomSceneSooner) {
+  const Scene scene = test::example("gear-train.phn").scene;  // its period needs more than 1500 frames
+  auto opt = test::sim_options(summarize_scene(scene, 150.0));
+  ASSERT_GT(opt.max_frames, 1500u * 10);
+  opt.max_poses = 1500 * scene.geoms.size();
+  Diagnostics d;
+  auto t = simulate(scene, opt, d);
+  ASSERT_TRUE(t.has_value()) << t.error().message;
+  EXPECT_EQ(t->stop_reason, "max_frames");
+  EXPECT_FALSE(t->period_found);
+  // It stops at the first step that would record past the cap: the frames that step had
+  // already interpolated stay (a few here).
+  EXPECT_GE(t->frames.size(), 1500u);
+  EXPECT_LT(t->frames.size(), 1500u + 10);
+  const std::string said = fmt::format("after {} frames (the motion is too fast or too long", t->frames.size());
+  EXPECT_TRUE(std::any_of(d.warnings.begin(), d.warnings.end(),
+                          [&](const Warning& w) { return w.message.find(said) != std::string::npos; }));
 }
 
 TEST(Simulate, RunawayIsReportedNotFabricable) {
