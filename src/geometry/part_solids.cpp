@@ -384,6 +384,56 @@ class Builder {
     }
     layered_pins(layered);
     for (auto& j : geo_.joints) j.bulged = bulged_.count(j.other) > 0 || bulged_.count(j.owner) > 0;
+    crowded_joints();
+  }
+
+  // Two joints of one part so close that the hole of one cuts the other's hole or axle (or
+  // leaves less than a wall between them): the axle would be cut, or the part would turn on
+  // neither pin (Two_Scissor_Mechanisms_...phz: hinges 1.7 and 2.0 mm apart at print, with
+  // 5 mm axles). Refused with the fix: move them apart, or a thinner axle where one fits.
+  void crowded_joints() {
+    const double r = o_.axle_mm / 2.0, w = o_.min_wall_mm;
+    for (const Part& p : parts_) {
+      struct Round {
+        Vec2 c, world;
+        double z0, z1, radius;
+        bool hole;
+      };
+      std::vector<Round> rounds;
+      const double lo = z_lo(p), hi = z_hi(p);
+      for (const Hole& h : holes_[p.node])
+        rounds.push_back({h.c, world_rest(p, h.c), std::max(h.z0, lo), std::min(h.z1, hi), std::max(h.r0, h.r1), true});
+      for (const Disc& d : discs_[p.node])
+        rounds.push_back({d.c, world_rest(p, d.c), std::max(d.z0, lo), std::min(d.z1, hi), std::max(d.r0, d.r1), false});
+      auto partner = [&](Vec2 world) {  // of the part's joint there (the nearest)
+        const BuiltJoint* best = nullptr;
+        double best_d = 0.0;
+        for (const BuiltJoint& j : geo_.joints) {
+          const double d = std::hypot(j.world_mm.x - world.x, j.world_mm.y - world.y);
+          if ((j.owner == p.node || j.other == p.node) && (!best || d < best_d)) best = &j, best_d = d;
+        }
+        return best ? node_name(best->owner == p.node ? best->other : best->owner) : std::string("another part");
+      };
+      std::set<std::pair<std::string, std::string>> said;
+      for (std::size_t i = 0; i < rounds.size(); ++i)
+        for (std::size_t k = i + 1; k < rounds.size(); ++k) {
+          const Round &a = rounds[i], &b = rounds[k];
+          const double d = std::hypot(a.c.x - b.c.x, a.c.y - b.c.y);
+          if (d < 0.05 || (!a.hole && !b.hole) || std::min(a.z1, b.z1) - std::max(a.z0, b.z0) <= 1e-6) continue;
+          if (d >= a.radius + b.radius + w) continue;
+          std::string x = partner(a.world), y = partner(b.world);
+          if (x > y) std::swap(x, y);
+          if (!said.insert({x, y}).second) continue;
+          // The thickest axle for which these two fit: each round is the axle's radius plus
+          // what its kind adds (a hole's clearance, a cone's head).
+          const double fits = std::floor((d - w - (a.radius - r) - (b.radius - r)) * 10.0) / 10.0;
+          problems_[p.node].push_back(fmt::format(
+              "its joints with {} and {} are {:.1f} mm apart, too close for {:.1f} mm axles: their holes and a {:.1f} mm "
+              "wall between need {:.1f} mm; move them apart in Algodoo{}",
+              x, y, d, o_.axle_mm, w, a.radius + b.radius + w,
+              fits >= 1.5 ? fmt::format(", or build with --axle-mm {:.1f}", fits) : std::string()));
+        }
+    }
   }
 
   struct IncludedHinge {

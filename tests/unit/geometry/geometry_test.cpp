@@ -318,6 +318,60 @@ TEST(Geometry, TwoConicalHolesThatOverlapAreRefusedNotMeshedOpen) {
   })) << p.problems[0];
 }
 
+// A bar hinged to two parts at points 4 mm apart (both include it): with 5 mm axles its two
+// holes (3.1 mm each) cut into each other. Refused with the fix, and with the thinner axle
+// it names the two fit.
+TEST(Geometry, TwoJointsTooCloseForTheAxleAreRefusedWithTheAxleThatFits) {
+  auto run = [](double axle_mm) {
+    Scene scene;
+    Geom a, bar, c;
+    a.id = 5, a.kind = ShapeKind::Box, a.size_m = {0.020, 0.012}, a.pos_m = {-0.008, 0.0}, a.body = 5;
+    bar.id = 6, bar.kind = ShapeKind::Box, bar.size_m = {0.030, 0.008}, bar.pos_m = {0.002, 0.0}, bar.body = 6;
+    c.id = 7, c.kind = ShapeKind::Box, c.size_m = {0.020, 0.012}, c.pos_m = {0.012, 0.0}, c.body = 7;
+    scene.geoms = {a, bar, c};
+    scene.hinges.resize(2);
+    scene.hinges[0].geom0 = 6, scene.hinges[0].geom1 = 5, scene.hinges[0].anchor0_m = {-0.002, 0};
+    scene.hinges[0].anchor1_m = {0.008, 0};
+    scene.hinges[1].geom0 = 6, scene.hinges[1].geom1 = 7, scene.hinges[1].anchor0_m = {0.002, 0};
+    scene.hinges[1].anchor1_m = {-0.008, 0};
+    Trajectory traj;
+    traj.geoms = {5, 6, 7};
+    for (int k = 0; k < 2; ++k) {
+      traj.frames.push_back(Frame{});
+      traj.frames.back().time_s = 0.01 * k;
+      for (const Geom& g : scene.geoms) traj.frames.back().poses.push_back(Pose2{g.pos_m.x, g.pos_m.y, 0});
+    }
+    Observations obs;
+    obs.parts = {5, 6, 7};
+    obs.joints = {{5, 6, 0}, {6, 7, 0}};
+    obs.overlaps = {{5, 6, 0}, {6, 7, 0}};
+    Orientation orient;
+    orient.nodes = {5, 6, 7};
+    orient.rules = {Rule{RuleKind::Include, 5, 6, "test", false, 0}, Rule{RuleKind::Include, 7, 6, "test", false, 0}};
+    Layout layout;
+    layout.intervals = {{5, {0, 2}}, {6, {1, 1}}, {7, {0, 2}}};
+    GeometryOptions o;
+    o.scale_mm_per_m = 1000.0;
+    o.axle_mm = axle_mm;
+    Diagnostics d;
+    auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+    if (!g) throw std::runtime_error(g.error().message);
+    return part(*g, 6).problems;
+  };
+  const std::vector<std::string> wide = run(5.0);
+  const auto crowded = std::find_if(wide.begin(), wide.end(), [](const std::string& w) {
+    return w.find("its joints with P5 and P7 are 4.0 mm apart, too close for 5.0 mm axles") != std::string::npos;
+  });
+  ASSERT_NE(crowded, wide.end()) << (wide.empty() ? std::string("no problem") : wide.front());
+  EXPECT_NE(crowded->find("move them apart in Algodoo, or build with --axle-mm "), std::string::npos) << *crowded;
+  const double fits = std::stod(crowded->substr(crowded->find("--axle-mm ") + 10));
+  EXPECT_GE(fits, 1.5);
+  EXPECT_LE(fits, 4.0 - 0.8 - 2 * 0.4 + 1e-9) << "two holes of axle + 2 x clearance and a wall in 4 mm";
+  const std::vector<std::string> thin = run(fits);
+  EXPECT_TRUE(std::none_of(thin.begin(), thin.end(), [](const std::string& w) { return w.find("too close") != std::string::npos; }))
+      << thin.front();
+}
+
 // A layered pin's cone needs room in the part at the end of the stack it points to. Here
 // the lower part, a bar, is cut back beside the pin by the path of a block at its level, so
 // the cone at its bottom would not be inside it: the pin is turned, owned by the bar and
