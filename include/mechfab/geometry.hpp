@@ -5,6 +5,7 @@
 /// from the build plate; every solid is in its own part frame (the scene geom's frame
 /// scaled to mm) and `rest_mm` places it as assembled.
 #include <array>
+#include <cstddef>
 #include <map>
 #include <string>
 #include <vector>
@@ -219,6 +220,10 @@ struct Geometry {
 /// printed (split in pieces, walls too thin, a mesh not closed) says why in its
 /// `problems`; the caller refuses to write meshes then. Errors: NotFabricable without a
 /// layout, Internal on a broken mesher invariant.
+/// Problems over all parts (`PartSolid::problems`): which of two builds of the same layout,
+/// or of two layouts, leaves less to refuse.
+[[nodiscard]] std::size_t problem_count(const Geometry& geometry);
+
 [[nodiscard]] Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory,
                                               const Observations& observations, const Orientation& orientation,
                                               const Layout& layout, const GeometryOptions& options,

@@ -1555,6 +1555,12 @@ class Builder {
 
 }  // namespace
 
+std::size_t problem_count(const Geometry& geometry) {
+  std::size_t n = 0;
+  for (const PartSolid& p : geometry.parts) n += p.problems.size();
+  return n;
+}
+
 Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
                                 const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
                                 Diagnostics& diagnostics) {
@@ -1570,12 +1576,7 @@ Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory
   if (!b.failed_pins().empty()) {
     Builder flipped(scene, trajectory, observations, orientation, layout, options, b.failed_pins());
     auto f = flipped.run();
-    auto problems = [](const Geometry& x) {
-      std::size_t n = 0;
-      for (const PartSolid& p : x.parts) n += p.problems.size();
-      return n;
-    };
-    if (f && problems(*f) < problems(*g)) g = std::move(f);
+    if (f && problem_count(*f) < problem_count(*g)) g = std::move(f);
   }
   for (const std::string& w : g->warnings) diagnostics.warn("geometry", w);
   return g;

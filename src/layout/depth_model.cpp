@@ -268,10 +268,14 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
       return out;
     }
     out.orient_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    SolveOptions left = options;
-    left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
-                                                options.time_limit_s -
-                                                    std::chrono::duration<double>(Clock::now() - start).count()));
+    // What is left of --solver-time-s (and of the build's deadline) for the next solve.
+    auto left = [&] {
+      SolveOptions o = options;
+      o.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
+                                               options.time_limit_s -
+                                                   std::chrono::duration<double>(Clock::now() - start).count()));
+      return o;
+    };
     // First the problem with every contact relaxed to sharing any level, for its first
     // answer only. The paper's ends rule implies that relaxation, so when it has no answer
     // the rules have none either, and its conflict is theirs: shown fast where proving it
@@ -286,7 +290,7 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
       }
     bool strict_needed = true;
     if (any_contact) {
-      SolveOptions check = left;
+      SolveOptions check = left();
       check.first_answer = true;
       check.solver = DepthSolver::Z3;  // its unsat cores explain an infeasible answer
       auto pre = solve_depths_within(relaxed, check);
@@ -296,10 +300,7 @@ Result<LayoutResult> layout_rules(const Observations& observations, const SolveO
       }
     }
     if (strict_needed) {
-      left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(),
-                                                  options.time_limit_s -
-                                                      std::chrono::duration<double>(Clock::now() - start).count()));
-      auto layout = solve_depths_within(out.orientation, left);
+      auto layout = solve_depths_within(out.orientation, left());
       if (!layout) return unsettled(layout.error());
       out.layout = std::move(*layout);
     }

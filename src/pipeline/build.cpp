@@ -550,11 +550,6 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     // put the two apart (layered) instead, so the layout is solved again with that inclusion
     // forbidden, and the geometry built again; adopted when it has fewer problems. A few
     // rounds at most, and never past the deadline.
-    auto problem_count = [](const Geometry& g) {
-      std::size_t n = 0;
-      for (const PartSolid& p : g.parts) n += p.problems.size();
-      return n;
-    };
     std::vector<ForcedRule> avoided;  // the inclusions forbidden so far
     for (int round = 0; round < 3 && options.layout_mode == LayoutMode::Inclusion && !deadline.expired(); ++round) {
       std::vector<ForcedRule> more;

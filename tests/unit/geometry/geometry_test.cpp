@@ -24,6 +24,19 @@ const PartSolid& part(const Geometry& g, NodeId n) {
   throw std::runtime_error("no part " + node_name(n));
 }
 
+// Two frames of a scene that does not move: every geom where it was drawn (hand-made
+// geometry cases, where only the parts' shapes and joints matter).
+Trajectory at_rest(const Scene& scene) {
+  Trajectory traj;
+  for (const Geom& g : scene.geoms) traj.geoms.push_back(g.id);
+  for (int k = 0; k < 2; ++k) {
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    for (const Geom& g : scene.geoms) traj.frames.back().poses.push_back(Pose2{g.pos_m.x, g.pos_m.y, g.angle_rad});
+  }
+  return traj;
+}
+
 const char* const kBuildable[] = {"gear-pair.phn", "gear-train.phn", "erase.phn",   "detach.phn",  "wheel.phn",
                                   "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"};
 
@@ -289,13 +302,7 @@ TEST(Geometry, TwoConicalHolesThatOverlapAreRefusedNotMeshedOpen) {
   scene.hinges[0].anchor1_m = {-0.0013, 0};
   scene.hinges[1].geom0 = 7, scene.hinges[1].geom1 = 5, scene.hinges[1].anchor0_m = {-0.010, 0};
   scene.hinges[1].anchor1_m = {0.0013, 0};
-  Trajectory traj;
-  traj.geoms = {5, 6, 7};
-  for (int k = 0; k < 2; ++k) {
-    traj.frames.push_back(Frame{});
-    traj.frames.back().time_s = 0.01 * k;
-    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{left.pos_m.x, 0, 0}, Pose2{right.pos_m.x, 0, 0}};
-  }
+  const Trajectory traj = at_rest(scene);
   Observations obs;
   obs.parts = {5, 6, 7};
   obs.joints = {{5, 6, 0}, {5, 7, 0}};
@@ -334,13 +341,7 @@ TEST(Geometry, TwoJointsTooCloseForTheAxleAreRefusedWithTheAxleThatFits) {
     scene.hinges[0].anchor1_m = {0.008, 0};
     scene.hinges[1].geom0 = 6, scene.hinges[1].geom1 = 7, scene.hinges[1].anchor0_m = {0.002, 0};
     scene.hinges[1].anchor1_m = {-0.008, 0};
-    Trajectory traj;
-    traj.geoms = {5, 6, 7};
-    for (int k = 0; k < 2; ++k) {
-      traj.frames.push_back(Frame{});
-      traj.frames.back().time_s = 0.01 * k;
-      for (const Geom& g : scene.geoms) traj.frames.back().poses.push_back(Pose2{g.pos_m.x, g.pos_m.y, 0});
-    }
+    const Trajectory traj = at_rest(scene);
     Observations obs;
     obs.parts = {5, 6, 7};
     obs.joints = {{5, 6, 0}, {6, 7, 0}};
@@ -388,13 +389,7 @@ TEST(Geometry, ALayeredPinTurnsUpWhenTheLowerPartHasNoRoomForItsCone) {
     if (block) scene.geoms.push_back(cube);  // its edge 3.9 mm from the pin: the cone's hole reaches 4.07 mm
     scene.hinges.resize(1);
     scene.hinges[0].geom0 = 6, scene.hinges[0].geom1 = 5, scene.hinges[0].anchor0_m = {-0.0125, 0};
-    Trajectory traj;
-    for (const Geom& g : scene.geoms) traj.geoms.push_back(g.id);
-    for (int k = 0; k < 2; ++k) {
-      traj.frames.push_back(Frame{});
-      traj.frames.back().time_s = 0.01 * k;
-      for (const Geom& g : scene.geoms) traj.frames.back().poses.push_back(Pose2{g.pos_m.x, g.pos_m.y, 0});
-    }
+    const Trajectory traj = at_rest(scene);
     Observations obs;
     obs.parts = {5, 6};
     obs.joints = {{5, 6, 0}};
