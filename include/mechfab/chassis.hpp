@@ -79,6 +79,10 @@ struct Chassis {
   int components = 0;
   std::vector<std::string> problems;
   std::vector<std::string> warnings;
+  /// When the chassis is in pieces: the parts whose paths cut the loose pieces off (their
+  /// sweeps at the pieces' heights meet them), sorted. The build lays out again with the
+  /// chassis holding them strictly between its walls.
+  std::vector<NodeId> cut_off_by;
   double optimize_ms = 0.0;
 };
 

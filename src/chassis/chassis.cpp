@@ -320,7 +320,7 @@ class Builder {
     c.closed_manifold = is_closed_manifold(c.mesh) && is_closed_manifold_as_float32(c.mesh);  // as written too
     c.components = mesh_components(c.mesh);
     if (!c.closed_manifold) c.problems.push_back("the chassis mesh is not a closed 2-manifold");
-    if (c.components != 1) c.problems.push_back(pieces_problem(c));
+    if (c.components != 1) c.problems.push_back(pieces_problem(c));  // and c.cut_off_by
     return c;
   }
 
@@ -336,7 +336,9 @@ class Builder {
 
   // "The chassis is in N pieces", with what is on the pieces that do not hold the base (the
   // largest piece when there is no base): the background geoms and axles a maker can move.
-  std::string pieces_problem(const Chassis& c) const {
+  // Fills c.cut_off_by: the parts whose sweeps, at the heights of a loose piece's slabs, meet
+  // the piece (its wall regions there, grown a little): the paths that cut it off.
+  std::string pieces_problem(Chassis& c) const {
     const std::vector<Mesh> shells = mesh_shells(c.mesh);
     auto touches = [](const Mesh& shell, const Region& r) {
       std::vector<char> used(shell.vertices.size(), 0);
@@ -364,8 +366,25 @@ class Builder {
       if ((base && !main_has_base) || (base == main_has_base && v > main_volume)) main = k, main_volume = v, main_has_base = base;
     }
     std::vector<std::string> loose;
-    for (std::size_t k = 0; k < shells.size(); ++k)
-      if (k != main) loose.insert(loose.end(), held[k].begin(), held[k].end());
+    std::set<NodeId> cutters;
+    for (std::size_t k = 0; k < shells.size(); ++k) {
+      if (k == main) continue;
+      loose.insert(loose.end(), held[k].begin(), held[k].end());
+      double z0 = 1e300, z1 = -1e300;
+      for (const Vec3& v : shells[k].vertices) z0 = std::min(z0, v.z), z1 = std::max(z1, v.z);
+      for (const Slab& slab : c.slabs) {
+        if (slab.z1_mm <= z0 + 1e-9 || slab.z0_mm >= z1 - 1e-9) continue;
+        for (const Region& piece : region_pieces(slab.bottom)) {
+          if (!touches(shells[k], offset(piece, 0.05, kArcTol))) continue;
+          const Region near = offset(piece, 0.3, kArcTol);
+          for (const std::vector<PartSweep>* set : {&sweeps_, &fins_})
+            for (const PartSweep& sw : *set)
+              if (sw.z0 < slab.z1_mm && sw.z1 > slab.z0_mm && region_area(intersection(near, sw.sweep)) > 1e-6)
+                cutters.insert(sw.node);
+        }
+      }
+    }
+    c.cut_off_by.assign(cutters.begin(), cutters.end());
     std::string text = fmt::format("the chassis is in {} pieces", shells.size());
     if (!loose.empty())
       text += fmt::format(": {} {} not joined to the {} (the paths of the moving parts cut the walls between them; "

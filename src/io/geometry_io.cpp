@@ -302,6 +302,9 @@ std::string chassis_to_json(const Chassis& c) {
   doc["components"] = c.components;
   doc["problems"] = strings_json(c.problems);
   doc["warnings"] = strings_json(c.warnings);
+  ordered cut = ordered::array();
+  for (const NodeId n : c.cut_off_by) cut.push_back(node_name(n));
+  doc["cut_off_by"] = std::move(cut);
   doc["slabs"] = slabs_json(c.slabs);
   return doc.dump() + "\n";
 }
@@ -352,6 +355,8 @@ Result<Chassis> chassis_from_json(std::string_view text) {
     c.components = doc.at("components");
     c.problems = strings_of(doc.at("problems"));
     c.warnings = strings_of(doc.at("warnings"));
+    if (doc.contains("cut_off_by"))  // (dumps written before it)
+      for (const auto& n : doc.at("cut_off_by")) c.cut_off_by.push_back(node_of(n));
     c.slabs = slabs_of(doc.at("slabs"));
     c.mesh = mesh_of(c.slabs);
     return c;

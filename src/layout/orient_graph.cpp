@@ -84,10 +84,13 @@ class Orienter {
         }
     for (const ForcedRule& f : forced) {
       if (f.kind == ForcedRule::Kind::Include) {
-        if (!adjacent.contains(key(f.a, f.b))) {  // a forced inclusion between unrelated parts
+        // A forced inclusion between parts with no edge (unrelated, or in contact only).
+        if (std::none_of(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(f.a, f.b); })) {
           edges_.push_back({f.a, f.b, false});
           adjacent.insert(key(f.a, f.b));
         }
+        // The chassis holding a part it touches between its walls keeps the contact (above).
+        if (f.a == kChassisNode && contacts_.contains(key(f.a, f.b))) rails_and_overlap_.insert(key(f.a, f.b));
         requirements_.push_back({f.a, f.b, fmt::format("forced by {}", f.source), {}});
         forced_include_.insert(key(f.a, f.b));
         continue;

@@ -534,6 +534,22 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (auto r = layout_dumps(); !r) return std::unexpected(r.error());
     if (auto e = over("layout")) return std::unexpected(*e);
   }
+  std::vector<ForcedRule> avoided;  // the rules the retries below added so far
+  // The layout solved again with `more` rules forced beside the user's and those added so
+  // far: nullopt when it has none, or breaks a forced rule.
+  const auto relayout = [&](const std::vector<ForcedRule>& more) -> std::optional<LayoutResult> {
+    std::vector<ForcedRule> forced = report.forced;
+    forced.insert(forced.end(), avoided.begin(), avoided.end());
+    forced.insert(forced.end(), more.begin(), more.end());
+    SolveOptions so = stage.solve;
+    so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
+    so.deadline = deadline;
+    auto again = layout_mechanism(*report.observations, so, options.layout_mode, forced,
+                                  driven_parts(report.scene, *report.observations, options.drive));
+    if (!again || again->layout.status == LayoutStatus::Infeasible || !again->orientation.broken_forced.empty())
+      return std::nullopt;
+    return std::move(*again);
+  };
   if (wanted(Stage::Geometry)) {
     const auto t0 = Clock::now();
     // The warnings of the geometry that is kept only (one built for a layout given up below says nothing).
@@ -550,7 +566,6 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     // put the two apart (layered) instead, so the layout is solved again with that inclusion
     // forbidden, and the geometry built again; adopted when it has fewer problems. A few
     // rounds at most, and never past the deadline.
-    std::vector<ForcedRule> avoided;  // the inclusions forbidden so far
     for (int round = 0; round < 3 && options.layout_mode == LayoutMode::Inclusion && !deadline.expired(); ++round) {
       std::vector<ForcedRule> more;
       std::vector<std::string> said;
@@ -566,15 +581,8 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
           said.push_back(fmt::format("{} was split by the path of {}", p.name, node_name(c.by)));
         }
       if (more.empty()) break;
-      std::vector<ForcedRule> forced = report.forced;
-      forced.insert(forced.end(), avoided.begin(), avoided.end());
-      forced.insert(forced.end(), more.begin(), more.end());
-      SolveOptions so = stage.solve;
-      so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
-      so.deadline = deadline;
-      auto again = layout_mechanism(*report.observations, so, options.layout_mode, forced,
-                                    driven_parts(report.scene, *report.observations, options.drive));
-      if (!again || again->layout.status == LayoutStatus::Infeasible || !again->orientation.broken_forced.empty()) break;
+      auto again = relayout(more);
+      if (!again) break;
       Diagnostics scratch;
       auto g = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation,
                               again->layout, stage.geometry, scratch);
@@ -653,6 +661,58 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     stage = std::move(again);
     return true;
   };
+  // Where the paths of parts on the walls' levels cut the chassis into pieces (a planet
+  // orbiting at the top wall's level cuts out the wall round a sun's shaft), the layout is
+  // solved again with the chassis holding those parts strictly between its walls, and the
+  // geometry and the chassis built again: adopted when neither has a problem. The walls then
+  // lie above and below every path that cut them, at the cost of the levels that takes.
+  const auto walls_apart = [&]() -> Result<bool> {
+    const Chassis& c = *report.chassis;
+    if (c.cut_off_by.empty() || report.not_fabricable || options.layout_mode != LayoutMode::Inclusion ||
+        deadline.expired())
+      return false;
+    std::vector<ForcedRule> more;
+    std::vector<std::string> names;
+    for (const NodeId n : c.cut_off_by) {
+      const auto i = report.layout->intervals.find(n);
+      if (n == kChassisNode || i == report.layout->intervals.end() || (i->second.l > c.lo && i->second.h < c.hi)) continue;
+      more.push_back({ForcedRule::Kind::Include, kChassisNode, n,
+                      fmt::format("the chassis (the path of {} cut its walls into pieces)", node_name(n))});
+      names.push_back(node_name(n));
+    }
+    if (more.empty()) return false;
+    auto again = relayout(more);
+    if (!again) return false;
+    Diagnostics scratch;
+    auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation, again->layout,
+                              stage.geometry, scratch);
+    if (!geo || problem_count(*geo) > 0 || deadline.expired()) return false;
+    auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, again->layout, *geo, stage.chassis,
+                            scratch);
+    if (!ch || !ch->problems.empty()) return false;
+    const int levels_before = report.chassis->hi - report.chassis->lo + 1, levels_after = ch->hi - ch->lo + 1;
+    report.orientation = std::move(again->orientation);
+    report.layout = std::move(again->layout);
+    report.layout_retries += again->retries;
+    report.hinges = hinge_support(*report.observations, *report.orientation);
+    report.geometry = std::move(*geo);
+    report.chassis = std::move(*ch);
+    avoided.insert(avoided.end(), more.begin(), more.end());
+    diagnostics = after_geometry;
+    diagnostics.warn("chassis", fmt::format("the {} of {} cut the chassis walls into pieces: laid out again with the "
+                                            "chassis holding {} between its walls ({})",
+                                            names.size() == 1 ? "path" : "paths", fmt::join(names, ", "),
+                                            names.size() == 1 ? "it" : "them",
+                                            levels_after == levels_before
+                                                ? fmt::format("still {} levels", levels_after)
+                                                : fmt::format("{} levels instead of {}", levels_after, levels_before)));
+    for (Warning& w : scratch.warnings)
+      if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
+                       [&](const Warning& x) { return x.message == w.message; }))
+        diagnostics.warnings.push_back(std::move(w));
+    if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
+    return true;
+  };
   if (wanted(Stage::Chassis)) {
     const auto t0 = Clock::now();
     auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
@@ -660,6 +720,11 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!ch) return stage_error("chassis", ch.error());
     if (auto e = over("chassis")) return std::unexpected(*e);
     report.chassis = std::move(*ch);
+    if (!report.chassis->problems.empty()) {
+      auto apart = walls_apart();
+      if (!apart) return std::unexpected(apart.error());
+      if (auto e = over("chassis")) return std::unexpected(*e);
+    }
     if (!report.chassis->problems.empty() &&
         without_drives(fmt::format("with its shaft turning in the walls in place of the chassis' axle, {}; it turns on "
                                    "the chassis' axle instead",

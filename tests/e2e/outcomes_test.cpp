@@ -284,6 +284,10 @@ TEST(Real, TheSharedSavesAreThere) {
 // that inclusion forbidden. Shitty_Ratchet_Gear.phz's wheel P130 included its lever P25603,
 // which turns on the same background axle and swept away the wheel's middle level; laid out
 // again, the two lie on their own levels, and the build reaches the verification.
+// It is also the layering fallback end to end (issue 13, item 7) on a design nobody here
+// wrote: the wheel and the lever share a hinge, which the default layout now layers (the two
+// on adjacent levels, a layered pin between them), and the print verifies with every hinge
+// held.
 TEST(Real, APartSplitByAPartItIncludesIsLaidOutAgainApart) {
   const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/Shitty_Ratchet_Gear.phz",
                            "--time-limit-s 60", 120.0);
@@ -293,7 +297,13 @@ TEST(Real, APartSplitByAPartItIncludesIsLaidOutAgainApart) {
   const int l130 = iv["P130"][0], h130 = iv["P130"][1], l = iv["P25603"][0], h = iv["P25603"][1];
   EXPECT_TRUE(h130 < l || h < l130) << iv.dump();
   for (const auto& [name, p] : r.summary["geometry"]["parts"].items()) EXPECT_TRUE(p["problems"].empty()) << name;
-  EXPECT_TRUE(r.summary["verification"].is_object());
+  ASSERT_TRUE(r.summary["verification"].is_object());
+  EXPECT_TRUE(h130 + 1 == l || h + 1 == l130) << "a layered hinge puts its parts on adjacent levels: " << iv.dump();
+  EXPECT_LT(r.summary["layout"]["hinges_supported_both_sides"].get<int>(), r.summary["layout"]["hinges_total"].get<int>());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.summary["verification"]["ok"].get<bool>());
+  EXPECT_EQ(r.summary["verification"]["bad_hinges"].get<int>(), 0);
+  EXPECT_EQ(r.summary["verification"]["unheld_axles"].get<int>(), 0);
 }
 
 // ---- the zoo ------------------------------------------------------------------------------

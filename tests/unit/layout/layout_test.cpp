@@ -227,6 +227,31 @@ TEST(Layout, APartSlidingOnRailsAndPassingOverTheBackgroundIsIncluded) {
   EXPECT_FALSE(includes(t->orientation, kChassisNode, 6));
 }
 
+// A part that only touches the background (a planet rolling in a ring glued to it) may share
+// a wall's level, where its path cuts the wall. When the chassis comes out in pieces that way,
+// the build forces the chassis to hold the part strictly between its walls: the inclusion is
+// kept (an edge made for it), and the contact needs no end-level rule of its own then.
+TEST(Layout, AForcedInclusionOfAPartTouchingTheChassisHoldsItBetweenTheWalls) {
+  Observations obs;
+  obs.parts = {6, 7};
+  obs.joints = {{kChassisNode, 7, 0}, {6, 7, 0}};
+  obs.contacts = {{kChassisNode, 6, 3}};
+  auto free = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(free.has_value()) << free.error().message;
+  ASSERT_EQ(free->layout.status, LayoutStatus::Optimal);
+  EXPECT_EQ(count(free->orientation, RuleKind::Interact), 1);
+  const std::vector<ForcedRule> forced{{ForcedRule::Kind::Include, kChassisNode, 6, "test"}};
+  auto r = layout_mechanism(obs, SolveOptions{}, LayoutMode::Inclusion, forced);
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  ASSERT_EQ(r->layout.status, LayoutStatus::Optimal);
+  EXPECT_TRUE(r->orientation.broken_forced.empty());
+  EXPECT_TRUE(includes(r->orientation, kChassisNode, 6));
+  EXPECT_EQ(count(r->orientation, RuleKind::Interact), 0);
+  const Interval c = r->layout.intervals.at(kChassisNode), p = r->layout.intervals.at(6);
+  EXPECT_TRUE(c.l < p.l && p.h < c.h);
+  EXPECT_FALSE(check_layout(r->orientation, r->layout).has_value());
+}
+
 // Issue 14, item 4: the paper's contact rule (meet at an end level of both, its §4.4) is
 // stricter than the 3D result needs. Part 5 pushes parts 6 and 7, which erase each other
 // (so they are layered apart, both inside the chassis), and the chassis: no interval of 5
