@@ -69,6 +69,7 @@ add_library(mechfab_core STATIC
   src/analysis/observe.cpp
   src/layout/orient_graph.cpp
   src/layout/depth_model.cpp
+  src/layout/repair.cpp
   src/scene/thyme_parser.cpp
   src/scene/algodoo_scene.cpp
   src/scene/scene.cpp

@@ -171,6 +171,50 @@ struct LayoutResult {
                                                     const std::vector<ForcedRule>& forced = {},
                                                     const std::vector<NodeId>& driven = {});
 
+/// A change to the design that undoes one observation: the way out of an infeasible layout
+/// that a maker can make in Algodoo (issue 18, item 2).
+struct DesignChange {
+  enum class Kind {
+    NoContact,   ///< a and b no longer touch
+    NoOverlap,   ///< a and b no longer pass over each other (nor erase, nor cross a hinge of, the other)
+    NoCrossing,  ///< the path of `by` no longer crosses the hinge of a and b
+  };
+  Kind kind = Kind::NoContact;
+  NodeId a = 0;
+  NodeId b = 0;
+  NodeId by = 0;  ///< NoCrossing only
+  friend bool operator==(const DesignChange&, const DesignChange&) = default;
+};
+
+/// The change in a maker's words.
+[[nodiscard]] std::string describe(const DesignChange& change);
+
+struct RepairOptions {
+  double budget_s = 8.0;  ///< wall time for the whole search (and never past the deadline)
+  double solve_s = 2.0;   ///< time limit of each layout tried (its orientation and solves)
+  int max_changes = 2;    ///< pairs of changes are tried when no single one is enough
+};
+
+struct LayoutRepairs {
+  /// The changes considered: the contacts, overlaps and hinge crossings among the parts of
+  /// the minimal conflict.
+  std::vector<DesignChange> candidates;
+  /// The smallest sets of candidates after each of which a layout exists (all of one size).
+  std::vector<std::vector<DesignChange>> repairs;
+  int tried = 0;         ///< layouts solved
+  bool stopped = false;  ///< the budget or the deadline ended the search early
+};
+
+/// The candidate changes of an infeasible layout (see LayoutRepairs::candidates).
+[[nodiscard]] std::vector<DesignChange> repair_candidates(const Observations& observations, const Layout& infeasible);
+
+/// Solves the layout again with each candidate change undone, then (when none is enough)
+/// with each pair: the smallest repairs, within `repair`'s budget.
+[[nodiscard]] Result<LayoutRepairs> layout_repairs(const Observations& observations, const Layout& infeasible,
+                                                   const SolveOptions& options, LayoutMode mode = LayoutMode::Inclusion,
+                                                   const std::vector<ForcedRule>& forced = {},
+                                                   const RepairOptions& repair = {});
+
 /// Independent checker: the first rule the intervals violate, in words; nullopt when all
 /// hold. Used on every answer (a violation is an internal error).
 [[nodiscard]] std::optional<std::string> check_layout(const Orientation& orientation, const Layout& layout);

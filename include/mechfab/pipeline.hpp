@@ -144,6 +144,8 @@ struct BuildReport {
   std::optional<Chassis> chassis;            ///< chassis (present or not, and why)
   std::optional<Verification> verification;  ///< verify
   HingeSupport hinges;
+  /// An infeasible layout (inclusion mode): the design changes after which one exists.
+  std::optional<LayoutRepairs> layout_repairs;
   double orient_ms = 0.0;
   int layout_retries = 0;
   LayoutMode layout_mode = LayoutMode::Inclusion;

@@ -41,6 +41,9 @@ struct ReportData {
   std::string chassis_density_png;   ///< raw PNG bytes of the chassis' density field
   std::vector<double> frame_times_s; ///< one per report frame, non-decreasing
   std::vector<ReportPart> parts;
+  /// `parts` are the scene's outlines as drawn, as flat slabs (no solid was built: the design
+  /// was refused before the geometry, or it failed there): its motion as far as it got.
+  bool outlines_only = false;
   std::vector<std::string> warnings;      ///< plain words (merged with summary.json's, without repeats)
   std::vector<std::string> verification;  ///< plain-words lines of the verification results
 };

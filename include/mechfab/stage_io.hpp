@@ -22,9 +22,11 @@ namespace mechfab {
 
 /// `graph.svg`: the mechanism graph (parts in scene colours, edges by kind). With an
 /// orientation (after the layout stage): inclusion edges as arrows from the including part,
-/// layering edges in red, interactions in blue (Figure 3 middle).
+/// layering edges in red, interactions in blue (Figure 3 middle). `marked` nodes (the parts
+/// of an infeasible layout's conflict) get a red ring.
 [[nodiscard]] std::string graph_to_svg(const Observations& observations, const Scene& scene,
-                                       const Orientation* orientation = nullptr);
+                                       const Orientation* orientation = nullptr,
+                                       const std::vector<NodeId>& marked = {});
 
 /// `layout.json` (mechfab.layout/1): intervals, every rule with its provenance, solver status.
 [[nodiscard]] std::string layout_to_json(const Orientation& orientation, const Layout& layout);

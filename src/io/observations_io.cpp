@@ -108,7 +108,8 @@ Result<Observations> observations_from_json(std::string_view text) {
   }
 }
 
-std::string graph_to_svg(const Observations& o, const Scene& scene, const Orientation* orientation) {
+std::string graph_to_svg(const Observations& o, const Scene& scene, const Orientation* orientation,
+                         const std::vector<NodeId>& marked) {
   // Nodes on a circle (chassis at the top).
   std::vector<NodeId> nodes{kChassisNode};
   nodes.insert(nodes.end(), o.parts.begin(), o.parts.end());
@@ -154,11 +155,14 @@ std::string graph_to_svg(const Observations& o, const Scene& scene, const Orient
     for (const NodePair& p : o.contacts) line(p.a, p.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\"");
     for (const NodePair& p : o.joints) line(p.a, p.b, "stroke=\"black\" stroke-width=\"2\"");
   }
-  for (const NodeId n : nodes)
+  for (const NodeId n : nodes) {
+    const bool mark = std::find(marked.begin(), marked.end(), n) != marked.end();
     svg += fmt::format(
-        "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"14\" fill=\"{}\" stroke=\"black\"/>\n<text x=\"{:.1f}\" y=\"{:.1f}\" "
-        "text-anchor=\"middle\">{}</text>\n",
-        at[n].x, at[n].y, colour[n], at[n].x, at[n].y + 28, node_name(n));
+        "<circle{} cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"14\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n<text x=\"{:.1f}\" "
+        "y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+        mark ? " class=\"conflict\"" : "", at[n].x, at[n].y, colour[n], mark ? "#e00000" : "black", mark ? 4 : 1, at[n].x,
+        at[n].y + 28, node_name(n));
+  }
   return svg + "</svg>\n";
 }
 

@@ -116,6 +116,17 @@ std::string summary_to_json(const BuildReport& report) {
     ordered conflict = ordered::array();
     for (const Rule& r : l->conflict) conflict.push_back(fmt::format("{} ({})", describe(r), r.reason));
     lay["conflict"] = std::move(conflict);
+    if (const auto& r = report.layout_repairs) {
+      // The design changes after which a layout exists (each entry: one set of changes).
+      ordered repairs = ordered::array();
+      for (const auto& set : r->repairs) {
+        ordered changes = ordered::array();
+        for (const DesignChange& c : set) changes.push_back(describe(c));
+        repairs.push_back(std::move(changes));
+      }
+      lay["repairs"] = std::move(repairs);
+      lay["repair_search"] = ordered{{"candidates", r->candidates.size()}, {"layouts_tried", r->tried}, {"stopped", r->stopped}};
+    }
     lay["objective"] = l->objective;
     lay["bound"] = l->bound;
     lay["components"] = l->components;

@@ -184,7 +184,9 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
 namespace {
 
 // The scene at rest as SVG (the fabricated geoms in their colours), mm at print scale.
-std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOverlap>& overlaps, bool stay) {
+// `marked` geoms (the parts of an infeasible layout's conflict) are outlined in red.
+std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOverlap>& overlaps, bool stay,
+                      const std::vector<NodeId>& marked) {
   Box2 box;
   std::string paths;
   for (const Geom& g : scene.geoms) {
@@ -201,9 +203,12 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
       d += "Z ";
     }
     const auto ch = [&](int k) { return static_cast<int>(std::lround(255.0 * std::clamp(g.color[static_cast<std::size_t>(k)], 0.0, 1.0))); };
-    paths += fmt::format("<path d=\"{}\" fill=\"#{:02x}{:02x}{:02x}\" fill-opacity=\"0.8\" stroke=\"#333\" "
-                         "stroke-width=\"0.3\"><title>{}</title></path>\n",
-                         d, ch(0), ch(1), ch(2), g.body == 0 ? "background" : node_name(g.id));
+    const bool mark = g.body != 0 && std::find(marked.begin(), marked.end(), g.id) != marked.end();
+    paths += fmt::format("<path{} d=\"{}\" fill=\"#{:02x}{:02x}{:02x}\" fill-opacity=\"0.8\" stroke=\"{}\" "
+                         "stroke-width=\"{}\"><title>{}{}</title></path>\n",
+                         mark ? " class=\"conflict\"" : "", d, ch(0), ch(1), ch(2), mark ? "#e00000" : "#333",
+                         mark ? 1.2 : 0.3, g.body == 0 ? "background" : node_name(g.id),
+                         mark ? " (in the layout's conflict)" : "");
   }
   // Overlaps at rest: red where they stay (the refusal), an orange outline where settled.
   for (const RestOverlap& o : overlaps) {
@@ -224,6 +229,29 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
 
 // The printed parts a motor turns on the background: with a drive, their shafts come out
 // through the top wall, and the layout keeps the way up to it free where it can.
+// The repairs of an infeasible layout, for the refusal: what to change, in design terms.
+std::string repair_words(const LayoutRepairs& r) {
+  auto set_words = [](const std::vector<DesignChange>& changes) {
+    std::vector<std::string> w;
+    for (const DesignChange& c : changes) w.push_back(describe(c));
+    return fmt::format("{}", fmt::join(w, ", and "));
+  };
+  if (r.repairs.size() == 1) return fmt::format("\nWhat to change: a layout exists once {}.", set_words(r.repairs[0]));
+  if (!r.repairs.empty()) {
+    std::string out = "\nWhat to change: a layout exists once any one of these holds:";
+    for (const auto& set : r.repairs) out += fmt::format("\n  - {}", set_words(set));
+    return out;
+  }
+  if (r.candidates.empty()) return "";
+  if (r.stopped)
+    return fmt::format("\nNo repair was found in the time for it: {} layouts were tried, each without one of the {} "
+                       "contacts, overlaps and hinge crossings among these parts.",
+                       r.tried, r.candidates.size());
+  return fmt::format("\nNo change of {} of the {} contacts, overlaps and hinge crossings among these parts gives a "
+                     "layout ({} layouts tried).",
+                     r.candidates.size() == 1 ? "the" : "one or two", r.candidates.size(), r.tried);
+}
+
 std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, DriveKind drive) {
   std::vector<NodeId> out;
   if (drive == DriveKind::None) return out;
@@ -313,16 +341,22 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   d.title = report.input.filename().string();
   d.summary_json = summary;
   const double scale = report.summary.scale_mm_per_m;
-  d.scene_svg = scene_svg(report.scene, scale, report.rest_overlaps, report.rest_overlaps_stay);
+  std::vector<NodeId> conflict;  // the parts an infeasible layout's conflict names, marked in both pictures
+  if (report.layout)
+    for (const Rule& r : report.layout->conflict)
+      for (const NodeId n : {r.a, r.b})
+        if (std::find(conflict.begin(), conflict.end(), n) == conflict.end()) conflict.push_back(n);
+  d.scene_svg = scene_svg(report.scene, scale, report.rest_overlaps, report.rest_overlaps_stay, conflict);
   if (report.observations)
-    d.graph_svg = graph_to_svg(*report.observations, report.scene, report.orientation ? &*report.orientation : nullptr);
+    d.graph_svg = graph_to_svg(*report.observations, report.scene, report.orientation ? &*report.orientation : nullptr,
+                               conflict);
   if (report.orientation && report.layout) d.depth_svg = depth_to_svg(*report.orientation, *report.layout, report.scene);
   if (report.chassis && report.chassis->present) {
     d.chassis_svg = chassis_to_svg(*report.chassis);
     d.chassis_density_png = chassis_density_png(*report.chassis);
   }
   d.warnings = report.warnings;
-  if (report.not_fabricable) d.warnings.insert(d.warnings.begin(), report.not_fabricable->message);
+  // (The refusal itself heads the report, from summary.json: said once, not again as a warning.)
   if (const auto& v = report.verification) {
     d.verification.push_back(v->ok() ? fmt::format("Verified over every recorded frame: no collision, every pair of "
                                                    "parts at least {:.2f} mm apart (half of it for parts that touch by "
@@ -365,23 +399,58 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
           "their axle, as the print does.",
           v->max_hinge_drift_mm));
   }
-  if (!report.trajectory || !report.geometry) return d;
+  if (!report.trajectory) return d;
   const Trajectory& t = *report.trajectory;
   const std::size_t n = t.frames.size(), stride = std::max<std::size_t>(1, (n + 599) / 600);
   std::map<GeomId, std::size_t> at;
   for (std::size_t k = 0; k < t.geoms.size(); ++k) at[t.geoms[k]] = k;
   for (std::size_t f = 0; f < n; f += stride) d.frame_times_s.push_back(t.frames[f].time_s);
-  for (const PartSolid& p : report.geometry->parts) {
-    if (p.mesh.triangles.empty()) continue;
-    ReportPart rp{p.name, p.color, p.mesh, {}, false};
+  const auto moving = [&](const std::string& name, const Color& color, Mesh mesh, GeomId geom) {
+    ReportPart rp{name, color, std::move(mesh), {}, false};
     for (std::size_t f = 0; f < n; f += stride) {
-      Pose2 q = t.frames[f].poses[at.at(p.node)];
+      Pose2 q = t.frames[f].poses[at.at(geom)];
       q.x_m *= scale;
       q.y_m *= scale;
       rp.poses.push_back(q);
     }
     d.parts.push_back(std::move(rp));
+  };
+  if (!report.geometry) {
+    // Refused before the geometry: the outlines as drawn, one plate each (on its levels when
+    // the layout has them), moving as simulated.
+    d.outlines_only = true;
+    const double pitch = report.thickness_mm + report.spacing_mm;
+    std::vector<Region> background;
+    for (const Geom& g : report.scene.geoms) {
+      if (!at.contains(g.id)) continue;
+      Region outline;
+      for (Loop loop : local_outline(g)) {
+        for (Vec2& v : loop) v = {v.x * scale, v.y * scale};
+        outline.push_back(std::move(loop));
+      }
+      outline = union_of({outline});  // (a self-intersecting polygon filled as Algodoo fills it)
+      if (outline.empty()) continue;
+      if (g.body == 0) {
+        Pose2 q = t.frames.front().poses[at.at(g.id)];
+        q.x_m *= scale;
+        q.y_m *= scale;
+        background.push_back(transformed(outline, q));
+        continue;
+      }
+      int lo = 0, hi = 0;
+      if (report.layout)
+        if (const auto iv = report.layout->intervals.find(g.id); iv != report.layout->intervals.end())
+          lo = iv->second.l, hi = iv->second.h;
+      auto mesh = mesh_stack({{lo * pitch, hi * pitch + report.thickness_mm, outline, outline}});
+      if (mesh) moving(node_name(g.id), g.color, std::move(*mesh), g.id);
+    }
+    if (!background.empty())
+      if (auto mesh = mesh_stack({{-report.thickness_mm, 0.0, union_of(background), union_of(background)}}))
+        d.parts.push_back({"background", Color{0.55, 0.36, 0.17, 0.4}, std::move(*mesh), {}, true});
+    return d;
   }
+  for (const PartSolid& p : report.geometry->parts)
+    if (!p.mesh.triangles.empty()) moving(p.name, p.color, p.mesh, p.node);
   if (report.chassis && report.chassis->present)
     d.parts.push_back({"chassis", Color{0.55, 0.36, 0.17, 0.6}, report.chassis->mesh, {}, true});
   return d;
@@ -526,6 +595,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       std::string why = "no layout exists: these rules cannot hold together:";
       for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
       if (!unsettled.empty()) why += fmt::format("\n  and {}", unsettled);
+      // What the maker can change: the contacts, overlaps and hinge crossings behind the
+      // conflict, undone one at a time (then two), each layout solved again.
+      if (options.layout_mode == LayoutMode::Inclusion && !report.layout->conflict.empty()) {
+        auto repairs = layout_repairs(*report.observations, *report.layout, so, options.layout_mode, report.forced);
+        if (!repairs) return stage_error("layout", repairs.error());
+        report.layout_repairs = std::move(*repairs);
+        why += repair_words(*report.layout_repairs);
+      }
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
     } else {

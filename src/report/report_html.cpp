@@ -157,7 +157,44 @@ std::string script_json(const json& j) {
   return out;
 }
 
-json part_json(const ReportPart& p, std::size_t frames) {
+// The colours the viewer shows: the design's own where they differ, spread where two parts'
+// colours are too close to tell apart (frogger: 18 of 24 parts shared a colour). Fixed parts
+// keep theirs. A clash gets the first hue, in golden-angle steps, far enough from every
+// colour kept so far.
+std::vector<Color> distinct_colours(const std::vector<ReportPart>& parts) {
+  constexpr double kApart = 0.18;  // RGB distance (0..√3) below which two colours read as one
+  auto dist = [](const Color& a, const Color& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); };
+  auto hsl = [](double h, double sat, double l) {  // h in turns
+    auto f = [&](double n) {
+      const double k = std::fmod(n + h * 12.0, 12.0), a = sat * std::min(l, 1.0 - l);
+      return l - a * std::max(-1.0, std::min({k - 3.0, 9.0 - k, 1.0}));
+    };
+    return Color{f(0.0), f(8.0), f(4.0), 1.0};
+  };
+  std::vector<Color> out;
+  std::vector<Color> kept;
+  double hue = 0.07;
+  for (const ReportPart& p : parts) {
+    Color c = p.color;
+    const bool clash = std::any_of(kept.begin(), kept.end(), [&](const Color& k) { return dist(k, c) < kApart; });
+    if (clash && !p.fixed) {
+      for (int tries = 0; tries < 64; ++tries) {
+        hue = std::fmod(hue + 0.6180339887498949, 1.0);
+        const Color candidate = hsl(hue, 0.65, tries % 2 ? 0.42 : 0.58);
+        if (std::none_of(kept.begin(), kept.end(), [&](const Color& k) { return dist(k, candidate) < kApart; }) ||
+            tries == 63) {
+          c = {candidate[0], candidate[1], candidate[2], p.color[3]};
+          break;
+        }
+      }
+    }
+    kept.push_back(c);
+    out.push_back(c);
+  }
+  return out;
+}
+
+json part_json(const ReportPart& p, const Color& colour, std::size_t frames) {
   const std::size_t nv = p.mesh.vertices.size();
   std::string positions;
   positions.reserve(nv * 12);
@@ -192,7 +229,7 @@ json part_json(const ReportPart& p, std::size_t frames) {
   }
   const double alpha = std::isfinite(p.color[3]) ? std::clamp(p.color[3], 0.05, 1.0) : 1.0;
   return json{{"name", clean_utf8(p.name)},
-              {"color", css_hex(p.color)},
+              {"color", css_hex(colour)},
               {"opacity", alpha},
               {"fixed", p.fixed},
               {"vertices", nv},
@@ -222,6 +259,8 @@ struct SummaryView {
   std::vector<std::string> outputs;   // files written beside the report
   std::optional<double> min_clearance_mm, footprint_x_mm, footprint_y_mm, volume_mm3;
   std::vector<std::string> drives;    // how the print is turned, in words
+  // An infeasible layout: the sets of design changes after which one exists.
+  std::vector<std::vector<std::string>> repairs;
 };
 
 std::string json_text(const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -273,6 +312,14 @@ SummaryView read_summary(const std::string& text) {
   for (const auto& [key, value] : timings.items())
     if (!seen.contains(key) && value.is_number()) v.rows.push_back({key, "", "", value.get<double>()});
   collect_lists(doc, "", v);
+  if (doc.contains("layout") && doc["layout"].is_object())
+    if (auto it = doc["layout"].find("repairs"); it != doc["layout"].end() && it->is_array())
+      for (const json& set : *it) {
+        std::vector<std::string> changes;
+        if (set.is_array())
+          for (const json& c : set) changes.push_back(json_text(c));
+        if (!changes.empty()) v.repairs.push_back(std::move(changes));
+      }
   if (auto it = doc.find("outputs"); it != doc.end() && it->is_array())
     for (const json& o : *it)
       if (o.is_string()) v.outputs.push_back(o.get<std::string>());
@@ -350,7 +397,8 @@ constexpr std::string_view kStyle = R"css(
 body { margin: 0; font: 15px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; color: var(--ink); background: #eef1f4; }
 header { padding: 18px 24px 8px; background: #22303c; color: #fff; }
 header h1 { margin: 0 0 4px; font-size: 22px; overflow-wrap: anywhere; }
-header nav a { color: #cfe3ff; margin-right: 14px; text-decoration: none; }
+header nav { display: flex; flex-wrap: wrap; gap: 2px 14px; }
+header nav a { color: #cfe3ff; text-decoration: none; }
 header p { margin: 4px 0 10px; }
 main { max-width: 1240px; margin: 0 auto; padding: 16px; }
 section { background: var(--card); border: 1px solid var(--line); border-radius: 8px; padding: 12px 18px 16px; margin: 0 0 16px; }
@@ -372,7 +420,12 @@ li { overflow-wrap: anywhere; }
 .viewer { display: flex; gap: 14px; flex-wrap: wrap; }
 .stage3d { flex: 1 1 640px; min-width: 320px; }
 #view3d-canvas { display: block; width: 100%; height: 60vh; min-height: 360px; border: 1px solid var(--line); border-radius: 6px; background: #f3f4f6; touch-action: none; }
-.controls { display: flex; align-items: center; gap: 10px; margin-top: 8px; flex-wrap: wrap; }
+.controls { display: flex; align-items: center; gap: 8px 10px; margin: 0 0 8px; flex-wrap: wrap; }
+.canvas-wrap { position: relative; }
+#view3d-scale { position: absolute; left: 12px; bottom: 10px; font-size: 12px; color: #333; pointer-events: none; }
+#view3d-scale span { display: block; height: 6px; border: 2px solid #333; border-top: none; margin-bottom: 2px; }
+#view3d-picked { font-weight: 600; min-width: 6em; }
+fieldset.parts button.solo { margin-left: auto; font-size: 12px; padding: 0 6px; }
 .controls input[type=range] { flex: 1 1 240px; }
 #view3d-frame { font-variant-numeric: tabular-nums; color: var(--muted); min-width: 15em; }
 fieldset.parts { flex: 0 1 260px; border: 1px solid var(--line); border-radius: 6px; margin: 0; max-height: 60vh; overflow: auto; }
@@ -423,11 +476,17 @@ constexpr std::string_view kViewer = R"js(
     g.computeBoundingBox();
     var m = new THREE.MeshStandardMaterial({ color: p.color, flatShading: true, roughness: 0.8, metalness: 0.0,
                                              transparent: p.opacity < 1, opacity: p.opacity });
+    if (p.fixed) m.depthWrite = false;  // see-through: the parts behind it stay in view
     var group = new THREE.Group();
-    group.add(new THREE.Mesh(g, m));
+    var mesh = new THREE.Mesh(g, m);
+    group.add(mesh);
     scene.add(group);
-    return { group: group, box: g.boundingBox, poses: new Float32Array(bytes(p.poses)) };
+    return { group: group, mesh: mesh, material: m, name: p.name, fixed: p.fixed, opacity: p.opacity,
+             box: g.boundingBox, poses: new Float32Array(bytes(p.poses)), positions: g.attributes.position.array,
+             index: g.index.array };
   });
+  var dirty = true, renders = 0;  // drawn only when something changed
+  function redraw() { dirty = true; }
 
   function place(part, f) {
     var n = part.poses.length / 3;
@@ -466,14 +525,34 @@ constexpr std::string_view kViewer = R"js(
 
   var controls = new THREE.OrbitControls(camera, canvas);
   controls.enableDamping = false;
-  function resetView() {
+  controls.addEventListener('change', redraw);
+  var views = { 'three-quarter': [0.55, -1.0, 0.75], top: [0, -1e-3, 1], front: [0, -1, 1e-3] };
+  function setView(name) {
+    var d = views[name] || views['three-quarter'];
     var dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
-    camera.position.copy(center).add(new THREE.Vector3(0.55, -1.0, 0.75).normalize().multiplyScalar(dist));
+    camera.position.copy(center).add(new THREE.Vector3(d[0], d[1], d[2]).normalize().multiplyScalar(dist));
     camera.near = dist / 100;
     camera.far = dist * 20;
     camera.updateProjectionMatrix();
     controls.target.copy(center);
     controls.update();
+    redraw();
+  }
+  function resetView() { setView('three-quarter'); }
+  Array.prototype.forEach.call(document.querySelectorAll('button.view-preset'), function (b) {
+    b.addEventListener('click', function () { setView(b.dataset.view); });
+  });
+
+  // A scale bar: a round length of millimetres at the distance of the orbit's centre.
+  var scaleBar = document.getElementById('view3d-scale');
+  function updateScale() {
+    var h = canvas.clientHeight;
+    if (!scaleBar || h === 0) return;
+    var mmPerPx = 2 * camera.position.distanceTo(controls.target) * Math.tan(THREE.MathUtils.degToRad(camera.fov / 2)) / h;
+    var want = 100 * mmPerPx, step = Math.pow(10, Math.floor(Math.log10(want))), len = step;
+    [1, 2, 5, 10].forEach(function (k) { if (k * step <= want * 1.5) len = k * step; });
+    scaleBar.firstChild.style.width = (len / mmPerPx).toFixed(0) + 'px';
+    scaleBar.lastChild.textContent = (len >= 1 ? len.toFixed(0) : len.toPrecision(1)) + ' mm';
   }
 
   function resize() {
@@ -482,6 +561,7 @@ constexpr std::string_view kViewer = R"js(
     renderer.setSize(w, h, false);
     camera.aspect = w / h;
     camera.updateProjectionMatrix();
+    redraw();
   }
   resize();
   resetView();
@@ -507,6 +587,7 @@ constexpr std::string_view kViewer = R"js(
     return lo;
   }
   function show(f) {
+    if (f !== frame) redraw();
     frame = f;
     parts.forEach(function (part) { place(part, f); });
     scrub.value = String(f);
@@ -526,12 +607,82 @@ constexpr std::string_view kViewer = R"js(
     clock = nFrames ? times[frame] - t0 : 0;
   });
   document.getElementById('view3d-reset').addEventListener('click', resetView);
-  Array.prototype.forEach.call(document.querySelectorAll('input.part-toggle'), function (box) {
-    var part = parts[Number(box.dataset.part)];
-    if (!part) return;
-    box.addEventListener('change', function () { part.group.visible = box.checked; });
-    part.group.visible = box.checked;
+  var boxes = Array.prototype.slice.call(document.querySelectorAll('input.part-toggle'));
+  var chassisMode = document.getElementById('view3d-chassis');
+  function applyVisibility() {
+    var mode = chassisMode ? chassisMode.value : 'ghost';
+    boxes.forEach(function (box) {
+      var part = parts[Number(box.dataset.part)];
+      if (!part) return;
+      part.group.visible = box.checked && !(part.fixed && mode === 'hidden');
+      if (part.fixed) {
+        part.material.opacity = mode === 'solid' ? 1 : Math.min(part.opacity, 0.3);
+        part.material.transparent = mode !== 'solid';
+        part.material.depthWrite = mode === 'solid';
+        part.material.needsUpdate = true;
+      }
+    });
+    redraw();
+  }
+  boxes.forEach(function (box) { box.addEventListener('change', applyVisibility); });
+  if (chassisMode) chassisMode.addEventListener('change', applyVisibility);
+  Array.prototype.forEach.call(document.querySelectorAll('button.solo'), function (b) {
+    b.addEventListener('click', function (e) {
+      e.preventDefault();
+      boxes.forEach(function (box) { box.checked = box.dataset.part === b.dataset.part; });
+      applyVisibility();
+    });
   });
+  document.getElementById('view3d-all').addEventListener('click', function () {
+    boxes.forEach(function (box) { box.checked = true; });
+    applyVisibility();
+  });
+  applyVisibility();
+
+  // Click a part to name it and light it up (a drag orbits instead).
+  var picked = document.getElementById('view3d-picked');
+  var ray = new THREE.Raycaster(), pointer = new THREE.Vector2(), down = null, lit = null;
+  function pickAt(x, y) {  // client coordinates; the part's index, or -1
+    var r = canvas.getBoundingClientRect();
+    pointer.set(((x - r.left) / r.width) * 2 - 1, -((y - r.top) / r.height) * 2 + 1);
+    ray.setFromCamera(pointer, camera);
+    var moving = [], fixed = [];
+    parts.forEach(function (p) { if (p.group.visible) (p.fixed ? fixed : moving).push(p.mesh); });
+    var hit = ray.intersectObjects(moving, false);
+    if (!hit.length && chassisMode && chassisMode.value === 'solid') hit = ray.intersectObjects(fixed, false);
+    if (!hit.length) return -1;
+    for (var i = 0; i < parts.length; ++i) if (parts[i].mesh === hit[0].object) return i;
+    return -1;
+  }
+  function light(i) {
+    if (lit !== null) parts[lit].material.emissive.setHex(0x000000);
+    lit = i >= 0 ? i : null;
+    if (lit !== null) parts[lit].material.emissive.setHex(0x664400);
+    picked.textContent = lit !== null ? parts[lit].name : '';
+    redraw();
+  }
+  canvas.addEventListener('pointerdown', function (e) { down = [e.clientX, e.clientY]; });
+  canvas.addEventListener('pointerup', function (e) {
+    if (down && Math.abs(e.clientX - down[0]) + Math.abs(e.clientY - down[1]) < 5) light(pickAt(e.clientX, e.clientY));
+    down = null;
+  });
+  // For tests and scripts: where on the page a part's first visible triangle is, and how
+  // many times the view was drawn.
+  window.mechfabView = {
+    renders: function () { return renders; },
+    pointOf: function (i) {
+      var p = parts[i], a = p.index, v = p.positions, r = canvas.getBoundingClientRect();
+      p.group.updateMatrixWorld(true);
+      for (var t = 0; t + 2 < a.length; t += 3) {
+        var c = new THREE.Vector3();
+        for (var k = 0; k < 3; ++k) c.add(new THREE.Vector3(v[3 * a[t + k]], v[3 * a[t + k] + 1], v[3 * a[t + k] + 2]));
+        c.multiplyScalar(1 / 3).applyMatrix4(p.group.matrixWorld).project(camera);
+        var x = r.left + (c.x + 1) / 2 * r.width, y = r.top + (1 - c.y) / 2 * r.height;
+        if (Math.abs(c.x) < 0.95 && Math.abs(c.y) < 0.95 && pickAt(x, y) === i) return { x: x, y: y };
+      }
+      return null;
+    },
+  };
 
   show(0);
   setPlaying(playing);
@@ -549,7 +700,12 @@ constexpr std::string_view kViewer = R"js(
         show(Math.floor(clock) % nFrames);
       }
     }
-    renderer.render(scene, camera);
+    if (dirty) {
+      renderer.render(scene, camera);
+      updateScale();
+      ++renders;
+      dirty = false;
+    }
     canvas.dataset.ready = '1';
     requestAnimationFrame(tick);
   }
@@ -580,9 +736,24 @@ std::string report_html(const ReportData& data) {
                  "<title>mechfab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n<header>\n"
                  "<h1>mechfab report: {}</h1>\n",
                  title, kStyle, title);
-  if (!summary.status.empty())
+  if (!summary.status.empty() && summary.repairs.empty())
     fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> {}</p>\n", status_class(summary.status),
                    esc(status_words(summary.status)), esc(summary.not_fabricable));
+  if (!summary.status.empty() && !summary.repairs.empty()) {
+    // The repair first, in design terms; the solver's wording folded below it.
+    fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> no layout exists for this design.</p>\n",
+                   status_class(summary.status), esc(status_words(summary.status)));
+    out += summary.repairs.size() == 1 ? "<div id=\"repair\"><p>What to change: a layout exists once</p>\n<ul>\n"
+                                       : "<div id=\"repair\"><p>What to change: a layout exists once any one of "
+                                         "these holds:</p>\n<ul>\n";
+    for (const auto& set : summary.repairs) {
+      std::string words;
+      for (const std::string& c : set) words += (words.empty() ? "" : ", and ") + esc(c);
+      fmt::format_to(it, "<li>{}</li>\n", words);
+    }
+    fmt::format_to(it, "</ul>\n<details><summary>The rules that cannot hold together</summary><pre>{}</pre></details></div>\n",
+                   esc(summary.not_fabricable));
+  }
   const bool printable =
       std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.3mf") != summary.outputs.end();
   out += printable ? "<nav><a href=\"#print\">Print</a>" : "<nav>";
@@ -631,36 +802,57 @@ std::string report_html(const ReportData& data) {
     out += "<p class=\"note\">No warnings.</p>\n";
   else
     list_items(out, warnings);
-  if (!summary.problems.empty()) {
+  // A conflict already folded under its repair at the top is not listed again.
+  std::vector<std::string> problems = summary.problems;
+  if (!summary.repairs.empty())
+    std::erase_if(problems, [](const std::string& p) { return p.rfind("layout.conflict: ", 0) == 0; });
+  if (!problems.empty()) {
     out += "<h3>Problems</h3>\n";
-    list_items(out, summary.problems);
+    list_items(out, problems);
   }
   out += "</section>\n";
 
   std::size_t triangles = 0;
   for (const ReportPart& p : data.parts) triangles += p.mesh.triangles.size();
+  const std::vector<Color> colours = distinct_colours(data.parts);
   fmt::format_to(it,
-                 "<section id=\"view3d\">\n<h2>3D view of the assembled mechanism</h2>\n"
+                 "<section id=\"view3d\">\n<h2>3D view of the {}</h2>\n"
                  "<p class=\"note\" id=\"view3d-note\">{} parts, {} triangles, {} frames; millimetres, z up. "
                  "Drag to orbit, right-drag to pan, scroll to zoom.</p>\n"
                  "<noscript><p class=\"missing\">The 3D view needs JavaScript.</p></noscript>\n"
-                 "<div class=\"viewer\">\n<div class=\"stage3d\">\n<canvas id=\"view3d-canvas\"></canvas>\n"
+                 "<div class=\"viewer\">\n<div class=\"stage3d\">\n"
                  "<div class=\"controls\"><button type=\"button\" id=\"view3d-play\">Play</button>"
                  "<input type=\"range\" id=\"view3d-scrub\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" "
                  "aria-label=\"frame\"><span id=\"view3d-frame\"></span>"
                  "<label>speed <select id=\"view3d-speed\"><option value=\"0.25\">0.25×</option>"
                  "<option value=\"0.5\">0.5×</option><option value=\"1\" selected>1×</option>"
                  "<option value=\"2\">2×</option><option value=\"4\">4×</option></select></label>"
-                 "<button type=\"button\" id=\"view3d-reset\">Reset view</button></div>\n</div>\n"
-                 "<fieldset class=\"parts\"><legend>Parts</legend>\n",
-                 data.parts.size(), triangles, data.frame_times_s.size());
+                 "<span>view <button type=\"button\" class=\"view-preset\" data-view=\"top\">top</button>"
+                 "<button type=\"button\" class=\"view-preset\" data-view=\"front\">front</button>"
+                 "<button type=\"button\" class=\"view-preset\" data-view=\"three-quarter\">¾</button>"
+                 "<button type=\"button\" id=\"view3d-reset\">Reset view</button></span>{}"
+                 "<span id=\"view3d-picked\" aria-live=\"polite\"></span></div>\n"
+                 "<div class=\"canvas-wrap\"><canvas id=\"view3d-canvas\"></canvas>"
+                 "<div id=\"view3d-scale\"><span></span><b></b></div></div>\n</div>\n"
+                 "<fieldset class=\"parts\"><legend>Parts (click one in the view to name it)</legend>\n"
+                 "<button type=\"button\" id=\"view3d-all\">Show all</button>\n",
+                 data.outlines_only ? "design as drawn: its outlines as flat plates, moving as simulated (no part was "
+                                      "built)"
+                                    : "assembled mechanism",
+                 data.parts.size(), triangles, data.frame_times_s.size(),
+                 std::any_of(data.parts.begin(), data.parts.end(), [](const ReportPart& p) { return p.fixed; })
+                     ? "<label>chassis <select id=\"view3d-chassis\"><option value=\"solid\">solid</option>"
+                       "<option value=\"ghost\" selected>see-through</option><option value=\"hidden\">hidden</option>"
+                       "</select></label>"
+                     : "");
   for (std::size_t i = 0; i < data.parts.size(); ++i) {
     const ReportPart& p = data.parts[i];
     fmt::format_to(it,
                    "<label><input type=\"checkbox\" class=\"part-toggle\" id=\"part-{0}\" data-part=\"{0}\" checked>"
                    "<span class=\"swatch\" style=\"background:{1}\"></span><span class=\"part-name\">{2}</span>{3}"
+                   "<button type=\"button\" class=\"solo\" data-part=\"{0}\" title=\"show only this part\">solo</button>"
                    "</label>\n",
-                   i, css_hex(p.color), esc(p.name), p.fixed ? " (fixed)" : "");
+                   i, css_hex(colours[i]), esc(p.name), p.fixed ? " (fixed)" : "");
   }
   if (data.parts.empty()) out += "<p class=\"missing\">No parts.</p>\n";
   out += "</fieldset>\n</div>\n</section>\n";
@@ -724,7 +916,8 @@ std::string report_html(const ReportData& data) {
   payload["frames"] = json::array();
   for (const double t : data.frame_times_s) payload["frames"].push_back(std::isfinite(t) ? t : 0.0);
   payload["parts"] = json::array();
-  for (const ReportPart& p : data.parts) payload["parts"].push_back(part_json(p, data.frame_times_s.size()));
+  for (std::size_t i = 0; i < data.parts.size(); ++i)
+    payload["parts"].push_back(part_json(data.parts[i], colours[i], data.frame_times_s.size()));
   out += "<script type=\"application/json\" id=\"mechfab-data\">";
   out += script_json(payload);
   out += "</script>\n<script>\n";

@@ -86,6 +86,49 @@ TEST(Layout, FourBarsIsInfeasibleAndExplained) {
   }
 }
 
+// Issue 18, item 2: an infeasible layout comes with the design changes that make one exist.
+// four-bars' conflict is undone by any one of four changes (its legs no longer passing over
+// each other, P8's path clear of the hinge of P5 and P6, or the gear mesh gone); each is
+// checked here by solving the layout of the changed observations independently.
+TEST(Layout, AnInfeasibleLayoutNamesTheChangesThatMakeOneExist) {
+  const Observations obs = test::example("four-bars.phn").observations;
+  const LayoutResult r = layout_of("four-bars.phn");
+  ASSERT_EQ(r.layout.status, LayoutStatus::Infeasible);
+  auto repairs = layout_repairs(obs, r.layout, SolveOptions{});
+  ASSERT_TRUE(repairs.has_value()) << repairs.error().message;
+  EXPECT_FALSE(repairs->stopped);
+  EXPECT_EQ(repairs->tried, static_cast<int>(repairs->candidates.size()));
+  ASSERT_FALSE(repairs->repairs.empty());
+  const DesignChange mesh{DesignChange::Kind::NoContact, 7, 8, 0};
+  const DesignChange legs{DesignChange::Kind::NoOverlap, 6, 7, 0};
+  bool has_mesh = false, has_legs = false;
+  for (const auto& set : repairs->repairs) {
+    ASSERT_EQ(set.size(), 1u) << "single changes suffice: no pair is reported";
+    has_mesh |= set[0] == mesh;
+    has_legs |= set[0] == legs;
+  }
+  EXPECT_TRUE(has_mesh && has_legs);
+  // Overlaps are offered before contacts (a contact is often what drives the motion).
+  EXPECT_EQ(repairs->repairs.front()[0].kind, DesignChange::Kind::NoOverlap);
+  Observations no_mesh = obs;
+  std::erase_if(no_mesh.contacts, [](const NodePair& c) { return c.a == 7 && c.b == 8; });
+  auto solved = layout_mechanism(no_mesh, SolveOptions{});
+  ASSERT_TRUE(solved.has_value());
+  EXPECT_NE(solved->layout.status, LayoutStatus::Infeasible);
+  EXPECT_FALSE(check_layout(solved->orientation, solved->layout).has_value());
+  // A candidate that is not a repair leaves the layout infeasible.
+  for (const DesignChange& c : repairs->candidates) {
+    if (c.kind != DesignChange::Kind::NoContact) continue;
+    const bool repair = std::any_of(repairs->repairs.begin(), repairs->repairs.end(), [&](const auto& s) { return s[0] == c; });
+    Observations o = obs;
+    std::erase_if(o.contacts, [&](const NodePair& p) { return p.a == std::min(c.a, c.b) && p.b == std::max(c.a, c.b); });
+    auto t = layout_mechanism(o, SolveOptions{});
+    ASSERT_TRUE(t.has_value());
+    EXPECT_EQ(t->layout.status != LayoutStatus::Infeasible, repair) << describe(c);
+  }
+  EXPECT_NE(describe(mesh).find("P7 and P8 no longer touch"), std::string::npos);
+}
+
 TEST(Layout, EveryExampleIsCheckedAndProvenOptimal) {
   for (const char* name : {"gear-pair.phn", "erase.phn", "detach.phn", "wheel.phn", "rack-slider.phn", "scissor.phn",
                            "frogger.phn"}) {

@@ -97,6 +97,8 @@ async function measure(page, shots) {
     result.title = await page.title();
     result.part_names = await page.$$eval('.part-name', (els) => els.map((e) => e.textContent));
     result.warnings = await page.$$eval('#warnings li', (els) => els.map((e) => e.textContent));
+    result.repairs = await page.$$eval('#repair li', (els) => els.map((e) => e.textContent));
+    result.view_title = await page.textContent('#view3d h2');
     result.stage_rows = await page.$$eval('#stages tbody tr', (rows) => rows.map((r) => r.textContent));
     result.webgl_renderer = await page.evaluate(() => {
       const gl = document.createElement('canvas').getContext('webgl2');
@@ -124,6 +126,10 @@ async function measure(page, shots) {
     await shot('paused-1');
     await page.waitForTimeout(500);
     await shot('paused-2');
+    // Drawn only while something changes: nothing while paused and untouched.
+    const r1 = await page.evaluate(() => window.mechfabView.renders());
+    await page.waitForTimeout(500);
+    result.renders_while_paused = (await page.evaluate(() => window.mechfabView.renders())) - r1;
 
     await page.uncheck('#part-0');
     await page.waitForTimeout(250);
@@ -145,10 +151,24 @@ async function measure(page, shots) {
     result.frames = frames;
     result.scrub_target = target;
     result.frame_label_scrubbed = await page.textContent('#view3d-frame');
+    // Click the first part where it shows: the view names it.
+    result.picked_point = await page.evaluate(() => window.mechfabView.pointOf(0));
+    if (result.picked_point) {
+      await page.mouse.click(result.picked_point.x, result.picked_point.y);
+      await page.waitForTimeout(150);
+    }
+    result.picked_name = await page.textContent('#view3d-picked');
+    result.swatches = await page.$$eval('.swatch', (els) => els.map((e) => getComputedStyle(e).backgroundColor));
+    result.scale_text = await page.textContent('#view3d-scale b');
+    result.view_buttons = await page.$$eval('button.view-preset', (els) => els.map((e) => e.dataset.view));
     timings.interaction = Date.now() - t;
 
     const analysis = await context.newPage();
     Object.assign(result, await measure(analysis, shots));
+    // At phone width the page does not scroll sideways.
+    await page.setViewportSize({ width: 420, height: 800 });
+    await page.waitForTimeout(200);
+    result.scroll_width_420 = await page.evaluate(() => document.documentElement.scrollWidth);
     await context.close();
   } finally {
     await browser.close();

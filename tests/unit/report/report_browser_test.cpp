@@ -4,12 +4,16 @@
 // required: without it these tests fail, they never skip.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -133,6 +137,15 @@ TEST(ReportBrowser, ShowsTheMechanismMovingAndHidesAPart) {
             std::string::npos)
       << r["frame_label_scrubbed"];
 
+  // Issue 18, item 3: drawn only while something changes; a click on a part names it; preset
+  // views and a scale bar; no sideways scroll at phone width.
+  EXPECT_EQ(r["renders_while_paused"].get<int>(), 0) << "the view redraws while nothing changes";
+  ASSERT_FALSE(r["picked_point"].is_null()) << "P1 shows nowhere in the view";
+  EXPECT_EQ(r["picked_name"], r["part_names"][0]);
+  EXPECT_EQ(r["view_buttons"], json({"top", "front", "three-quarter"}));
+  EXPECT_NE(r["scale_text"].get<std::string>().find(" mm"), std::string::npos) << r["scale_text"];
+  EXPECT_LE(r["scroll_width_420"].get<int>(), 420) << "the page scrolls sideways at 420 px";
+
   // The stage table and the warnings are there in plain words.
   EXPECT_EQ(r["stage_rows"].size(), 5u);  // read, simulate, chassis + export, total
   EXPECT_EQ(r["warnings"], json({"P2 block: a wall is 0.9 mm thin", "Spring: 1 present, not fabricated"}));
@@ -165,14 +178,19 @@ TEST(ReportBrowser, HostileNamesStayText) {
 namespace mechfab {
 namespace {
 
+// `mechfab build examples/NAME -o OUT` (its output in OUT.log): the exit code.
+int build_example(const std::string& name, const fs::path& out) {
+  fs::remove_all(out);
+  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' >'{}.log' 2>&1", MECHFAB_CLI,
+                                      (test::source_dir() / "examples" / name).string(), out.string(), out.string());
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // The report `mechfab build` writes for a real example, in the real browser.
 TEST(ReportBrowser, ABuiltExampleReportShowsItsMotion) {
   const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-browser-build-{}", getpid());
-  fs::remove_all(out);
-  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' >'{}.log' 2>&1", MECHFAB_CLI,
-                                      (test::source_dir() / "examples" / "three-leg.phn").string(), out.string(),
-                                      out.string());
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << test::read_text(out.string() + ".log");
+  ASSERT_EQ(build_example("three-leg.phn", out), 0) << test::read_text(out.string() + ".log");
   ASSERT_TRUE(fs::exists(out / "report.html"));
   const json r = open_file_in_browser(out / "report.html", "built", nullptr);
   if (r.is_null()) return;
@@ -182,6 +200,73 @@ TEST(ReportBrowser, ABuiltExampleReportShowsItsMotion) {
   EXPECT_GT(r["stats"]["playing-1"]["off_background"].get<double>(), 0.05) << "the 3D view draws the mechanism";
   EXPECT_GT(r["diff"]["playing"].get<double>(), 0.001) << "the mechanism moves";
   EXPECT_LT(r["diff"]["paused"].get<double>(), 1e-4);
+  fs::remove_all(out);
+}
+
+// The RGB channels of a CSS "rgb(r, g, b)" or "rgba(...)" colour, in [0, 1].
+std::array<double, 3> rgb_of(const std::string& css) {
+  std::array<double, 3> c{};
+  std::sscanf(css.c_str() + css.find('(') + 1, "%lf, %lf, %lf", &c[0], &c[1], &c[2]);
+  for (double& v : c) v /= 255.0;
+  return c;
+}
+
+// Issue 18, item 3: frogger's 28 parts shared a handful of colours (18 of 24 with another
+// part); the viewer spreads the clashing ones, so every moving part can be told apart.
+TEST(ReportBrowser, FroggerPartsHaveDistinctColours) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-browser-frogger-build-{}", getpid());
+  ASSERT_EQ(build_example("frogger.phn", out), 0) << test::read_text(out.string() + ".log");
+  const json r = open_file_in_browser(out / "report.html", "frogger", nullptr);
+  if (r.is_null()) return;
+  expect_clean_console(r);
+  const json& names = r["part_names"];
+  const json& swatches = r["swatches"];
+  ASSERT_EQ(names.size(), swatches.size());
+  ASSERT_GT(names.size(), 20u);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (std::size_t k = i + 1; k < names.size(); ++k) {
+      if (names[i] == "chassis" || names[k] == "chassis") continue;
+      const auto a = rgb_of(swatches[i]), b = rgb_of(swatches[k]);
+      EXPECT_GT(std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]), 0.15)
+          << names[i] << " " << swatches[i] << " and " << names[k] << " " << swatches[k];
+    }
+  EXPECT_FALSE(r["picked_point"].is_null());
+  EXPECT_EQ(r["picked_name"], names[0]);
+  EXPECT_EQ(r["renders_while_paused"].get<int>(), 0);
+  EXPECT_LE(r["scroll_width_420"].get<int>(), 420);
+  fs::remove_all(out);
+}
+
+// Issue 18, item 2: a refused design's report says what to change, once, and still plays
+// its simulated motion. four-bars has no layout: the report names the changes that give one,
+// and its 3D view moves the outlines as drawn, since no part was built.
+TEST(ReportBrowser, ARefusedDesignNamesARepairAndStillMoves) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-browser-refusal-build-{}", getpid());
+  ASSERT_EQ(build_example("four-bars.phn", out), 3) << test::read_text(out.string() + ".log");
+  const json r = open_file_in_browser(out / "report.html", "refused", nullptr);
+  if (r.is_null()) return;
+  expect_clean_console(r);
+  ASSERT_FALSE(r["repairs"].empty()) << "the report names a repair";
+  bool mesh = false;
+  for (const json& t : r["repairs"]) mesh |= t.get<std::string>().find("P7 and P8 no longer touch") != std::string::npos;
+  EXPECT_TRUE(mesh) << r["repairs"].dump();
+  for (const json& w : r["warnings"])
+    EXPECT_EQ(w.get<std::string>().find("no layout exists"), std::string::npos) << "the refusal is said once, at the top";
+  EXPECT_NE(r["view_title"].get<std::string>().find("as drawn"), std::string::npos) << r["view_title"];
+  EXPECT_EQ(r["part_names"].size(), 5u) << "four parts and the background";
+  EXPECT_GT(r["diff"]["playing"].get<double>(), 0.001) << "the simulated motion plays";
+  // The conflict's four parts are marked in the 2D scene and in the graph.
+  const std::string html = test::read_text(out / "report.html");
+  for (const std::string alt : {"The 2D scene", "The mechanism graph"}) {
+    const std::string img = "alt=\"" + alt + "\" src=\"data:image/svg+xml;base64,";
+    const auto at = html.find(img);
+    ASSERT_NE(at, std::string::npos) << alt;
+    const auto from = at + img.size();
+    const std::string svg = test::unbase64(html.substr(from, html.find('"', from) - from));
+    std::size_t marked = 0;
+    for (auto k = svg.find("class=\"conflict\""); k != std::string::npos; k = svg.find("class=\"conflict\"", k + 1)) ++marked;
+    EXPECT_EQ(marked, 4u) << alt;
+  }
   fs::remove_all(out);
 }
 
