@@ -123,7 +123,7 @@ int run_inspect(const SceneArgs& args, bool json) {
 }
 
 int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std::string& stop_after,
-                   BuildOptions options) {
+                   BuildOptions options, bool quiet) {
   auto load = args.options();
   if (!load) return fail(load.error());
   options.load = std::move(*load);
@@ -138,15 +138,18 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
                         {}});
   }
   // Progress on stderr, stage by stage as each ends (its line and the warnings so far), so
-  // a long build says where it is. On a terminal a live line also shows the running stage
-  // and its time, redrawn twice a second.
-  const bool tty = ::isatty(2) == 1;
+  // a long build says where it is. On a terminal a live line also shows the running stage,
+  // how far it has come (where the stage says) and its time, redrawn twice a second.
+  // `--quiet`: only the reason when the build fails or refuses the design.
+  const bool tty = ::isatty(2) == 1 && !quiet;
+  options.stage_fraction = Progress::shared();
   Diagnostics diag;
   std::mutex mu;
   std::size_t warned = 0;
   std::string running;
   Clock::time_point since = Clock::now();
   const auto flush_warnings = [&] {
+    if (quiet) return;
     for (; warned < diag.warnings.size(); ++warned) {
       const Warning& w = diag.warnings[warned];
       const std::string where = to_string(w.location);
@@ -164,6 +167,7 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
     running.clear();
     if (tty) fmt::print(stderr, "\r\x1b[K");
     flush_warnings();
+    if (quiet) return;
     if (s.status == StageStatus::Done)
       fmt::print(stderr, "  {:<9} done ({:.1f} ms)\n", to_string(s.stage), s.time_ms);
     else
@@ -176,8 +180,10 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
       while (!stop.stop_requested()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(500));
         const std::lock_guard lock(mu);
+        const double f = options.stage_fraction.get();
         if (!running.empty())
-          fmt::print(stderr, "\r\x1b[K  {:<9} running... {:.0f} s", running,
+          fmt::print(stderr, "\r\x1b[K  {:<9} running... {}{:.0f} s", running,
+                     f > 0.0 ? fmt::format("{:3.0f} %, ", 100.0 * f) : std::string(),
                      std::chrono::duration<double>(Clock::now() - since).count());
       }
     });
@@ -189,9 +195,12 @@ int run_build_verb(const SceneArgs& args, const std::string& out_dir, const std:
   if (tty) fmt::print(stderr, "\r\x1b[K");
   flush_warnings();
   if (!report) return fail(report.error());
-  fmt::print("wrote {}:\n", options.out_dir.string());
-  for (const std::string& f : report->outputs) fmt::print("  {}\n", (options.out_dir / f).string());
+  if (!quiet) {
+    fmt::print("wrote {}:\n", options.out_dir.string());
+    for (const std::string& f : report->outputs) fmt::print("  {}\n", (options.out_dir / f).string());
+  }
   if (report->not_fabricable) return fail(*report->not_fabricable);
+  if (quiet) return 0;
   const bool incomplete = std::any_of(report->stages.begin(), report->stages.end(),
                                       [](const StageReport& s) { return s.status != StageStatus::Done; });
   const bool meshes = std::find(report->outputs.begin(), report->outputs.end(), "mechanism.3mf") != report->outputs.end();
@@ -253,8 +262,10 @@ int run(int argc, char** argv) {
   build->add_option("--stop-after", stop_after,
                     "Stop after this stage: read, simulate, analyze, layout, geometry, chassis, verify");
   bool no_gravity = false;
+  bool quiet = false;
   double max_time_s = 30.0, sample_mm = 0.2, axle_mm = 5.0;
   build->add_flag("--no-gravity", no_gravity, "Simulate without the scene's gravity");
+  build->add_flag("-q,--quiet", quiet, "Print nothing but the reason when the build fails or refuses the design");
   build->add_option("--max-time-s", max_time_s, "Stop the simulation here when no period is found (s)")
       ->check(CLI::Range(0.1, 3600.0));
   build->add_option("--sample-mm", sample_mm,
@@ -352,7 +363,7 @@ int run(int argc, char** argv) {
         return 2;
       }
     }
-    return run_build_verb(build_args, out_dir, stop_after, extra);
+    return run_build_verb(build_args, out_dir, stop_after, extra, quiet);
   }
   if (convert->parsed()) return run_convert(conv_in, conv_out);
   return 2;

@@ -27,6 +27,7 @@ struct ChassisOptions {
   double start_fraction = 0.10;
   int max_elements = 40000;  ///< a finer grid is coarsened (with a warning)
   Deadline deadline;         ///< `--time-limit-s`: checked per part sweep and every optimisation iteration (TimeLimit once passed)
+  Progress progress;         ///< the parts swept (the first half), then the optimisation and the solid
 };
 
 struct ChassisAxle {

@@ -100,6 +100,7 @@ struct GeometryOptions {
   /// The build's deadline (`--time-limit-s`), checked before each sweep, each part's solid
   /// and each mesh: TimeLimit once passed. The chassis and verify stages check their own.
   Deadline deadline;
+  Progress progress;  ///< the parts swept, built and meshed so far
 };
 
 /// How much a sampled sweep is dilated beyond the clearance so that it covers the

@@ -97,6 +97,9 @@ struct BuildOptions {
   DriveKind drive = DriveKind::Handle;  ///< `--drive handle|socket|none`: what turns the print
   /// Called as each stage starts (the CLI draws a progress line on a terminal).
   std::function<void(Stage)> progress;
+  /// How far the running stage has come (0 to 1), where the stage says so (simulate,
+  /// geometry, chassis, verify); reset to 0 as each stage starts.
+  Progress stage_fraction;
   /// Called as each stage ends, with its report (the CLI prints it, and the warnings so
   /// far, at once: a long build shows where it is).
   std::function<void(const StageReport&)> stage_done;

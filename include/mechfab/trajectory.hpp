@@ -32,6 +32,7 @@ struct SimulateOptions {
   std::size_t max_poses = 12'000'000;
   /// The build's deadline (`--time-limit-s`), checked every physics step: TimeLimit once passed.
   Deadline deadline;
+  Progress progress;  ///< the simulated time (or frames) so far, of the most that may be recorded
   /// Geom pairs that push each other but interpenetrate at rest (observations'
   /// `rest_overlaps`). When any is given, the scene settles first, as Algodoo does in its
   /// first steps: gravity and motors off, velocities zeroed every step, Box2D pushes the

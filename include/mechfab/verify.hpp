@@ -29,6 +29,7 @@ struct VerifyOptions {
   /// A part whose thinnest feature is narrower than `--min-wall-mm` less this fails.
   double feature_tolerance_mm = 0.05;
   Deadline deadline;        ///< `--time-limit-s`: checked per pair and height (TimeLimit once passed)
+  Progress progress;        ///< the pairs replayed so far
 };
 
 /// A part's thinnest feature (wall, tooth, spike, neck) on its sections, with its rigid

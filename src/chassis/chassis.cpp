@@ -220,6 +220,7 @@ class Builder {
     // 1. Sweeps of every part, world frame; --time-limit-s checked per part (a scene of
     // 1000 parts spends most of a minute here before the optimisation checks it).
     for (const PartSolid& p : geo_.parts) {
+      o_.progress.set(0.5 * static_cast<double>(&p - geo_.parts.data()) / static_cast<double>(geo_.parts.size()));
       if (o_.deadline.expired())
         return make_error(ErrorCode::TimeLimit, fmt::format("stopped before the sweep of {} (part {} of {})",
                                                             node_name(p.node), &p - geo_.parts.data() + 1,
@@ -310,7 +311,9 @@ class Builder {
     c.nx = std::max(2, static_cast<int>(std::ceil(box.width() / c.res_mm)));
     c.ny = std::max(2, static_cast<int>(std::ceil(box.height() / c.res_mm)));
     c.origin_mm = box.min;
+    o_.progress.set(0.5);
     if (auto r = optimize(c); !r) return std::unexpected(r.error());
+    o_.progress.set(0.9);
     shape(c);
     solid(c);
     auto mesh = mesh_stack(c.slabs);

@@ -182,7 +182,11 @@ class Builder {
 
   // --time-limit-s, checked before each sweep, each part's solid and each mesh: one of
   // those is short next to the stage, so the stage ends soon after the deadline.
+  // It also moves the progress on: sweeps, solids and meshes take about 60, 30 and 10 % of
+  // the stage.
   Result<void> in_time(std::string_view work, std::size_t part) const {
+    const double done = static_cast<double>(part) / static_cast<double>(std::max<std::size_t>(1, parts_.size()));
+    o_.progress.set(work == "sweeps" ? 0.6 * done : work == "solid" ? 0.6 + 0.3 * done : 0.9 + 0.1 * done);
     if (!o_.deadline.expired()) return {};
     return make_error(ErrorCode::TimeLimit, fmt::format("stopped at the {} of {} (part {} of {})", work,
                                                         node_name(parts_[part].node), part + 1, parts_.size()));

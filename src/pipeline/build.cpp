@@ -178,6 +178,8 @@ StageOptions stage_options(const SceneSummary& summary, const BuildOptions& opti
   out.verify.bed_x_mm = options.bed_x_mm;
   out.verify.bed_y_mm = options.bed_y_mm;
   out.verify.deadline = deadline;
+  out.simulate.progress = out.geometry.progress = out.chassis.progress = out.verify.progress = options.stage_fraction;
+  out.chassis.geometry.progress = out.verify.geometry.progress = Progress{};  // (the stage's own reports)
   return out;
 }
 
@@ -514,6 +516,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   const Stage last = options.stop_after.value_or(Stage::Verify);
   auto wanted = [&](Stage s) {
     const bool yes = !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last);
+    if (yes) options.stage_fraction.set(0.0);
     if (yes && options.progress) options.progress(s);
     return yes;
   };

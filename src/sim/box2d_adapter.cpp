@@ -443,6 +443,9 @@ class Simulation {
     const long steps = static_cast<long>(std::ceil(opt_.max_time_s / dt));
     out_.stop_reason = "max_time";
     for (long s = 1; s <= steps; ++s) {
+      if (s % 64 == 0)
+        opt_.progress.set(std::max(static_cast<double>(s) / static_cast<double>(steps),
+                                   static_cast<double>(out_.frames.size()) / static_cast<double>(max_frames)));
       if (opt_.deadline.expired())
         return make_error(ErrorCode::TimeLimit,
                           fmt::format("stopped at t = {:.2f} s of simulated motion ({} frames recorded)", t,

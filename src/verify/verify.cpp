@@ -576,10 +576,12 @@ class Verifier {
       }
     // Two workers (the machine's cores); each job is independent.
     std::vector<PairClearance> results(jobs.size());
-    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> next{0}, done{0};
     auto work = [&] {
-      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < jobs.size();)  // --time-limit-s
+      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < jobs.size();) {  // --time-limit-s
         results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].za, jobs[k].zb, cap);
+        o_.progress.raise(0.9 * static_cast<double>(done.fetch_add(1) + 1) / static_cast<double>(jobs.size()));
+      }
     };
     const unsigned n = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
     std::vector<std::thread> pool;

@@ -143,6 +143,21 @@ TEST_F(Cli, AnUnknownVerbIsAUsageErrorThatNamesIt) {
   EXPECT_EQ(run("build --help").code, 0);
 }
 
+// Issue 18, item 6: --quiet prints nothing for a print, and only the reason for a refusal.
+TEST_F(Cli, QuietPrintsOnlyTheReasonOfARefusal) {
+  CliRun r = run("build " + q(test::source_dir() / "examples" / "erase.phn") + " -o " + q(dir_ / "a") + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "mechanism.3mf"));
+  r = run("build " + q(test::source_dir() / "examples" / "four-bars.phn") + " -o " + q(dir_ / "b") + " -q");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("mechfab: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("no layout exists"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("  read"), std::string::npos) << "no stage lines";
+}
+
 TEST_F(Cli, StopAfterReadRunsOnlyRead) {
   const fs::path out = dir_ / "out";
   const CliRun r = run("build " + q(test::source_dir() / "examples" / "gear-pair.phn") + " -o " + q(out) +

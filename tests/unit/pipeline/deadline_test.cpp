@@ -38,6 +38,34 @@ Deadline passed() {
   return d;
 }
 
+// Issue 18, item 6: the long stages say how far they have come (the CLI's live line shows
+// it): each stores a rising fraction, and ends near the whole.
+TEST(Progress, TheLongStagesSayHowFarTheyCame) {
+  const auto& s = test::example("erase.phn");
+  SimulateOptions so = test::sim_options(s.summary);
+  so.progress = Progress::shared();
+  Diagnostics d;
+  ASSERT_TRUE(simulate(s.scene, so, d).has_value());
+  EXPECT_GT(so.progress.get(), 0.0) << "the simulation's share of its longest run";
+  const test::Built& b = test::built_example("erase.phn", test::Through::Layout);
+  GeometryOptions go = b.options.geometry;
+  go.progress = Progress::shared();
+  auto g = build_geometry(s.scene, s.trajectory, s.observations, b.layout.orientation, b.layout.layout, go, d);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_GE(go.progress.get(), 0.9) << "the geometry ends with its meshes";
+  ChassisOptions co = b.options;
+  co.progress = Progress::shared();
+  auto c = build_chassis(s.scene, s.trajectory, s.observations, b.layout.layout, *g, co, d);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_GE(co.progress.get(), 0.9);
+  VerifyOptions vo;
+  vo.geometry = b.options.geometry;
+  vo.progress = Progress::shared();
+  ASSERT_TRUE(verify(s.scene, s.trajectory, s.observations, *g, c->present ? &*c : nullptr, vo).has_value());
+  EXPECT_GE(vo.progress.get(), 0.9);
+  EXPECT_EQ(Progress{}.get(), 0.0) << "nobody listening: nothing stored";
+}
+
 TEST(Deadline, AnalysisStopsSoonAfterIt) {
   const auto& s = test::example("frogger.phn");
   AnalyzeOptions o = test::analyze_options(s.summary);
