@@ -88,7 +88,7 @@ add_library(mechfab_core STATIC
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
   src/chassis/topopt.cpp
-  src/report/report_html.cpp ${MECHFAB_REPORT_JS_CPP}
+  src/report/report_html.cpp src/report/preview.cpp ${MECHFAB_REPORT_JS_CPP}
   src/chassis/chassis.cpp
   src/io/chassis_io.cpp
   src/verify/verify.cpp

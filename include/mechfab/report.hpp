@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mechfab/geometry.hpp"
+#include "mechfab/image_io.hpp"
 
 namespace mechfab {
 
@@ -55,5 +56,11 @@ struct ReportData {
 /// Size: about 16 bytes per vertex, 8 or 16 per triangle and 16 per pose, plus 640 kB of
 /// three.js. Triangles with an index outside the mesh are left out.
 [[nodiscard]] std::string report_html(const ReportData& data);
+
+/// The assembled mechanism at its first pose, from the viewer's ¾ view, drawn in software
+/// (orthographic, z-buffered, flat shaded; fixed parts see-through): the "what to print"
+/// card's preview. `colours[k]` is part k's (its own colour where missing).
+[[nodiscard]] Image render_preview(const std::vector<ReportPart>& parts, const std::vector<Color>& colours, int width,
+                                   int height);
 
 }  // namespace mechfab

@@ -406,6 +406,7 @@ h2 { font-size: 18px; margin: 4px 0 10px; }
 h3 { font-size: 15px; margin: 12px 0 6px; }
 .missing, .note { color: var(--muted); font-style: italic; }
 .figure { max-width: 100%; height: auto; border: 1px solid var(--line); background: #fff; }
+img.preview { display: block; max-width: 100%; height: auto; border: 1px solid var(--line); border-radius: 6px; margin: 0 0 8px; }
 .density { image-rendering: pixelated; width: 100%; max-width: 640px; height: auto; border: 1px solid var(--line); }
 table { border-collapse: collapse; width: 100%; }
 th, td { text-align: left; padding: 4px 10px; border-bottom: 1px solid var(--line); vertical-align: top; }
@@ -721,6 +722,7 @@ void append_pieces(std::string& out, std::span<const std::string_view> pieces) {
 
 std::string report_html(const ReportData& data) {
   const SummaryView summary = read_summary(data.summary_json);
+  const std::vector<Color> colours = distinct_colours(data.parts);  // as the viewer shows them
   std::vector<std::string> warnings;
   std::set<std::string> seen;
   for (const auto* list : {&data.warnings, &summary.warnings})
@@ -767,7 +769,13 @@ std::string report_html(const ReportData& data) {
     double height = 0.0;
     for (const ReportPart& p : data.parts)
       for (const Vec3& q : p.mesh.vertices) height = std::max(height, q.z);
-    out += "<section id=\"print\">\n<h2>What to print</h2>\n<ul>\n";
+    out += "<section id=\"print\">\n<h2>What to print</h2>\n";
+    if (!data.parts.empty())
+      fmt::format_to(it,
+                     "<img class=\"preview\" width=\"480\" height=\"320\" alt=\"The mechanism as it prints, "
+                     "assembled\" src=\"data:image/png;base64,{}\">\n",
+                     base64(png_bytes(render_preview(data.parts, colours, 480, 320))));
+    out += "<ul>\n";
     out += "<li><a href=\"mechanism.3mf\" download>mechanism.3mf</a>: open it in your slicer and print it as it "
            "is, in one piece, without supports: the parts are printed assembled.</li>\n";
     if (std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.stl") != summary.outputs.end())
@@ -814,7 +822,6 @@ std::string report_html(const ReportData& data) {
 
   std::size_t triangles = 0;
   for (const ReportPart& p : data.parts) triangles += p.mesh.triangles.size();
-  const std::vector<Color> colours = distinct_colours(data.parts);
   fmt::format_to(it,
                  "<section id=\"view3d\">\n<h2>3D view of the {}</h2>\n"
                  "<p class=\"note\" id=\"view3d-note\">{} parts, {} triangles, {} frames; millimetres, z up. "

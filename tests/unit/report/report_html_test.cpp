@@ -139,6 +139,33 @@ TEST(ReportHtml, AWrittenMechanismGetsAWhatToPrintCard) {
   EXPECT_NE(html.find("Smallest gap between moving solids: 0.40 mm."), std::string::npos);
   // The card comes before the warnings.
   EXPECT_LT(html.find("<section id=\"print\">"), html.find("<section id=\"warnings\">"));
+  // With a preview of the assembled mechanism (issue 18, item 1).
+  EXPECT_NE(html.find("<img class=\"preview\" width=\"480\" height=\"320\""), std::string::npos);
+  EXPECT_LT(html.find("data:image/png;base64,", html.find("<section id=\"print\">")), html.find("<ul>", html.find("<section id=\"print\">")));
+}
+
+// The preview draws every part in its colour, shaded, over the background; the chassis is
+// see-through (the red bar shows through it from above), and nothing means the background only.
+TEST(ReportHtml, ThePreviewDrawsThePartsInTheirColours) {
+  const ReportData d = test::moving_boxes_report();
+  std::vector<Color> colours;
+  for (const ReportPart& p : d.parts) colours.push_back(p.color);
+  const Image img = render_preview(d.parts, colours, 240, 160);
+  ASSERT_EQ(img.rgb.size(), 3u * 240u * 160u);
+  int red = 0, blue = 0, grey = 0, background = 0;
+  for (std::size_t i = 0; i < img.rgb.size(); i += 3) {
+    const int r = img.rgb[i], g = img.rgb[i + 1], b = img.rgb[i + 2];
+    if (r == 0xf3 && g == 0xf4 && b == 0xf6) ++background;
+    else if (r > 2 * g && r > 2 * b) ++red;
+    else if (b > 2 * r && b > g) ++blue;
+    else if (std::abs(r - g) < 12 && std::abs(g - b) < 12) ++grey;
+  }
+  EXPECT_GT(red, 200);
+  EXPECT_GT(blue, 200);
+  EXPECT_GT(grey, 200) << "the chassis plate";
+  EXPECT_GT(background, 2000);
+  const Image none = render_preview({}, {}, 40, 30);
+  EXPECT_TRUE(std::all_of(none.rgb.begin(), none.rgb.end(), [](std::uint8_t v) { return v >= 0xf3; }));
 }
 
 TEST(ReportHtml, EmptyDataSaysNotProduced) {
