@@ -1,7 +1,9 @@
 // observations.json (mechfab.observations/1) and graph.svg.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
+#include <set>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -110,36 +112,134 @@ Result<Observations> observations_from_json(std::string_view text) {
 
 std::string graph_to_svg(const Observations& o, const Scene& scene, const Orientation* orientation,
                          const std::vector<NodeId>& marked) {
-  // Nodes on a circle (chassis at the top).
+  // A layered drawing (readable at 30 parts): the chassis on the top row; with an
+  // orientation each part one row below the lowest part that includes it (the inclusion
+  // tree read downwards), without one by joint distance from the chassis; the order in each
+  // row by the barycentre of the neighbours in the rows around it, a few sweeps each way.
   std::vector<NodeId> nodes{kChassisNode};
   nodes.insert(nodes.end(), o.parts.begin(), o.parts.end());
-  const double size = 640, cx = size / 2, cy = size / 2 + 10, radius = size / 2 - 60;
-  std::map<NodeId, Vec2> at;
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const double a = std::numbers::pi / 2 - 2 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(nodes.size());
-    at[nodes[i]] = {cx + radius * std::cos(a), cy - radius * std::sin(a)};
+  std::vector<std::pair<NodeId, NodeId>> edges;  // what is drawn, for the order
+  if (orientation) {
+    for (const Rule& r : orientation->rules)
+      if (r.kind != RuleKind::SameSide && r.kind != RuleKind::Below) edges.push_back({r.a, r.b});
+  } else {
+    for (const auto* list : {&o.joints, &o.overlaps, &o.contacts})
+      for (const NodePair& p : *list) edges.push_back({p.a, p.b});
   }
+  std::map<NodeId, int> rank;
+  for (const NodeId n : nodes) rank[n] = n == kChassisNode ? 0 : 1;
+  if (orientation) {
+    for (std::size_t pass = 0; pass < nodes.size(); ++pass) {  // longest inclusion chain (a DAG)
+      bool moved = false;
+      for (const Rule& r : orientation->rules)
+        if (r.kind == RuleKind::Include && rank.contains(r.a) && rank.contains(r.b) && rank[r.b] < rank[r.a] + 1)
+          rank[r.b] = rank[r.a] + 1, moved = true;
+      if (!moved) break;
+    }
+  } else {
+    std::map<NodeId, int> d{{kChassisNode, 0}};
+    std::vector<NodeId> queue{kChassisNode};
+    for (std::size_t k = 0; k < queue.size(); ++k)
+      for (const NodePair& j : o.joints)
+        for (const auto& [x, y] : {std::pair{j.a, j.b}, std::pair{j.b, j.a}})
+          if (x == queue[k] && !d.contains(y)) d[y] = d[x] + 1, queue.push_back(y);
+    for (const auto& [n, v] : d)
+      if (rank.contains(n)) rank[n] = std::max(v, n == kChassisNode ? 0 : 1);
+  }
+  int rows = 0;
+  for (const auto& [n, r] : rank) rows = std::max(rows, r + 1);
+  std::vector<std::vector<NodeId>> row(static_cast<std::size_t>(rows));
+  for (const NodeId n : nodes) row[static_cast<std::size_t>(rank[n])].push_back(n);
+  std::map<NodeId, double> pos;  // the place in its row
+  auto renumber = [&] {
+    for (const auto& r : row)
+      for (std::size_t i = 0; i < r.size(); ++i) pos[r[i]] = static_cast<double>(i) - 0.5 * static_cast<double>(r.size() - 1);
+  };
+  renumber();
+  for (int sweep = 0; sweep < 8; ++sweep) {
+    const bool down = sweep % 2 == 0;
+    for (int k = down ? 1 : rows - 2; down ? k < rows : k >= 0; k += down ? 1 : -1) {
+      auto& r = row[static_cast<std::size_t>(k)];
+      std::map<NodeId, double> bary;
+      for (const NodeId n : r) {
+        double sum = 0;
+        int count = 0;
+        for (const auto& [a, b] : edges) {
+          const NodeId other = a == n ? b : b == n ? a : n;
+          if (other == n || !rank.contains(other) || std::abs(rank[other] - k) != 1) continue;
+          sum += pos[other];
+          ++count;
+        }
+        bary[n] = count ? sum / count : pos[n];
+      }
+      std::stable_sort(r.begin(), r.end(), [&](NodeId x, NodeId y) { return bary[x] < bary[y]; });
+      renumber();
+    }
+  }
+  std::size_t widest = 1;
+  for (const auto& r : row) widest = std::max(widest, r.size());
+  const double gap = 58, row_gap = 96, width = std::max(640.0, gap * static_cast<double>(widest) + 80);
+  const double height = 70 + row_gap * (rows - 1) + 60;
+  std::map<NodeId, Vec2> at;
+  for (int k = 0; k < rows; ++k)
+    for (const NodeId n : row[static_cast<std::size_t>(k)]) at[n] = {width / 2 + gap * pos[n], 70 + row_gap * k};
   std::map<NodeId, std::string> colour{{kChassisNode, "#8b5a2b"}};
   auto channel = [](double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255)); };
   for (const Geom& g : scene.geoms)
     colour.try_emplace(g.id, fmt::format("#{:02x}{:02x}{:02x}", channel(g.color[0]), channel(g.color[1]), channel(g.color[2])));
-  const char* legend = orientation ? "inclusion A -> B: A includes B (black arrow), layering (red), interaction (blue)"
+  const char* legend = orientation ? "inclusion A -> B: A includes B (black arrow; those that follow from others "
+                                     "left out), layering (red), interaction (blue)"
                                    : "H joint (black), O overlap (dashed grey), C contact (blue)";
   std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
-      "font-family=\"sans-serif\" font-size=\"11\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"24\" "
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" viewBox=\"0 0 {0:.0f} {1:.0f}\" "
+      "font-family=\"sans-serif\" font-size=\"11\">\n<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"22\" "
       "refY=\"5\" markerWidth=\"8\" markerHeight=\"8\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\"/></marker></defs>\n"
       "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"10\" y=\"18\">mechanism graph: {2}</text>\n",
-      size, size + 20, legend);
+      width, height, legend);
+  // Two nodes of one row are joined by an arc above it (a straight line would run through
+  // the nodes between them).
   auto line = [&](NodeId a, NodeId b, const char* style) {
     if (!at.contains(a) || !at.contains(b)) return;
+    if (rank[a] == rank[b]) {
+      const double lift = 14 + 0.25 * std::fabs(at[a].x - at[b].x);
+      svg += fmt::format("<path d=\"M{:.1f},{:.1f} Q{:.1f},{:.1f} {:.1f},{:.1f}\" fill=\"none\" {}/>\n", at[a].x, at[a].y,
+                         0.5 * (at[a].x + at[b].x), at[a].y - lift, at[b].x, at[b].y, style);
+      return;
+    }
     svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" {}/>\n", at[a].x, at[a].y, at[b].x,
                        at[b].y, style);
+  };
+  // Inclusions that follow from others (the chassis includes what its parts include) are
+  // left out of the drawing: the arrows read as the inclusion tree.
+  std::map<NodeId, std::set<NodeId>> below;  // what each node includes, directly or not
+  if (orientation) {
+    std::map<NodeId, std::vector<NodeId>> children;
+    for (const Rule& r : orientation->rules)
+      if (r.kind == RuleKind::Include) children[r.a].push_back(r.b);
+    std::function<const std::set<NodeId>&(NodeId)> reach = [&](NodeId n) -> const std::set<NodeId>& {
+      if (auto it = below.find(n); it != below.end()) return it->second;
+      std::set<NodeId> out;
+      below[n] = {};  // (a cycle cannot occur; this only guards the recursion)
+      for (const NodeId c : children[n]) {
+        out.insert(c);
+        const std::set<NodeId>& more = reach(c);
+        out.insert(more.begin(), more.end());
+      }
+      return below[n] = std::move(out);
+    };
+    for (const NodeId n : nodes) reach(n);
+  }
+  auto implied = [&](const Rule& r) {
+    for (const Rule& x : orientation->rules)
+      if (x.kind == RuleKind::Include && x.a == r.a && x.b != r.b && below[x.b].contains(r.b)) return true;
+    return false;
   };
   if (orientation) {
     for (const Rule& r : orientation->rules) {
       switch (r.kind) {
-        case RuleKind::Include: line(r.a, r.b, "stroke=\"black\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\""); break;
+        case RuleKind::Include:
+          if (!implied(r)) line(r.a, r.b, "stroke=\"black\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\"");
+          break;
         case RuleKind::LayerOverlap:
         case RuleKind::LayerHinge: line(r.a, r.b, "stroke=\"#d62728\" stroke-width=\"3\""); break;
         case RuleKind::Interact: line(r.a, r.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\""); break;
@@ -158,10 +258,10 @@ std::string graph_to_svg(const Observations& o, const Scene& scene, const Orient
   for (const NodeId n : nodes) {
     const bool mark = std::find(marked.begin(), marked.end(), n) != marked.end();
     svg += fmt::format(
-        "<circle{} cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"14\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n<text x=\"{:.1f}\" "
-        "y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+        "<circle{} cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"12\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n<text x=\"{:.1f}\" "
+        "y=\"{:.1f}\" text-anchor=\"middle\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\">{}</text>\n",
         mark ? " class=\"conflict\"" : "", at[n].x, at[n].y, colour[n], mark ? "#e00000" : "black", mark ? 4 : 1, at[n].x,
-        at[n].y + 28, node_name(n));
+        at[n].y + 26, node_name(n));
   }
   return svg + "</svg>\n";
 }

@@ -225,8 +225,11 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                          stay ? ", they stay after settling" : ", settled apart before the motion");
   }
   if (box.empty()) return "";
-  return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.2f} {:.2f} {:.2f} {:.2f}\">\n{}</svg>\n",
-                     box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, paths);
+  // At its natural size: millimetres at print scale (as the chassis outline).
+  return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.2f} {:.2f} {:.2f} {:.2f}\" width=\"{:.0f}mm\" "
+                     "height=\"{:.0f}mm\">\n{}</svg>\n",
+                     box.min.x - 2, -box.max.y - 2, box.width() + 4, box.height() + 4, box.width() + 4,
+                     box.height() + 4, paths);
 }
 
 // The printed parts a motor turns on the background: with a drive, their shafts come out

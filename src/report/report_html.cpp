@@ -361,14 +361,22 @@ SummaryView read_summary(const std::string& text) {
 
 // --- HTML pieces -----------------------------------------------------------------------
 
+// A legend under a figure: each entry a colour sample (a CSS background) and its meaning.
+std::string legend(std::initializer_list<std::pair<std::string_view, std::string_view>> entries) {
+  std::string out = "<p class=\"legend\">";
+  for (const auto& [css, words] : entries)
+    fmt::format_to(std::back_inserter(out), "<span><i style=\"{}\"></i>{}</span>", css, words);
+  return out + "</p>\n";
+}
+
 void image_section(std::string& out, std::string_view id, std::string_view heading, std::string_view what,
-                   const std::string& svg) {
+                   const std::string& svg, const std::string& key = {}) {
   fmt::format_to(std::back_inserter(out), "<section id=\"{}\">\n<h2>{}</h2>\n", id, heading);
   if (svg.empty())
     fmt::format_to(std::back_inserter(out), "<p class=\"missing\">{}: not produced.</p>\n", what);
   else
-    fmt::format_to(std::back_inserter(out), "<img class=\"figure\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">\n",
-                   esc(what), base64(svg));
+    fmt::format_to(std::back_inserter(out), "<img class=\"figure\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">\n{}",
+                   esc(what), base64(svg), key);
   out += "</section>\n";
 }
 
@@ -407,7 +415,10 @@ h3 { font-size: 15px; margin: 12px 0 6px; }
 .missing, .note { color: var(--muted); font-style: italic; }
 .figure { max-width: 100%; height: auto; border: 1px solid var(--line); background: #fff; }
 img.preview { display: block; max-width: 100%; height: auto; border: 1px solid var(--line); border-radius: 6px; margin: 0 0 8px; }
-.density { image-rendering: pixelated; width: 100%; max-width: 640px; height: auto; border: 1px solid var(--line); }
+.density { image-rendering: pixelated; max-width: 100%; height: auto; border: 1px solid var(--line); }
+.legend { display: flex; flex-wrap: wrap; gap: 4px 16px; font-size: 13px; color: var(--muted); margin: 6px 0 0; }
+.legend span { display: inline-flex; align-items: center; gap: 6px; }
+.legend i { display: inline-block; width: 18px; height: 12px; box-sizing: border-box; }
 table { border-collapse: collapse; width: 100%; }
 th, td { text-align: left; padding: 4px 10px; border-bottom: 1px solid var(--line); vertical-align: top; }
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
@@ -777,7 +788,8 @@ std::string report_html(const ReportData& data) {
                      base64(png_bytes(render_preview(data.parts, colours, 480, 320))));
     out += "<ul>\n";
     out += "<li><a href=\"mechanism.3mf\" download>mechanism.3mf</a>: open it in your slicer and print it as it "
-           "is, in one piece, without supports: the parts are printed assembled.</li>\n";
+           "is, in one piece: the parts are printed assembled (parts that start above the bed sit on your "
+           "slicer's supports, which come away once printed).</li>\n";
     if (std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.stl") != summary.outputs.end())
       out += "<li><a href=\"mechanism.stl\" download>mechanism.stl</a>: the same as one STL.</li>\n";
     std::vector<std::string> parts;
@@ -882,22 +894,44 @@ std::string report_html(const ReportData& data) {
   }
   out += "</section>\n";
 
-  image_section(out, "scene", "2D scene", "The 2D scene", data.scene_svg);
-  image_section(out, "graph", "Mechanism graph", "The mechanism graph", data.graph_svg);
-  image_section(out, "depth", "Depth chart", "The depth chart", data.depth_svg);
+  image_section(out, "scene", "2D scene", "The 2D scene", data.scene_svg,
+                legend({{"background:#bbb", "the design at rest, at print scale, in its own colours (hover a part for "
+                                            "its name)"},
+                        {"border:2px solid #e00000", "a part of the layout's conflict"},
+                        {"background:#e00000", "an overlap at rest that stays"},
+                        {"border:2px solid #ff8c00", "an overlap at rest, settled apart"}}));
+  image_section(out, "graph", "Mechanism graph", "The mechanism graph", data.graph_svg,
+                legend({{"background:#000;height:2px", "A → B: A includes B (its levels on both sides of B's)"},
+                        {"background:#d62728;height:3px", "layered: on levels of their own"},
+                        {"background:#1f5fd6;height:4px", "they touch: a common end level"},
+                        {"border-top:3px dashed #1f5fd6", "they touch: any common level"},
+                        {"border:3px solid #e00000;border-radius:50%", "a part of the layout's conflict"}}));
+  image_section(out, "depth", "Depth chart", "The depth chart", data.depth_svg,
+                legend({{"background:#888", "the levels each part spans, level 0 on the build plate; the chassis' "
+                                            "walls are its first and last level"}}));
 
   out += "<section id=\"chassis\">\n<h2>Chassis</h2>\n";
   if (data.chassis_svg.empty())
     out += "<p class=\"missing\">The chassis outline: not produced.</p>\n";
   else
-    fmt::format_to(it, "<img class=\"figure\" alt=\"The chassis outline\" src=\"data:image/svg+xml;base64,{}\">\n",
-                   base64(data.chassis_svg));
+    fmt::format_to(it, "<img class=\"figure\" alt=\"The chassis outline\" src=\"data:image/svg+xml;base64,{}\">\n{}",
+                   base64(data.chassis_svg),
+                   legend({{"background:#9bb7d4", "the walls' outline"},
+                           {"background:#5b7fa6", "posts through every level"},
+                           {"background:#8b5a2b", "the base"},
+                           {"background:#c00000;border-radius:50%", "a background axle"},
+                           {"background:#c00000;height:2px", "its largest force, to scale"}}));
   out += "<h3>Density field</h3>\n";
   if (data.chassis_density_png.empty())
     out += "<p class=\"missing\">The chassis density field: not produced.</p>\n";
   else
-    fmt::format_to(it, "<img class=\"density\" alt=\"The chassis density field\" src=\"data:image/png;base64,{}\">\n",
-                   base64(data.chassis_density_png));
+    fmt::format_to(it, "<img class=\"density\" alt=\"The chassis density field\" src=\"data:image/png;base64,{}\">\n{}",
+                   base64(data.chassis_density_png),
+                   legend({{"background:linear-gradient(90deg,#fff,#000)", "the optimised density, white (none) to "
+                                                                            "black (solid)"},
+                           {"background:#8b5a2b", "solid where it must be (passive)"},
+                           {"background:#1f4e79;height:2px", "the final outline"},
+                           {"background:#c00000", "axles, with their largest force"}}));
   out += "</section>\n";
 
   out += "<section id=\"verification\">\n<h2>Verification</h2>\n";

@@ -232,3 +232,42 @@ TEST(StageDumps, TheBuildsSolidsRegenerate) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// The centre of the node circle drawn for `name` in graph.svg (its label follows it).
+std::pair<double, double> node_at(const std::string& svg, const std::string& name) {
+  const auto label = svg.find(">" + name + "</text>");
+  const auto circle = svg.rfind("<circle", label);
+  double x = 0, y = 0;
+  std::sscanf(svg.c_str() + svg.find("cx=\"", circle), "cx=\"%lf\" cy=\"%lf\"", &x, &y);
+  return {x, y};
+}
+
+// Issue 18, item 4: graph.svg is laid out in rows, the chassis on top and each part a row
+// below the lowest part that includes it; inclusions that follow from others are not drawn,
+// so the arrows read as the inclusion tree.
+TEST(GraphSvg, RowsFollowTheInclusionTree) {
+  Observations obs;
+  obs.parts = {5, 6, 7};
+  obs.joints = {{kChassisNode, 5, 0}, {5, 6, 0}, {6, 7, 0}};
+  Orientation o;
+  o.nodes = {kChassisNode, 5, 6, 7};
+  o.rules = {{RuleKind::Include, kChassisNode, 5, "t"}, {RuleKind::Include, 5, 6, "t"},
+             {RuleKind::Include, kChassisNode, 6, "implied"}, {RuleKind::LayerHinge, 6, 7, "t"},
+             {RuleKind::Interact, 5, 7, "t"}};
+  Scene scene;
+  const std::string svg = graph_to_svg(obs, scene, &o);
+  const auto c = node_at(svg, "chassis"), p5 = node_at(svg, "P5"), p6 = node_at(svg, "P6"), p7 = node_at(svg, "P7");
+  EXPECT_LT(c.second, p5.second);
+  EXPECT_LT(p5.second, p6.second);
+  EXPECT_DOUBLE_EQ(p5.second, p7.second) << "P7 is included by nothing: it sits on the first row under the chassis";
+  std::size_t arrows = 0;
+  for (auto k = svg.find("marker-end"); k != std::string::npos; k = svg.find("marker-end", k + 1)) ++arrows;
+  EXPECT_EQ(arrows, 2u) << "chassis ⊃ P6 follows from chassis ⊃ P5 ⊃ P6";
+  EXPECT_NE(svg.find(" Q"), std::string::npos) << "P5 and P7, of one row, are joined by an arc";
+}
+
+}  // namespace
+}  // namespace mechfab
