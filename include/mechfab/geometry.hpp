@@ -56,6 +56,10 @@ struct Slab {
 [[nodiscard]] bool is_closed_manifold_as_float32(const Mesh& mesh);
 /// Enclosed volume (divergence theorem); positive for an outward-oriented closed mesh.
 [[nodiscard]] double mesh_volume(const Mesh& mesh);
+/// What a slicer must hold up under an in-place print: the area, projected on the bed, of
+/// the faces that look down more than `max_angle_deg` from the vertical, but those lying on
+/// the bed (`bed_z_mm`, within 0.01 mm), in mm² (issue 19, item 3).
+[[nodiscard]] double overhang_area_mm2(const Mesh& mesh, double bed_z_mm = 0.0, double max_angle_deg = 45.0);
 /// Connected pieces (triangles sharing a vertex).
 [[nodiscard]] int mesh_components(const Mesh& mesh);
 /// Those pieces: each closed shell of positive volume with its triangles (inner cavities are

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
@@ -368,6 +369,23 @@ double mesh_volume(const Mesh& mesh) {
     v6 += a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
   }
   return v6 / 6.0;
+}
+
+double overhang_area_mm2(const Mesh& mesh, double bed_z_mm, double max_angle_deg) {
+  // A face tilted past max_angle_deg from the vertical: its outward normal's z below -sin.
+  const double limit = -std::sin(max_angle_deg * std::numbers::pi / 180.0);
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[static_cast<std::size_t>(t[0])], &b = mesh.vertices[static_cast<std::size_t>(t[1])],
+               &c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    if (std::max({a.z, b.z, c.z}) <= bed_z_mm + 0.01) continue;  // on the bed
+    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z, vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+    const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    if (len == 0.0 || nz / len >= limit) continue;
+    area += -0.5 * nz;  // the projected area (nz < 0)
+  }
+  return area;
 }
 
 int mesh_components(const Mesh& mesh) { return static_cast<int>(mesh_shells(mesh).size()); }

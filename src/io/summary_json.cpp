@@ -141,6 +141,7 @@ std::string summary_to_json(const BuildReport& report) {
     for (const PartSolid& p : g->parts) {
       ordered q;
       q["volume_mm3"] = p.volume_mm3;
+      q["overhang_area_mm2"] = overhang_area_mm2(p.mesh);  // held up by the slicer's supports in place
       q["closed_manifold"] = p.closed_manifold;
       q["components"] = p.components;
       q["levels"] = ordered::array({p.lo, p.hi});
@@ -215,6 +216,7 @@ std::string summary_to_json(const BuildReport& report) {
       ch["motor_mounts"] = std::move(mounts);
       ch["levels"] = ordered::array({c->lo, c->hi});
       ch["volume_mm3"] = c->volume_mm3;
+      ch["overhang_area_mm2"] = overhang_area_mm2(c->mesh);
       ch["closed_manifold"] = c->closed_manifold;
       ch["components"] = c->components;
       ch["optimize_ms"] = c->optimize_ms;

@@ -261,6 +261,8 @@ struct SummaryView {
   std::vector<std::string> drives;    // how the print is turned, in words
   // An infeasible layout: the sets of design changes after which one exists.
   std::vector<std::vector<std::string>> repairs;
+  // What needs the slicer's supports in place: the overhanging area by part, largest first.
+  std::vector<std::pair<std::string, double>> overhangs_mm2;
 };
 
 std::string json_text(const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -312,6 +314,17 @@ SummaryView read_summary(const std::string& text) {
   for (const auto& [key, value] : timings.items())
     if (!seen.contains(key) && value.is_number()) v.rows.push_back({key, "", "", value.get<double>()});
   collect_lists(doc, "", v);
+  auto overhang = [&](const std::string& name, const json& j) {
+    if (j.is_object() && j.contains("overhang_area_mm2") && j["overhang_area_mm2"].is_number() &&
+        j["overhang_area_mm2"].get<double>() > 0.0)
+      v.overhangs_mm2.emplace_back(name, j["overhang_area_mm2"].get<double>());
+  };
+  if (doc.contains("geometry") && doc["geometry"].is_object() && doc["geometry"].contains("parts") &&
+      doc["geometry"]["parts"].is_object())
+    for (const auto& [name, p] : doc["geometry"]["parts"].items()) overhang(name, p);
+  if (doc.contains("chassis")) overhang("chassis", doc["chassis"]);
+  std::stable_sort(v.overhangs_mm2.begin(), v.overhangs_mm2.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   if (doc.contains("layout") && doc["layout"].is_object())
     if (auto it = doc["layout"].find("repairs"); it != doc["layout"].end() && it->is_array())
       for (const json& set : *it) {
@@ -802,6 +815,17 @@ std::string report_html(const ReportData& data) {
       out += "</li>\n";
     }
     for (const std::string& d : summary.drives) fmt::format_to(it, "<li>{}</li>\n", esc(d));
+    if (!summary.overhangs_mm2.empty()) {
+      double total = 0.0;
+      for (const auto& [name, a] : summary.overhangs_mm2) total += a;
+      std::vector<std::string> most;
+      for (std::size_t k = 0; k < summary.overhangs_mm2.size() && k < 3; ++k)
+        most.push_back(fmt::format("{} {:.1f} cm²", summary.overhangs_mm2[k].first, summary.overhangs_mm2[k].second / 100.0));
+      fmt::format_to(it,
+                     "<li id=\"supports\">Supports: {:.1f} cm² of faces above the bed look down more than 45°; your "
+                     "slicer holds them up while printing (most: {}).</li>\n",
+                     total / 100.0, esc(fmt::format("{}", fmt::join(most, ", "))));
+    }
     out += "</ul>\n<p>";
     if (summary.footprint_x_mm && summary.footprint_y_mm)
       fmt::format_to(it, "Size: {:.0f} × {:.0f} mm on the bed, {:.1f} mm high. ", *summary.footprint_x_mm,

@@ -54,6 +54,21 @@ TEST(StackMesher, BoxIsTwelveTrianglesWithItsVolume) {
   EXPECT_FALSE(mesh_self_intersects(c.mesh));
 }
 
+// Issue 19, item 3: what a slicer must hold up. A block on the bed needs nothing; lifted
+// 5 mm, its underside does (100 mm²); a frustum widening upwards from the bed overhangs by
+// its walls (their projection, 400 - 100 mm²) when they slope more than 45° from the
+// vertical, and not when they slope less.
+TEST(StackMesher, OverhangAreaIsWhatFacesDownAboveTheBed) {
+  const Region square{rect(0, 0, 10, 10)};
+  EXPECT_NEAR(overhang_area_mm2(check({prism(0, 10, square)}).mesh), 0.0, 1e-9);
+  EXPECT_NEAR(overhang_area_mm2(check({prism(5, 10, square)}).mesh), 100.0, 1e-6);
+  const Slab flared{0.0, 1.0, Region{rect(5, 5, 15, 15)}, Region{rect(0, 0, 20, 20)}};  // 5 mm out per 1 mm up
+  EXPECT_NEAR(overhang_area_mm2(check({flared}).mesh), 300.0, 1e-6);
+  const Slab steep{0.0, 10.0, Region{rect(5, 5, 15, 15)}, Region{rect(0, 0, 20, 20)}};  // 0.5 mm out per 1 mm up
+  EXPECT_NEAR(overhang_area_mm2(check({steep}).mesh), 0.0, 1e-9);
+  EXPECT_NEAR(overhang_area_mm2(check({prism(5, 10, square)}).mesh, 5.0), 0.0, 1e-9) << "a bed at z = 5";
+}
+
 TEST(StackMesher, OffsetSlabsShareTheirInterface) {
   const Checked c = check({prism(0, 2, {rect(0, 0, 10, 10)}), prism(2, 4, {rect(5, 5, 15, 15)})});
   EXPECT_TRUE(c.manifold);

@@ -122,9 +122,9 @@ TEST(ReportHtml, AWrittenMechanismGetsAWhatToPrintCard) {
   EXPECT_EQ(report_html(test::moving_boxes_report()).find("id=\"print\""), std::string::npos);
   ReportData d = test::moving_boxes_report();
   d.summary_json = R"({"status": "done", "outputs": ["parts/P1.stl", "parts/chassis.stl", "mechanism.3mf", "mechanism.stl",
-    "summary.json"], "geometry": {"parts": {"P1": {"volume_mm3": 1500.0}}, "drives": [{"part": "P1", "kind": "handle",
+    "summary.json"], "geometry": {"parts": {"P1": {"volume_mm3": 1500.0, "overhang_area_mm2": 250.0}}, "drives": [{"part": "P1", "kind": "handle",
     "built": true}, {"part": "P9", "kind": "handle", "built": false, "reason": "x"}]}, "chassis": {"present": true,
-    "volume_mm3": 2500.0}, "verification": {"min_clearance_mm": 0.3951, "footprint_mm": [120.4, 80.6]}})";
+    "volume_mm3": 2500.0, "overhang_area_mm2": 50.0}, "verification": {"min_clearance_mm": 0.3951, "footprint_mm": [120.4, 80.6]}})";
   const std::string html = report_html(d);
   EXPECT_EQ(count(html, "<section id=\"print\">"), 1u);
   EXPECT_NE(html.find("<a href=\"#print\">"), std::string::npos);
@@ -137,6 +137,9 @@ TEST(ReportHtml, AWrittenMechanismGetsAWhatToPrintCard) {
   EXPECT_NE(html.find("Size: 120 × 81 mm on the bed, 10.0 mm high."), std::string::npos);  // the boxes are 10 mm high
   EXPECT_NE(html.find("Filament: 4.0 cm³ of plastic (1.7 m of 1.75 mm filament)."), std::string::npos);
   EXPECT_NE(html.find("Smallest gap between moving solids: 0.40 mm."), std::string::npos);
+  EXPECT_NE(html.find("Supports: 3.0 cm² of faces above the bed look down more than 45°; your slicer holds them up "
+                      "while printing (most: P1 2.5 cm², chassis 0.5 cm²)."),
+            std::string::npos);
   // The card comes before the warnings.
   EXPECT_LT(html.find("<section id=\"print\">"), html.find("<section id=\"warnings\">"));
   // With a preview of the assembled mechanism (issue 18, item 1).
