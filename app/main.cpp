@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <stop_token>
@@ -18,6 +19,7 @@
 #include <fmt/format.h>
 
 #include "mechfab/pipeline.hpp"
+#include "mechfab/serve.hpp"
 
 namespace {
 
@@ -307,6 +309,15 @@ int run(int argc, char** argv) {
   convert->add_option("IN", conv_in, "Input scene (.phz, .phn, .json)")->required();
   convert->add_option("OUT", conv_out, "Output scene (.phz, .phn, .json)")->required();
 
+  int serve_port = 8321;
+  double serve_time_limit_s = 180.0;
+  CLI::App* serve_cmd = app.add_subcommand("serve", "A local web app on 127.0.0.1: drop a scene on the page, get the "
+                                                    "report and the files to print");
+  serve_cmd->add_option("--port", serve_port, "Port on 127.0.0.1 (default 8321; 0: any free one)")
+      ->check(CLI::Range(0, 65535));
+  serve_cmd->add_option("--time-limit-s", serve_time_limit_s, "Time limit of each build (s, default 180)")
+      ->check(CLI::Range(1.0, 3600.0));
+
   // A word where the verb goes that is no verb is a usage error, even with --help after it
   // (CLI11 would print the main help for `mechfab serve --help` and exit 0).
   if (argc > 1 && argv[1][0] != '-') {
@@ -332,6 +343,19 @@ int run(int argc, char** argv) {
     return 2;
   }
   if (inspect->parsed()) return run_inspect(inspect_args, inspect_json);
+  if (serve_cmd->parsed()) {
+    ServeOptions so;
+    so.port = serve_port;
+    so.build_time_limit_s = serve_time_limit_s;
+    std::error_code ec;
+    so.cli = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec) so.cli = argv[0];
+    so.listening = [](int port) {
+      fmt::print("mechfab serve: open http://127.0.0.1:{}/ in your browser (Ctrl+C stops it)\n", port);
+      std::fflush(stdout);
+    };
+    return serve(so);
+  }
   if (build->parsed()) {
     BuildOptions extra;
     extra.gravity = !no_gravity;

@@ -21,6 +21,7 @@ set(rules
   "lib3mf|^(lib3mf|Model/COM/|NMR_)|src/io/threemf_adapter.cpp"
   "libzip|^zip(conf)?\\.h$|src/scene/phz_archive.cpp"
   "zlib|^zlib\\.h$|src/io/png_io.cpp"
+  "cpp-httplib|^httplib\\.h$|src/serve/http_server.cpp"
   "CLI11|^CLI/|app/main.cpp"
   "nlohmann-json|^nlohmann/|src/io/,src/report/report_html.cpp")
 

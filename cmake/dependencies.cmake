@@ -9,6 +9,7 @@ pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
 pkg_check_modules(LIB3MF REQUIRED IMPORTED_TARGET lib3MF)  # capital MF
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # mechfab serve
 # Header-only and heavy: only src/geometry/cgal_adapter.cpp includes it.
 find_package(CGAL REQUIRED)
 # zlib (a dependency of libzip) deflates the PNG figures: src/io/png_io.cpp only.

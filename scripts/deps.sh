@@ -5,6 +5,7 @@ MECHFAB_APT_PACKAGES=(
   libcgal-dev libgmp-dev libmpfr-dev
   libeigen3-dev libsuitesparse-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev
 )
 # npm: `npm ci --prefix report` fetches three.js (embedded into the binary) at build time.
 # Only when no npm is there: NodeSource's nodejs brings its own and conflicts with Debian's.

@@ -131,16 +131,17 @@ TEST_F(Cli, BuildWritesTheSummaryContract) {
 }
 
 TEST_F(Cli, AnUnknownVerbIsAUsageErrorThatNamesIt) {
-  for (const char* args : {"serve", "serve --help", "bulid x.phn -o out"}) {
+  for (const char* args : {"print", "print --help", "bulid x.phn -o out"}) {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find(fmt::format("unknown verb '{}'", std::string(args).substr(0, std::string(args).find(' ')))),
               std::string::npos)
         << r.err;
-    EXPECT_NE(r.err.find("inspect, build, convert"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("inspect, build, convert, serve"), std::string::npos) << r.err;
   }
   EXPECT_EQ(run("--help").code, 0);
   EXPECT_EQ(run("build --help").code, 0);
+  EXPECT_EQ(run("serve --help").code, 0);
 }
 
 // Issue 18, item 6: --quiet prints nothing for a print, and only the reason for a refusal.

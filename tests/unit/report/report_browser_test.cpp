@@ -13,6 +13,7 @@
 #include <iostream>
 #include <string>
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -235,6 +236,59 @@ TEST(ReportBrowser, FroggerPartsHaveDistinctColours) {
   EXPECT_EQ(r["renders_while_paused"].get<int>(), 0);
   EXPECT_LE(r["scroll_width_420"].get<int>(), 420);
   fs::remove_all(out);
+}
+
+// Issue 18, item 5: `mechfab serve` in the real browser. The page takes an example, builds it
+// with its progress, offers the 3MF, which is the very file the CLI makes of the same scene,
+// and the report.
+TEST(ServeBrowser, AnUploadedExampleBuildsAndItsPrintDownloads) {
+  const fs::path chromium = on_path("chromium"), node = on_path("node");
+  ASSERT_FALSE(chromium.empty() || node.empty()) << "Chromium and Node.js are required for the browser tests";
+  const fs::path dir = fs::temp_directory_path() / fmt::format("mechfab-serve-test-{}", getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path scene = test::source_dir() / "examples" / "gear-pair.phn";
+  ASSERT_EQ(build_example("gear-pair.phn", dir / "cli"), 0);
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t server = ::fork();
+  ASSERT_GE(server, 0);
+  if (server == 0) {
+    ::dup2(out[1], 1);
+    ::close(out[0]);
+    ::execl(MECHFAB_CLI, MECHFAB_CLI, "serve", "--port", "0", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  std::string line;
+  for (char c; line.find('\n') == std::string::npos && ::read(out[0], &c, 1) == 1;) line += c;
+  const auto at = line.find("http://127.0.0.1:");
+  ASSERT_NE(at, std::string::npos) << line;
+  const std::string url = line.substr(at, line.find('/', at + 17) + 1 - at);
+  const fs::path driver = test::source_dir() / "tests" / "unit" / "report" / "serve_browser_driver.cjs";
+  const std::string cmd = fmt::format("{} {} {} {} {} {} {} >{} 2>&1", quoted(node), quoted(driver), quoted(fs::path(url)),
+                                      quoted(scene), quoted(dir), quoted(test::source_dir() / "report" / "node_modules"),
+                                      quoted(chromium), quoted(dir / "driver.log"));
+  const int rc = std::system(cmd.c_str());
+  ::kill(server, SIGTERM);
+  int status = 0;
+  ::waitpid(server, &status, 0);
+  ::close(out[0]);
+  ASSERT_EQ(rc, 0) << test::read_text(dir / "driver.log");
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the server stops cleanly on SIGTERM";
+  const json r = json::parse(test::read_text(dir / "result.json"));
+  EXPECT_TRUE(r["console_errors"].empty()) << r.dump(2);
+  EXPECT_TRUE(r["page_errors"].empty()) << r.dump(2);
+  EXPECT_TRUE(r["network_requests"].empty()) << "nothing but the local server: " << r["network_requests"].dump();
+  EXPECT_EQ(r["progress"], 100);
+  EXPECT_EQ(r["stage"], "printable");
+  EXPECT_EQ(r["download_name"], "mechanism.3mf");
+  EXPECT_EQ(r["report_title"], "mechfab report: gear-pair.phn");
+  EXPECT_TRUE(r["report_has_card"].get<bool>());
+  const std::string got = test::read_text(dir / "downloaded.3mf"), want = test::read_text(dir / "cli" / "mechanism.3mf");
+  EXPECT_FALSE(want.empty());
+  EXPECT_TRUE(got == want) << "the downloaded 3MF is the CLI's (" << got.size() << " and " << want.size() << " bytes)";
+  fs::remove_all(dir);
 }
 
 // Issue 18, item 2: a refused design's report says what to change, once, and still plays
