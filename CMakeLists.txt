@@ -61,7 +61,7 @@ mechfab_adapter(mechfab_lib3mf src/io/threemf_adapter.cpp PkgConfig::LIB3MF)
 mechfab_adapter(mechfab_cgal src/geometry/cgal_adapter.cpp CGAL::CGAL)
 mechfab_adapter(mechfab_eigen_cholmod src/chassis/cholmod_adapter.cpp mechfab_cholmod)
 mechfab_adapter(mechfab_zlib src/io/png_io.cpp ZLIB::ZLIB)
-mechfab_adapter(mechfab_httplib src/serve/http_server.cpp PkgConfig::HTTPLIB)
+mechfab_adapter(mechfab_httplib src/serve/http_server.cpp PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
 add_library(mechfab_core STATIC
   src/polygon/outline_checks.cpp

@@ -23,7 +23,7 @@ set(rules
   "zlib|^zlib\\.h$|src/io/png_io.cpp"
   "cpp-httplib|^httplib\\.h$|src/serve/http_server.cpp"
   "CLI11|^CLI/|app/main.cpp"
-  "nlohmann-json|^nlohmann/|src/io/,src/report/report_html.cpp")
+  "nlohmann-json|^nlohmann/|src/io/,src/report/report_html.cpp,src/serve/http_server.cpp")
 
 file(GLOB_RECURSE sources RELATIVE "${ROOT}"
   "${ROOT}/src/*.cpp" "${ROOT}/src/*.hpp" "${ROOT}/include/*.hpp" "${ROOT}/app/*.cpp")

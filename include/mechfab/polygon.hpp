@@ -57,6 +57,11 @@ struct Pose2 {
 [[nodiscard]] Pose2 compose(const Pose2& a, const Pose2& b);  ///< a ∘ b: first b, then a
 [[nodiscard]] Pose2 inverse(const Pose2& pose);
 [[nodiscard]] Region transformed(const Region& region, const Pose2& pose);
+/// The pose with its translation times `k` (scene metres to millimetres at print scale).
+[[nodiscard]] Pose2 scaled(Pose2 pose, double k);
+/// A geom's filled outline in its frame, times `k` (the union: a self-intersecting polygon
+/// filled as Algodoo fills it).
+[[nodiscard]] Region scaled_outline(const Geom& geom, double k, int circle_segments = 96);
 
 /// Total filled area of a region (sum of signed loop areas).
 [[nodiscard]] double region_area(const Region& region);

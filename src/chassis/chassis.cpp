@@ -32,22 +32,6 @@ namespace {
 
 constexpr double kArcTol = 0.01;
 
-Region scaled_outline(const Geom& g, double k) {
-  Region out;
-  for (const Loop& l : local_outline(g, 96)) {
-    Loop m;
-    for (const Vec2& p : l) m.push_back({p.x * k, p.y * k});
-    out.push_back(std::move(m));
-  }
-  return union_of({out});
-}
-
-Pose2 scaled(Pose2 p, double k) {
-  p.x_m *= k;
-  p.y_m *= k;
-  return p;
-}
-
 struct PartSweep {
   NodeId node = 0;
   double z0 = 0.0, z1 = 0.0;  // depth range grown by the spacing

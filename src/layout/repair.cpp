@@ -75,7 +75,9 @@ std::vector<DesignChange> repair_candidates(const Observations& observations, co
   // Overlaps first, then hinge crossings, then contacts: a contact is often what drives the
   // motion (a gear mesh, a cam), an overlap or a crossing seldom is.
   std::vector<DesignChange> out;
-  for (const NodePair& p : observations.overlaps)  // (a joint's overlap is the joint)
+  // (A joint's overlap is the joint; a part over the background passes over the wall behind
+  // it whatever the maker moves, so neither is offered.)
+  for (const NodePair& p : observations.overlaps)
     if (inside(p.a) && inside(p.b) && !joined.contains(key(p.a, p.b)) && p.a != kChassisNode)
       out.push_back({DesignChange::Kind::NoOverlap, p.a, p.b, 0});
   std::set<std::tuple<NodeId, NodeId, NodeId>> seen;

@@ -232,8 +232,6 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                      box.height() + 4, paths);
 }
 
-// The printed parts a motor turns on the background: with a drive, their shafts come out
-// through the top wall, and the layout keeps the way up to it free where it can.
 // The repairs of an infeasible layout, for the refusal: what to change, in design terms.
 std::string repair_words(const LayoutRepairs& r) {
   auto set_words = [](const std::vector<DesignChange>& changes) {
@@ -257,6 +255,8 @@ std::string repair_words(const LayoutRepairs& r) {
                      r.candidates.size() == 1 ? "the" : "one or two", r.candidates.size(), r.tried);
 }
 
+// The printed parts a motor turns on the background: with a drive, their shafts come out
+// through the top wall, and the layout keeps the way up to it free where it can.
 std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, DriveKind drive) {
   std::vector<NodeId> out;
   if (drive == DriveKind::None) return out;
@@ -412,12 +412,7 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   for (std::size_t f = 0; f < n; f += stride) d.frame_times_s.push_back(t.frames[f].time_s);
   const auto moving = [&](const std::string& name, const Color& color, Mesh mesh, GeomId geom) {
     ReportPart rp{name, color, std::move(mesh), {}, false};
-    for (std::size_t f = 0; f < n; f += stride) {
-      Pose2 q = t.frames[f].poses[at.at(geom)];
-      q.x_m *= scale;
-      q.y_m *= scale;
-      rp.poses.push_back(q);
-    }
+    for (std::size_t f = 0; f < n; f += stride) rp.poses.push_back(scaled(t.frames[f].poses[at.at(geom)], scale));
     d.parts.push_back(std::move(rp));
   };
   if (!report.geometry) {
@@ -428,18 +423,10 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
     std::vector<Region> background;
     for (const Geom& g : report.scene.geoms) {
       if (!at.contains(g.id)) continue;
-      Region outline;
-      for (Loop loop : local_outline(g)) {
-        for (Vec2& v : loop) v = {v.x * scale, v.y * scale};
-        outline.push_back(std::move(loop));
-      }
-      outline = union_of({outline});  // (a self-intersecting polygon filled as Algodoo fills it)
+      const Region outline = scaled_outline(g, scale);
       if (outline.empty()) continue;
       if (g.body == 0) {
-        Pose2 q = t.frames.front().poses[at.at(g.id)];
-        q.x_m *= scale;
-        q.y_m *= scale;
-        background.push_back(transformed(outline, q));
+        background.push_back(transformed(outline, scaled(t.frames.front().poses[at.at(g.id)], scale)));
         continue;
       }
       int lo = 0, hi = 0;
@@ -705,6 +692,15 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
   // The warnings as the geometry stage left them (printed already): a build again without
   // the drives starts from here.
   const Diagnostics after_geometry = diagnostics;
+  // A build adopted from the geometry on: the warnings as the geometry stage left them, then
+  // the new build's own that were not said already.
+  const auto adopt_warnings = [&](Diagnostics& scratch) {
+    diagnostics = after_geometry;
+    for (Warning& w : scratch.warnings)
+      if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
+                       [&](const Warning& x) { return x.message == w.message; }))
+        diagnostics.warnings.push_back(std::move(w));
+  };
   // Where a drive leaves the chassis in pieces or fails the verification (its shaft took the
   // place of an axle that joined the walls, say), the part keeps the chassis' axle: the
   // geometry and the chassis (and the verification, when `verified`) again without the
@@ -736,11 +732,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     report.geometry = std::move(*geo);
     report.chassis = std::move(*ch);
     if (v) report.verification = std::move(*v);
-    diagnostics = after_geometry;
-    for (Warning& w : scratch.warnings)
-      if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
-                       [&](const Warning& x) { return x.message == w.message; }))
-        diagnostics.warnings.push_back(std::move(w));
+    adopt_warnings(scratch);
     stage = std::move(again);
     return true;
   };
@@ -781,7 +773,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     report.geometry = std::move(*geo);
     report.chassis = std::move(*ch);
     avoided.insert(avoided.end(), more.begin(), more.end());
-    diagnostics = after_geometry;
+    adopt_warnings(scratch);
     diagnostics.warn("chassis", fmt::format("the {} of {} cut the chassis walls into pieces: laid out again with the "
                                             "chassis holding {} between its walls ({})",
                                             names.size() == 1 ? "path" : "paths", fmt::join(names, ", "),
@@ -789,10 +781,6 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
                                             levels_after == levels_before
                                                 ? fmt::format("still {} levels", levels_after)
                                                 : fmt::format("{} levels instead of {}", levels_after, levels_before)));
-    for (Warning& w : scratch.warnings)
-      if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
-                       [&](const Warning& x) { return x.message == w.message; }))
-        diagnostics.warnings.push_back(std::move(w));
     if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
     return true;
   };

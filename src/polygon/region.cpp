@@ -23,6 +23,21 @@ Pose2 inverse(const Pose2& pose) {
   return {-(c * pose.x_m + s * pose.y_m), -(-s * pose.x_m + c * pose.y_m), -pose.angle_rad};
 }
 
+Pose2 scaled(Pose2 pose, double k) {
+  pose.x_m *= k;
+  pose.y_m *= k;
+  return pose;
+}
+
+Region scaled_outline(const Geom& geom, double k, int circle_segments) {
+  Region out;
+  for (Loop loop : local_outline(geom, circle_segments)) {
+    for (Vec2& p : loop) p = {p.x * k, p.y * k};
+    out.push_back(std::move(loop));
+  }
+  return union_of({out});
+}
+
 Region transformed(const Region& region, const Pose2& pose) {
   Region out = region;
   const double c = std::cos(pose.angle_rad), s = std::sin(pose.angle_rad);

@@ -171,24 +171,22 @@ std::vector<Color> distinct_colours(const std::vector<ReportPart>& parts) {
     };
     return Color{f(0.0), f(8.0), f(4.0), 1.0};
   };
-  std::vector<Color> out;
-  std::vector<Color> kept;
+  std::vector<Color> out;  // the colours kept so far
   double hue = 0.07;
   for (const ReportPart& p : parts) {
     Color c = p.color;
-    const bool clash = std::any_of(kept.begin(), kept.end(), [&](const Color& k) { return dist(k, c) < kApart; });
+    const bool clash = std::any_of(out.begin(), out.end(), [&](const Color& k) { return dist(k, c) < kApart; });
     if (clash && !p.fixed) {
       for (int tries = 0; tries < 64; ++tries) {
         hue = std::fmod(hue + 0.6180339887498949, 1.0);
         const Color candidate = hsl(hue, 0.65, tries % 2 ? 0.42 : 0.58);
-        if (std::none_of(kept.begin(), kept.end(), [&](const Color& k) { return dist(k, candidate) < kApart; }) ||
+        if (std::none_of(out.begin(), out.end(), [&](const Color& k) { return dist(k, candidate) < kApart; }) ||
             tries == 63) {
           c = {candidate[0], candidate[1], candidate[2], p.color[3]};
           break;
         }
       }
     }
-    kept.push_back(c);
     out.push_back(c);
   }
   return out;
@@ -501,7 +499,6 @@ constexpr std::string_view kViewer = R"js(
     g.computeBoundingBox();
     var m = new THREE.MeshStandardMaterial({ color: p.color, flatShading: true, roughness: 0.8, metalness: 0.0,
                                              transparent: p.opacity < 1, opacity: p.opacity });
-    if (p.fixed) m.depthWrite = false;  // see-through: the parts behind it stay in view
     var group = new THREE.Group();
     var mesh = new THREE.Mesh(g, m);
     group.add(mesh);

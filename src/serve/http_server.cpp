@@ -1,5 +1,5 @@
 // `mechfab serve`: the local web app (issue 18, item 5). The only file that includes
-// cpp-httplib. Each build is the CLI (`mechfab build ... --quiet` is not used: its stage
+// cpp-httplib (its JSON answers through nlohmann-json, as src/io/ writes the dumps). Each build is the CLI (`mechfab build ... --quiet` is not used: its stage
 // lines are the progress) in a child process of its own, spawned with posix_spawn, its
 // output in the job's folder.
 #include <fcntl.h>
@@ -19,6 +19,7 @@
 
 #include <fmt/format.h>
 #include <httplib.h>
+#include <nlohmann/json.hpp>
 
 #include "mechfab/serve.hpp"
 
@@ -45,24 +46,6 @@ std::string read_file(const fs::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// JSON string literal of `s` (the status is assembled by hand: no JSON library here).
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        else out += c;
-    }
-  }
-  return out + "\"";
 }
 
 // A number the form sent, in a range, or "" when absent or not one.
@@ -213,7 +196,7 @@ class App {
  private:
   void error(httplib::Response& res, int code, const std::string& why) {
     res.status = code;
-    res.set_content("{\"error\": " + json_string(why) + "}", "application/json");
+    res.set_content(nlohmann::json{{"error", why}}.dump(), "application/json");
   }
 
   void start(const httplib::Request& req, httplib::Response& res) {
@@ -267,7 +250,7 @@ class App {
     if (rc != 0) return error(res, 500, "the build could not be started");
     job.started = Clock::now();
     jobs_[id] = std::move(job);
-    res.set_content(fmt::format("{{\"id\": {}}}", id), "application/json");
+    res.set_content(nlohmann::json{{"id", id}}.dump(), "application/json");
   }
 
   // Collects the builds that ended; kills one that outlived its time limit by 30 s.
@@ -295,17 +278,19 @@ class App {
     std::string stage;
     for (const std::string_view s : kStages)
       if (log.find(fmt::format("  {:<9} ", s)) != std::string::npos) ++done, stage = s;
-    std::string files = "[";
+    nlohmann::json files = nlohmann::json::array();
     std::error_code ec;
     for (const char* f : {"report.html", "mechanism.3mf", "mechanism.stl", "summary.json"})
-      if (!job.running && fs::exists(job.dir / "out" / f, ec)) files += (files.size() > 1 ? ", " : "") + json_string(f);
-    files += "]";
-    const std::string tail = log.size() > 6000 ? log.substr(log.size() - 6000) : log;
-    res.set_content(fmt::format("{{\"id\": {}, \"running\": {}, \"exit_code\": {}, \"stage\": {}, \"percent\": {}, "
-                                "\"log\": {}, \"files\": {}}}",
-                                id, job.running ? "true" : "false", job.exit_code, json_string(stage),
-                                job.running ? 100 * done / 8 : 100, json_string(tail), files),
-                    "application/json");
+      if (!job.running && fs::exists(job.dir / "out" / f, ec)) files.push_back(f);
+    const nlohmann::json doc{{"id", id},
+                             {"running", job.running},
+                             {"exit_code", job.exit_code},
+                             {"stage", stage},
+                             {"percent", job.running ? 100 * done / 8 : 100},  // (100 only once it ended)
+                             {"log", log.size() > 6000 ? log.substr(log.size() - 6000) : log},
+                             {"files", std::move(files)}};
+    // The log may hold any bytes a scene's names brought: invalid UTF-8 is replaced, not fatal.
+    res.set_content(doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
   }
 
   // A file of a finished build's output folder, and nothing outside it.
