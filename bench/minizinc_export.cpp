@@ -24,8 +24,9 @@ int kind_number(RuleKind kind) {
     case RuleKind::SameSide: return 5;
     case RuleKind::ShareLevel: return 6;
     case RuleKind::Below: return 7;
+    case RuleKind::Fuse: return 8;
   }
-  return 0;  // rejected by the model's 1..7 domain
+  return 0;  // rejected by the model's 1..8 domain
 }
 
 constexpr std::string_view kModel = R"(% mechfab depth model (paper §4.4), the same as src/layout/z3_solver.cpp.
@@ -34,8 +35,9 @@ int: top;                        % 2 × n
 int: m;                          % rules
 set of int: NODE = 1..n;
 set of int: RULE = 1..m;
-array[RULE] of 1..7: kind;       % 1 include a ⊃ b, 2 layer (overlap), 3 layer (hinge), 4 interact,
-                                 % 5 a and b on one side of pivot p, 6 share a level, 7 a below b
+array[RULE] of 1..8: kind;       % 1 include a ⊃ b, 2 layer (overlap), 3 layer (hinge), 4 interact,
+                                 % 5 a and b on one side of pivot p, 6 share a level, 7 a below b,
+                                 % 8 fused (one rigid body: common or adjacent levels)
 array[RULE] of NODE: a;
 array[RULE] of NODE: b;
 array[RULE] of NODE: p;          % the pivot of kind 5 (unused otherwise)
@@ -49,6 +51,7 @@ constraint forall(k in RULE where kind[k] = 4)(l[a[k]] = l[b[k]] \/ l[a[k]] = h[
 constraint forall(k in RULE where kind[k] = 5)((h[a[k]] < l[p[k]] /\ h[b[k]] < l[p[k]]) \/ (l[a[k]] > h[p[k]] /\ l[b[k]] > h[p[k]]));
 constraint forall(k in RULE where kind[k] = 6)(l[a[k]] <= h[b[k]] /\ l[b[k]] <= h[a[k]]);
 constraint forall(k in RULE where kind[k] = 7)(h[a[k]] < l[b[k]]);
+constraint forall(k in RULE where kind[k] = 8)(l[a[k]] <= h[b[k]] + 1 /\ l[b[k]] <= h[a[k]] + 1);
 var 0..n * top: objective = sum(i in NODE)(h[i] - l[i]);
 solve minimize objective;
 output ["objective=\(objective)\n"];

@@ -30,6 +30,11 @@ enum class RuleKind {
   /// turned by a motor on the background stays under it, so that the driven part's shaft
   /// can come out through the top wall to its handle.
   Below,
+  /// l_a ≤ h_b + 1 and l_b ≤ h_a + 1: rigid partners (one Algodoo body) on common or
+  /// adjacent levels, where they print as one solid. Given to a rigid pair's joint edge that
+  /// neither inclusion nor a layering can take (a cross glued onto a hub, its arms at the
+  /// level of the sliders they push and the hub below them).
+  Fuse,
 };
 
 /// One interval rule and the observation that produced it (its provenance).

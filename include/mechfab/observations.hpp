@@ -72,6 +72,10 @@ struct Observations {
   /// frame (first frame seen). Printed side by side they would fuse, so they interact: each
   /// is also in O (parts that do not push each other) or in C (parts that do).
   std::vector<NodePair> near_passes;
+  /// The joints in H between parts of one rigid body (overlapping geoms of one Algodoo
+  /// body): they never move apart, and they print as one solid when on common or adjacent
+  /// levels (RuleKind::Fuse), so no inclusion or layering is needed between them.
+  std::vector<NodePair> rigid;
 };
 
 struct AnalyzeOptions {

@@ -256,9 +256,11 @@ class Analysis {
         if (region_area(intersection(ra, rb)) <= area_tol()) continue;
         const NodePair np = pair_of(a.id, b.id, 0);
         if (seen.insert({np.a, np.b}).second) out_.joints.push_back(np);
+        out_.rigid.push_back(np);
       }
-    std::sort(out_.joints.begin(), out_.joints.end(),
-              [](const NodePair& x, const NodePair& y) { return std::pair(x.a, x.b) < std::pair(y.a, y.b); });
+    auto by_pair = [](const NodePair& x, const NodePair& y) { return std::pair(x.a, x.b) < std::pair(y.a, y.b); };
+    std::sort(out_.joints.begin(), out_.joints.end(), by_pair);
+    std::sort(out_.rigid.begin(), out_.rigid.end(), by_pair);
     return {};
   }
 

@@ -108,6 +108,7 @@ class Builder {
     for (const Rule& r : orientation.rules) {
       if (r.kind == RuleKind::Include) kids_[r.a].insert(r.b);
       if (r.kind == RuleKind::LayerHinge) layered_hinge_.insert(key(r.a, r.b));
+      if (r.kind == RuleKind::Fuse) fused_.insert(key(r.a, r.b));
     }
     for (const NodePair& p : obs.overlaps) overlaps_.insert(key(p.a, p.b));
     for (const NodePair& p : obs.contacts) contacts_.insert(key(p.a, p.b));
@@ -234,7 +235,15 @@ class Builder {
   // Included by a rigid partner: cut by its outline, so each piece left touches it (a piece
   // of B \ A for connected B borders A) and is held by it.
   bool fused_inside(const Part& p) const {
-    return std::any_of(parts_.begin(), parts_.end(), [&](const Part& q) { return rigid(q, p) && includes(q.node, p.node); });
+    return std::any_of(parts_.begin(), parts_.end(), [&](const Part& q) { return rigid(q, p) && includes(q.node, p.node); }) ||
+           gives_way_.contains(p.node);
+  }
+  // Of rigid partners on common levels, neither nesting the other (RuleKind::Fuse): the one
+  // that gives way there, cut by the other's outline so that the two touch face to face.
+  // The part on fewer levels, the higher id on as many.
+  bool gives_way(const Part& p, const Part& q) const {
+    const int wp = p.iv.h - p.iv.l, wq = q.iv.h - q.iv.l;
+    return wp != wq ? wp < wq : p.node > q.node;
   }
   const Part* part(NodeId n) const {
     auto it = index_.find(n);
@@ -922,10 +931,19 @@ class Builder {
             // The included part gives way: the includer stays whole through it, and the two
           // touch face to face (fused).
           exact_cuts_[mover.node].push_back({host.node, z_lo(mover), z_hi(mover)});
-          } else if (layered_hinge_.count(k) && host.iv.l == mover.iv.h + 1) {
+          } else if ((layered_hinge_.count(k) || fused_.count(k)) && host.iv.l == mover.iv.h + 1) {
             // Host just above its rigid partner: bridge the gap over their common area.
             fuses_[host.node].push_back({z_hi(mover), z_lo(host), intersection(host.outline, relative_outline(host, mover))});
-          } else if (overlaps_.count(k) && !includes(mover.node, host.node) && !layered_hinge_.count(k)) {
+          } else if (fused_.count(k) && !includes(mover.node, host.node) && host.iv.l <= mover.iv.h &&
+                     mover.iv.l <= host.iv.h) {
+            // On common levels: one gives way there, and the two touch face to face.
+            if (gives_way(mover, host)) {
+              exact_cuts_[mover.node].push_back({host.node, level_bottom_mm(std::max(host.iv.l, mover.iv.l), o_),
+                                                 level_top_mm(std::min(host.iv.h, mover.iv.h), o_)});
+              gives_way_.insert(mover.node);
+            }
+          } else if (overlaps_.count(k) && !includes(mover.node, host.node) && !layered_hinge_.count(k) &&
+                     !fused_.count(k)) {
             problems_[host.node].push_back(
                 fmt::format("it is rigidly joined to {} but layered apart from it: nothing would hold them together",
                             node_name(mover.node)));
@@ -1534,7 +1552,8 @@ class Builder {
   std::vector<Part> parts_;
   std::map<NodeId, std::size_t> index_;
   std::map<NodeId, std::set<NodeId>> kids_, desc_;
-  std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_;
+  std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_, fused_;
+  std::set<NodeId> gives_way_;  // rigid partners cut by a partner on common levels (gives_way())
   std::map<NodeId, std::vector<Hole>> holes_;
   std::map<std::pair<NodeId, NodeId>, std::pair<Vec2, Vec2>> pins_;  // (host, mover) -> the pin in each frame
   std::map<NodeId, std::vector<Disc>> discs_;

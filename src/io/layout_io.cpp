@@ -20,6 +20,7 @@ std::string_view kind_name(RuleKind k) {
     case RuleKind::SameSide: return "same_side";
     case RuleKind::ShareLevel: return "share_level";
     case RuleKind::Below: return "below";
+    case RuleKind::Fuse: return "fuse";
   }
   return "?";
 }
@@ -31,7 +32,7 @@ Rule rule_of(const nlohmann::json& j) {
   const std::string kind = j.at("kind");
   bool known = false;
   for (const RuleKind k : {RuleKind::Include, RuleKind::LayerOverlap, RuleKind::LayerHinge, RuleKind::Interact, RuleKind::SameSide,
-                           RuleKind::ShareLevel, RuleKind::Below})
+                           RuleKind::ShareLevel, RuleKind::Below, RuleKind::Fuse})
     if (kind_name(k) == kind) r.kind = k, known = true;
   if (!known) throw std::invalid_argument("rule kind " + kind);
   r.a = node_of(j.at("a"));

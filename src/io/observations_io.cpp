@@ -40,6 +40,7 @@ std::string observations_to_json(const Observations& o, const Scene&) {
   doc["overlaps"] = pairs(o.overlaps);
   doc["contacts"] = pairs(o.contacts);
   doc["near_passes"] = pairs(o.near_passes);
+  doc["rigid"] = pairs(o.rigid);
   ordered er = ordered::array();
   for (const Erasure& e : o.erasures) er.push_back(ordered{{"eraser", node_name(e.eraser)}, {"erased", node_name(e.erased)}});
   doc["erasures"] = std::move(er);
@@ -93,6 +94,7 @@ Result<Observations> observations_from_json(std::string_view text) {
     o.overlaps = pairs_of(doc.at("overlaps"));
     o.contacts = pairs_of(doc.at("contacts"));
     o.near_passes = pairs_of(doc.at("near_passes"));
+    if (doc.contains("rigid")) o.rigid = pairs_of(doc.at("rigid"));  // (absent before it existed)
     for (const auto& e : doc.at("erasures")) o.erasures.push_back({node_of(e.at("eraser")), node_of(e.at("erased"))});
     for (const auto& c : doc.at("cumulative_erasures"))
       o.cumulative_erasures.push_back({nodes_of(c.at("erasers")), node_of(c.at("erased"))});
@@ -246,6 +248,7 @@ std::string graph_to_svg(const Observations& o, const Scene& scene, const Orient
         case RuleKind::ShareLevel:
           line(r.a, r.b, "stroke=\"#1f5fd6\" stroke-width=\"3.5\" stroke-dasharray=\"8,3\"");
           break;
+        case RuleKind::Fuse: line(r.a, r.b, "stroke=\"#555\" stroke-width=\"3\" stroke-dasharray=\"2,3\""); break;
         case RuleKind::SameSide:  // a side choice, not an edge of the graph
         case RuleKind::Below: break;
       }

@@ -83,6 +83,10 @@ class Mip {
         row({{lb, 1}, {ha, -1}}, -kInf, 0);
         break;
       case RuleKind::Below: row({{ha, 1}, {lb, -1}}, -kInf, -1); break;
+      case RuleKind::Fuse:
+        row({{la, 1}, {hb, -1}}, -kInf, 1);
+        row({{lb, 1}, {ha, -1}}, -kInf, 1);
+        break;
       case RuleKind::SameSide: {
         const int lp = l_.at(r.pivot), hp = h_.at(r.pivot);
         const int y = add_var(0, 1, 0);  // y = 0: both below the pivot; y = 1: both above it

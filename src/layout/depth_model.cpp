@@ -74,6 +74,7 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
       case RuleKind::Interact: ok = a.l == b.l || a.l == b.h || a.h == b.l || a.h == b.h; break;
       case RuleKind::ShareLevel: ok = a.l <= b.h && b.l <= a.h; break;
       case RuleKind::Below: ok = a.h < b.l; break;
+      case RuleKind::Fuse: ok = a.l <= b.h + 1 && b.l <= a.h + 1; break;
       case RuleKind::SameSide: {
         const auto p = layout.intervals.find(r.pivot);
         if (p == layout.intervals.end()) return fmt::format("{} names {}, which has no interval", describe(r), node_name(r.pivot));

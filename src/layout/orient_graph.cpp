@@ -27,6 +27,7 @@ std::string describe(const Rule& r) {
     case RuleKind::SameSide:
       return fmt::format("{} and {} on one side of {}", node_name(r.a), node_name(r.b), node_name(r.pivot));
     case RuleKind::Below: return fmt::format("{} below {}", node_name(r.a), node_name(r.b));
+    case RuleKind::Fuse: return fmt::format("{} fused with {} (one rigid body)", node_name(r.a), node_name(r.b));
   }
   return "?";
 }
@@ -53,6 +54,7 @@ class Orienter {
   Orienter(const Observations& o, const std::vector<PresetLayering>& preset, const std::vector<ForcedRule>& forced)
       : obs_(o) {
     for (const NodePair& c : o.contacts) contacts_.insert(key(c.a, c.b));
+    for (const NodePair& r : o.rigid) rigid_.insert(key(r.a, r.b));
     std::set<Pair> h, adjacent;
     for (const NodePair& p : o.joints) {
       edges_.push_back({p.a, p.b, true});
@@ -103,7 +105,9 @@ class Orienter {
     }
     for (const PresetLayering& l : preset) {
       const auto it = std::find_if(edges_.begin(), edges_.end(), [&](const Edge& e) { return key(e.a, e.b) == key(l.a, l.b); });
-      if (it != edges_.end()) layer({l.a, l.b}, it->hinge_set, l.reason);
+      if (it == edges_.end()) continue;
+      if (rigid_.contains(key(l.a, l.b))) fuse({l.a, l.b}, l.reason);
+      else layer({l.a, l.b}, it->hinge_set, l.reason);
     }
     std::set<NodeId> all(o.parts.begin(), o.parts.end());
     all.insert(kChassisNode);
@@ -170,6 +174,13 @@ class Orienter {
           fmt::format("contradiction on the {} edge {}–{}: {} ⊃ {} {}; {} ⊃ {} {}",
                       e.hinge_set ? "joint (H)" : "overlap (O)", node_name(e.a), node_name(e.b), node_name(e.a),
                       node_name(e.b), why_not[0], node_name(e.b), node_name(e.a), why_not[1]);
+      // Rigid partners need no inclusion: on common or adjacent levels they print as one
+      // solid. The fusion constrains no other pair, so the walk goes on without a restart.
+      if (rigid_.contains(key(e.a, e.b)) && !forced_include_.contains(key(e.a, e.b))) {
+        fuse({e.a, e.b}, contradiction);
+        ++i;
+        continue;
+      }
       // Beyond the paper, in its spirit (layering on joints makes fragile axles): when a
       // joint edge is blocked by "X detaches (Y, K)" and X–K is an overlap edge, layer X
       // with K instead; that drops the detachment and leaves the joint to inclusion.
@@ -213,6 +224,11 @@ class Orienter {
       nodes.insert(r.a);
       nodes.insert(r.b);
     }
+    for (const Rule& r : fused_) {
+      out.rules.push_back(r);
+      nodes.insert(r.a);
+      nodes.insert(r.b);
+    }
     for (const NodePair& c : obs_.contacts) {
       // A part the chassis includes lies between its walls, where every background geom
       // stands: its contact with them needs no rule of its own.
@@ -229,6 +245,13 @@ class Orienter {
   }
 
  private:
+  // Removes the edge of rigid partners and fuses them instead (RuleKind::Fuse).
+  void fuse(Pair p, std::string reason) {
+    removed_.insert(key(p.first, p.second));
+    fused_.push_back({RuleKind::Fuse, std::min(p.first, p.second), std::max(p.first, p.second),
+                      "one rigid body, printed as one solid on common or adjacent levels: " + std::move(reason), false});
+  }
+
   // Removes the edge, adds the layering rule (no common descendant from now on) and drops
   // the detachment constraints between the two parts.
   // Returns the pairs it changed: the layered one and those that lost a requirement.
@@ -520,6 +543,8 @@ class Orienter {
   std::vector<Requirement> requirements_;
   std::set<Pair> removed_;
   std::vector<Rule> layered_;
+  std::vector<Rule> fused_;             // rigid partners' edges (fuse())
+  std::set<Pair> rigid_;                // Observations::rigid
   std::vector<std::pair<NodeId, NodeId>> oriented_;
   std::map<std::pair<NodeId, NodeId>, std::string> reasons_;
   std::map<std::pair<NodeId, NodeId>, bool> free_;

@@ -62,6 +62,7 @@ class ComponentSolver {
         case RuleKind::Interact: c = la == lb || la == hb || ha == lb || ha == hb; break;
         case RuleKind::ShareLevel: c = la <= hb && lb <= ha; break;
         case RuleKind::Below: c = ha < lb; break;
+        case RuleKind::Fuse: c = la <= hb + 1 && lb <= ha + 1; break;
         case RuleKind::SameSide: {
           const z3::expr lp = l_.at(r.pivot), hp = h_.at(r.pivot);
           c = (ha < lp && hb < lp) || (la > hp && lb > hp);

@@ -27,24 +27,24 @@ bool includes(const Orientation& o, NodeId a, NodeId b) {
                      [&](const Rule& r) { return r.kind == RuleKind::Include && r.a == a && r.b == b; });
 }
 
-// No joint and no overlap of eagle is layered. Its legs P19 and P20 pass over each other's
-// pins on the crank P17: they go to separate levels inside it, so each pin is cut only on
-// one side of its leg.
+// No joint and no overlap of eagle is layered. The crank P17 and the pins P19 and P20
+// glued onto it are one Algodoo body, and each pin lies over the other's weld and over the
+// crank's background hinge: no one of them can include another, so they are fused (on
+// common or adjacent levels), where they were once layered apart inside the crank.
 TEST(Layout, EagleLayersNoJointAndNoOverlap) {
-  const auto& s = test::example("eagle.phn");
   const LayoutResult r = layout_of("eagle.phn");
   EXPECT_EQ(r.layout.status, LayoutStatus::Optimal);
   EXPECT_EQ(count(r.orientation, RuleKind::LayerHinge), 0);
-  int separated = 0;
-  for (const Rule& x : r.orientation.rules) {
-    if (x.kind != RuleKind::LayerOverlap) continue;
-    const bool overlap = std::any_of(s.observations.overlaps.begin(), s.observations.overlaps.end(),
-                                     [&](const NodePair& o) { return o.a == std::min(x.a, x.b) && o.b == std::max(x.a, x.b); });
-    EXPECT_FALSE(overlap) << describe(x);
-    EXPECT_TRUE(includes(r.orientation, 17, x.a) && includes(r.orientation, 17, x.b)) << describe(x);
-    ++separated;
-  }
-  EXPECT_EQ(separated, 1);
+  EXPECT_EQ(count(r.orientation, RuleKind::LayerOverlap), 0);
+  std::set<NodeId> fused;
+  for (const Rule& x : r.orientation.rules)
+    if (x.kind == RuleKind::Fuse) {
+      EXPECT_EQ(x.a, 17) << describe(x);
+      fused.insert(x.b);
+      const Interval a = r.layout.intervals.at(x.a), b = r.layout.intervals.at(x.b);
+      EXPECT_TRUE(a.l <= b.h + 1 && b.l <= a.h + 1) << describe(x);
+    }
+  EXPECT_EQ(fused, (std::set<NodeId>{19, 20}));
   EXPECT_FALSE(check_layout(r.orientation, r.layout).has_value());
 }
 
@@ -325,6 +325,52 @@ TEST(Layout, AContactThatCannotMeetAtAnEndLevelSharesAnyLevel) {
   EXPECT_NE(strict->layout.status, LayoutStatus::Infeasible);
   EXPECT_EQ(count(strict->orientation, RuleKind::ShareLevel), 0);
   EXPECT_EQ(count(strict->orientation, RuleKind::Interact), 2);
+}
+
+// Issue 14, item 4: the geoms of one Algodoo body never move apart, so the joint edges
+// between them need neither an inclusion nor a layering on adjacent levels: on common or
+// adjacent levels they print as one solid (RuleKind::Fuse). Here the geoms 5, 6 and 7 of
+// one body overlap pairwise, and each crosses the pins that the others have with parts 11,
+// 12 and 13 and touches those parts, so no one of them can include another and no other
+// pair can be layered instead: as three hinges they would lie pairwise on adjacent levels,
+// which cannot be. As one body they have a layout.
+TEST(Layout, PartsOfOneRigidBodyNeedOnlyTouchOrShareALevel) {
+  Observations obs;
+  obs.parts = {5, 6, 7, 11, 12, 13};
+  obs.joints = {{5, 6, 0}, {5, 7, 0}, {5, 11, 0}, {6, 7, 0}, {6, 12, 0}, {7, 13, 0}};
+  obs.overlaps = obs.joints;
+  obs.detachments = {{6, 5, 11, 0, 0}, {7, 5, 11, 0, 0}, {5, 6, 12, 1, 0}, {7, 6, 12, 1, 0},
+                     {5, 7, 13, 2, 0}, {6, 7, 13, 2, 0}};
+  obs.contacts = {{5, 12, 1}, {5, 13, 1}, {6, 11, 1}, {6, 13, 1}, {7, 11, 1}, {7, 12, 1}};
+  auto hinged = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(hinged.has_value()) << hinged.error().message;
+  EXPECT_EQ(hinged->layout.status, LayoutStatus::Infeasible) << "as three hinges";
+  obs.rigid = {{5, 6, 0}, {5, 7, 0}, {6, 7, 0}};
+  auto r = layout_mechanism(obs, SolveOptions{});
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  ASSERT_NE(r->layout.status, LayoutStatus::Infeasible);
+  EXPECT_FALSE(check_layout(r->orientation, r->layout).has_value());
+  EXPECT_GE(count(r->orientation, RuleKind::Fuse), 1);
+  EXPECT_EQ(count(r->orientation, RuleKind::LayerHinge), 0);
+  const auto& iv = r->layout.intervals;
+  for (const auto& [a, b] : {std::pair{5, 6}, {5, 7}, {6, 7}}) {
+    const Interval x = iv.at(a), y = iv.at(b);
+    EXPECT_TRUE(x.l <= y.h + 1 && y.l <= x.h + 1) << "P" << a << " and P" << b << " touch or share a level";
+  }
+  // The checker holds a Fuse rule: adjacent or common levels pass, a level between fails.
+  Orientation one;
+  one.nodes = {5, 6};
+  one.rules = {{RuleKind::Fuse, 5, 6, "test", false}};
+  auto with = [](Interval a, Interval b) {
+    Layout l;
+    l.status = LayoutStatus::Feasible;
+    l.intervals = {{5, a}, {6, b}};
+    l.objective = (a.h - a.l) + (b.h - b.l);
+    return l;
+  };
+  EXPECT_FALSE(check_layout(one, with({0, 0}, {1, 1})).has_value());
+  EXPECT_FALSE(check_layout(one, with({0, 2}, {1, 1})).has_value());
+  EXPECT_TRUE(check_layout(one, with({0, 0}, {2, 2})).has_value());
 }
 
 // Two hinges layered by the user, each pair on adjacent levels, and four contacts across
