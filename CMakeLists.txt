@@ -86,6 +86,7 @@ add_library(mechfab_core STATIC
   src/io/atomic_file.cpp
   src/io/stl_io.cpp
   src/pipeline/build.cpp
+  src/pipeline/print_estimate.cpp
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
   src/chassis/topopt.cpp

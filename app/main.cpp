@@ -268,6 +268,10 @@ int run(int argc, char** argv) {
   double max_time_s = 30.0, sample_mm = 0.2, axle_mm = 5.0;
   build->add_flag("--no-gravity", no_gravity, "Simulate without the scene's gravity");
   build->add_flag("-q,--quiet", quiet, "Print nothing but the reason when the build fails or refuses the design");
+  bool estimate = false;
+  build->add_flag("--estimate-print", estimate,
+                  "Slice mechanism.3mf with PrusaSlicer, when it is installed, for the print time and filament it "
+                  "estimates (summary.json and the report; at most 120 s)");
   build->add_option("--max-time-s", max_time_s, "Stop the simulation here when no period is found (s)")
       ->check(CLI::Range(0.1, 3600.0));
   build->add_option("--sample-mm", sample_mm,
@@ -364,6 +368,7 @@ int run(int argc, char** argv) {
     extra.axle_mm = axle_mm;
     extra.solver_time_s = solver_time_s;
     extra.time_limit_s = time_limit_s;
+    extra.estimate_print = estimate;
     extra.layout_mode = layout_mode == "layering" ? LayoutMode::Layering : LayoutMode::Inclusion;
     if (!constraints.empty()) extra.constraints_file = constraints;
     extra.solver = solver == "cbc" ? DepthSolver::Cbc : DepthSolver::Z3;

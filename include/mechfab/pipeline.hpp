@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mechfab/print_estimate.hpp"
 #include "mechfab/chassis.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/geometry.hpp"
@@ -108,6 +109,9 @@ struct BuildOptions {
   /// `--time-limit-s`: bound on the whole build (0 = none). When it runs out the build stops
   /// with ErrorCode::TimeLimit naming the stage it interrupted, and writes nothing.
   double time_limit_s = 0.0;
+  /// `--estimate-print`: slice mechanism.3mf with PrusaSlicer, when it is installed, for its
+  /// print time and filament (at most 120 s, and never past `time_limit_s`).
+  bool estimate_print = false;
 };
 
 /// The options of every stage of a build, converted from print millimetres to scene metres
@@ -149,6 +153,9 @@ struct BuildReport {
   HingeSupport hinges;
   /// An infeasible layout (inclusion mode): the design changes after which one exists.
   std::optional<LayoutRepairs> layout_repairs;
+  /// `--estimate-print`: PrusaSlicer's estimate for mechanism.3mf, or why there is none.
+  std::optional<PrintEstimate> print_estimate;
+  std::string print_estimate_skipped;
   double orient_ms = 0.0;
   int layout_retries = 0;
   LayoutMode layout_mode = LayoutMode::Inclusion;

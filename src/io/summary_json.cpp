@@ -287,6 +287,17 @@ std::string summary_to_json(const BuildReport& report) {
   doc["status"] = report.not_fabricable ? "not_fabricable" : complete ? "done" : "incomplete";
   if (report.not_fabricable) doc["not_fabricable"] = report.not_fabricable->message;
   doc["outputs"] = report.outputs;
+  if (const auto& e = report.print_estimate) {
+    // PLA at 1.24 g/cm³ for the mass: PrusaSlicer's default filament gives none.
+    doc["print_estimate"] = ordered{{"slicer", e->slicer},
+                                    {"print_time_s", e->print_time_s},
+                                    {"filament_mm", e->filament_mm},
+                                    {"filament_cm3", e->filament_cm3},
+                                    {"filament_g_pla", e->filament_cm3 * 1.24},
+                                    {"profile", "the slicer's default print, filament and printer profiles, no supports"}};
+  } else if (!report.print_estimate_skipped.empty()) {
+    doc["print_estimate"] = ordered{{"skipped", report.print_estimate_skipped}};
+  }
   ordered timings;
   for (const StageReport& s : report.stages)
     timings[std::string(to_string(s.stage))] = s.time_ms;

@@ -874,6 +874,17 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     auto threemf = threemf_bytes(objects);
     if (!threemf) return std::unexpected(threemf.error());
     if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
+    if (options.estimate_print) {
+      // The slicer gets what is left of the build's time, the export's share kept back.
+      const double left = std::min(120.0, deadline.remaining_s() - 5.0);
+      if (left < 5.0) {
+        report.print_estimate_skipped = "not estimated: too little of --time-limit-s was left for PrusaSlicer";
+      } else if (auto e = estimate_print(*threemf, left)) {
+        report.print_estimate = *e;
+      } else {
+        report.print_estimate_skipped = "not estimated: " + e.error().message;
+      }
+    }
     if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
       return std::unexpected(r.error());
   }

@@ -261,6 +261,9 @@ struct SummaryView {
   std::vector<std::vector<std::string>> repairs;
   // What needs the slicer's supports in place: the overhanging area by part, largest first.
   std::vector<std::pair<std::string, double>> overhangs_mm2;
+  // `--estimate-print`: PrusaSlicer's words on the print, or why it has none.
+  std::optional<double> print_time_s, slicer_filament_mm, slicer_filament_g;
+  std::string slicer, estimate_skipped;
 };
 
 std::string json_text(const json& j) { return j.is_string() ? j.get<std::string>() : j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -367,6 +370,13 @@ SummaryView read_summary(const std::string& text) {
   }
   if (auto c = number(doc, "chassis", "volume_mm3")) volume += *c, any = true;
   if (any) v.volume_mm3 = volume;
+  if (auto it = doc.find("print_estimate"); it != doc.end() && it->is_object()) {
+    if (auto t = number(doc, "print_estimate", "print_time_s")) v.print_time_s = t;
+    if (auto f = number(doc, "print_estimate", "filament_mm")) v.slicer_filament_mm = f;
+    if (auto g = number(doc, "print_estimate", "filament_g_pla")) v.slicer_filament_g = g;
+    if (it->contains("slicer") && (*it)["slicer"].is_string()) v.slicer = (*it)["slicer"].get<std::string>();
+    if (it->contains("skipped") && (*it)["skipped"].is_string()) v.estimate_skipped = (*it)["skipped"].get<std::string>();
+  }
   return v;
 }
 
@@ -832,6 +842,16 @@ std::string report_html(const ReportData& data) {
                      *summary.volume_mm3 / (std::numbers::pi * 0.875 * 0.875) / 1000.0);
     if (summary.min_clearance_mm)
       fmt::format_to(it, "Smallest gap between moving solids: {:.2f} mm. ", *summary.min_clearance_mm);
+    if (summary.print_time_s && summary.slicer_filament_mm && summary.slicer_filament_g) {
+      const long minutes = std::lround(*summary.print_time_s / 60.0);
+      fmt::format_to(it,
+                     "<span id=\"print-estimate\">{} estimates {}h {:02d}min of printing and {:.1f} m of filament "
+                     "({:.0f} g of PLA), with its default profiles and no supports.</span> ",
+                     esc(summary.slicer.empty() ? std::string("PrusaSlicer") : summary.slicer), minutes / 60,
+                     minutes % 60, *summary.slicer_filament_mm / 1000.0, *summary.slicer_filament_g);
+    } else if (!summary.estimate_skipped.empty()) {
+      fmt::format_to(it, "<span id=\"print-estimate\">Print time: {}.</span> ", esc(summary.estimate_skipped));
+    }
     fmt::format_to(it, "{}</p>\n</section>\n",
                    warnings.empty() ? std::string("No warnings.")
                                     : fmt::format("{} warning{}: see below.", warnings.size(), warnings.size() == 1 ? "" : "s"));

@@ -221,7 +221,7 @@ class App {
     const fs::path in = job.dir / (stem + ext);
     std::ofstream(in, std::ios::binary).write(scene.content.data(), static_cast<std::streamsize>(scene.content.size()));
     std::vector<std::string> args{o_.cli.string(), "build", in.string(), "-o", (job.dir / "out").string(),
-                                  "--time-limit-s", fmt::format("{}", o_.build_time_limit_s)};
+                                  "--time-limit-s", fmt::format("{}", o_.build_time_limit_s), "--estimate-print"};
     if (const std::string v = number_field(req, "size_mm", 1, 10000); !v.empty()) args.insert(args.end(), {"--size-mm", v});
     if (const std::string v = number_field(req, "clearance_mm", 0.05, 5); !v.empty())
       args.insert(args.end(), {"--clearance-mm", v});

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../test_support.hpp"
+#include "mechfab/print_estimate.hpp"
 
 namespace mechfab {
 namespace {
@@ -165,6 +166,70 @@ INSTANTIATE_TEST_SUITE_P(Examples, Slicer,
                                            "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn",
                                            "frogger.phn"),
                          [](const auto& param_info) { return test::example_test_name(param_info.param); });
+
+// Issue 18, item 1: with --estimate-print, the report says what PrusaSlicer estimates for
+// mechanism.3mf, as slicing that file by hand does; without PrusaSlicer on the PATH it
+// says so and the build still ends well; without the flag nothing is sliced.
+TEST(PrintEstimate, TheReportSaysWhatPrusaSlicerEstimates) {
+  ASSERT_EQ(exit_code(std::system("command -v prusa-slicer >/dev/null 2>&1")), 0)
+      << "prusa-slicer is required (scripts/test installs it: MECHFAB_TEST_PACKAGES in scripts/deps.sh)";
+  const fs::path dir = fs::temp_directory_path() / fmt::format("mechfab-estimate-{}", ::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene = q(test::source_dir() / "examples" / "erase.phn");
+  const Outcome build = sh(fmt::format("'{}' build {} -o {} --estimate-print", MECHFAB_CLI, scene, q(dir / "out")),
+                           dir / "build.log");
+  ASSERT_EQ(build.code, 0) << build.output;
+  const auto summary = nlohmann::json::parse(test::read_text(dir / "out" / "summary.json"));
+  ASSERT_TRUE(summary.contains("print_estimate")) << summary.dump(1);
+  const auto& e = summary.at("print_estimate");
+  EXPECT_EQ(e.at("slicer").get<std::string>().rfind("PrusaSlicer ", 0), 0u) << e.dump();
+  EXPECT_GT(e.at("print_time_s").get<double>(), 60.0);
+  EXPECT_GT(e.at("filament_mm").get<double>(), 100.0);
+  EXPECT_NEAR(e.at("filament_g_pla").get<double>(), 1.24 * e.at("filament_cm3").get<double>(), 1e-9);
+  // The same file sliced by hand gives the same time.
+  const fs::path gcode = dir / "m.gcode";
+  const Outcome slice = sh(fmt::format("prusa-slicer --datadir {} --export-gcode {} --output {}", q(dir / "config"),
+                                       q(dir / "out" / "mechanism.3mf"), q(gcode)),
+                           dir / "slicer.log");
+  ASSERT_EQ(slice.code, 0) << slice.output;
+  const std::string g = test::read_text(gcode);
+  const std::string key = "; estimated printing time (normal mode) = ";
+  const std::size_t at = g.rfind(key);
+  ASSERT_NE(at, std::string::npos);
+  const auto by_hand = parse_slicer_time(g.substr(at + key.size(), g.find('\n', at) - at - key.size()));
+  ASSERT_TRUE(by_hand.has_value());
+  // PrusaSlicer's estimate differs by a few seconds from run to run on one file (its
+  // threads): 5199 s against 5202 s for this one. 1 % is the run-to-run tolerance.
+  constexpr double kSlicerRunToRun = 0.01;
+  EXPECT_NEAR(*by_hand, e.at("print_time_s").get<double>(), kSlicerRunToRun * *by_hand);
+  const std::string html = test::read_text(dir / "out" / "report.html");
+  EXPECT_NE(html.find("id=\"print-estimate\""), std::string::npos);
+  EXPECT_NE(html.find("of printing and"), std::string::npos);
+
+  // No PrusaSlicer on the PATH: said in the summary and the report, and the build ends well.
+  const Outcome none = sh(fmt::format("env PATH=/nonexistent '{}' build {} -o {} --estimate-print", MECHFAB_CLI, scene,
+                                      q(dir / "none")),
+                          dir / "none.log");
+  ASSERT_EQ(none.code, 0) << none.output;
+  const auto s2 = nlohmann::json::parse(test::read_text(dir / "none" / "summary.json"));
+  EXPECT_NE(s2.at("print_estimate").at("skipped").get<std::string>().find("not installed"), std::string::npos);
+  EXPECT_NE(test::read_text(dir / "none" / "report.html").find("PrusaSlicer is not installed"), std::string::npos);
+  // Without the flag: nothing sliced, no key.
+  const Outcome plain = sh(fmt::format("'{}' build {} -o {}", MECHFAB_CLI, scene, q(dir / "plain")), dir / "plain.log");
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  EXPECT_FALSE(nlohmann::json::parse(test::read_text(dir / "plain" / "summary.json")).contains("print_estimate"));
+  fs::remove_all(dir);
+}
+
+TEST(PrintEstimate, ReadsPrusaSlicersTimes) {
+  EXPECT_EQ(parse_slicer_time("5h 1m 43s"), 5 * 3600.0 + 60.0 + 43.0);
+  EXPECT_EQ(parse_slicer_time("1d 2h 0m 5s"), 86400.0 + 7200.0 + 5.0);
+  EXPECT_EQ(parse_slicer_time("43s"), 43.0);
+  EXPECT_FALSE(parse_slicer_time("").has_value());
+  EXPECT_FALSE(parse_slicer_time("5x").has_value());
+  EXPECT_FALSE(parse_slicer_time("h").has_value());
+}
 
 }  // namespace
 }  // namespace mechfab
