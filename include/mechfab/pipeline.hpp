@@ -153,6 +153,10 @@ struct BuildReport {
   HingeSupport hinges;
   /// An infeasible layout (inclusion mode): the design changes after which one exists.
   std::optional<LayoutRepairs> layout_repairs;
+  /// A refusal (exit 3) in the maker's terms, whatever the stage: the parts it names (marked
+  /// in the report's pictures) and what to change, one sentence each (summary.json `refusal`).
+  std::vector<NodeId> refused_parts;
+  std::vector<std::string> what_to_change;
   /// `--estimate-print`: PrusaSlicer's estimate for mechanism.3mf, or why there is none.
   std::optional<PrintEstimate> print_estimate;
   std::string print_estimate_skipped;

@@ -286,6 +286,11 @@ std::string summary_to_json(const BuildReport& report) {
   doc["stages"] = std::move(stages);
   doc["status"] = report.not_fabricable ? "not_fabricable" : complete ? "done" : "incomplete";
   if (report.not_fabricable) doc["not_fabricable"] = report.not_fabricable->message;
+  if (report.not_fabricable && (!report.refused_parts.empty() || !report.what_to_change.empty())) {
+    ordered parts = ordered::array();
+    for (const NodeId n : report.refused_parts) parts.push_back(node_name(n));
+    doc["refusal"] = ordered{{"parts", std::move(parts)}, {"what_to_change", report.what_to_change}};
+  }
   doc["outputs"] = report.outputs;
   if (const auto& e = report.print_estimate) {
     // PLA at 1.24 g/cm³ for the mass: PrusaSlicer's default filament gives none.

@@ -210,7 +210,7 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                          "stroke-width=\"{}\"><title>{}{}</title></path>\n",
                          mark ? " class=\"conflict\"" : "", d, ch(0), ch(1), ch(2), mark ? "#e00000" : "#333",
                          mark ? 1.2 : 0.3, g.body == 0 ? "background" : node_name(g.id),
-                         mark ? " (in the layout's conflict)" : "");
+                         mark ? " (named in the refusal)" : "");
   }
   // Overlaps at rest: red where they stay (the refusal), an orange outline where settled.
   for (const RestOverlap& o : overlaps) {
@@ -301,6 +301,111 @@ std::string bed_advice(const Verification& v, const BuildOptions& options) {
       bx, by, bx, by, bound, options.load.size_mm);
 }
 
+// "P1", "P1 and P2", "P1, P2 and P3".
+std::string names_words(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    out += (k == 0 ? "" : k + 1 == names.size() ? " and " : ", ") + names[k];
+  return out;
+}
+
+void name_part(std::vector<NodeId>& parts, NodeId n) {
+  if (n != kChassisNode && std::find(parts.begin(), parts.end(), n) == parts.end()) parts.push_back(n);
+}
+
+// An advice paragraph ("\n  To fit it: ...") as one sentence of a list.
+std::string advice_sentence(const std::string& advice) {
+  const std::size_t at = advice.find_first_not_of("\n ");
+  return at == std::string::npos ? std::string() : advice.substr(at);
+}
+
+// What to change when parts cannot be printed as built (the geometry's problems), one
+// sentence per kind of problem, and the parts the refusal names (with the parts whose paths
+// split them).
+void geometry_refusal(const Geometry& g, const std::string& thin_advice, BuildReport& report) {
+  std::vector<std::string> thin, gone, gone_ids;
+  for (const PartSolid& p : g.parts)
+    for (const std::string& why : p.problems) {
+      name_part(report.refused_parts, p.node);
+      if (why.starts_with("a wall thinner than")) {
+        if (std::find(thin.begin(), thin.end(), p.name) == thin.end()) thin.push_back(p.name);
+      } else if (why.starts_with("carving splits it")) {
+        for (const SplitCause& c : p.split_by) {
+          name_part(report.refused_parts, c.by);
+          report.what_to_change.push_back(fmt::format(
+              "{}: the path of {} cuts it in two at z = {:.1f}–{:.1f} mm; in Algodoo, move {} or {} so that {} no "
+              "longer sweeps across {}, or widen {} beyond that path",
+              p.name, node_name(c.by), c.z0_mm, c.z1_mm, p.name, node_name(c.by), node_name(c.by), p.name, p.name));
+        }
+      } else if (why.starts_with("nothing of it is left")) {
+        gone.push_back(p.name);
+        gone_ids.push_back(p.name.substr(1));
+      } else if (why.find(" in Algodoo") != std::string::npos || why.find("--") != std::string::npos) {
+        report.what_to_change.push_back(fmt::format("{}: {}", p.name, why));  // it says its fix
+      }
+    }
+  if (!thin.empty() && !thin_advice.empty())
+    report.what_to_change.push_back(fmt::format("{}: {}", names_words(thin), advice_sentence(thin_advice)));
+  if (!gone.empty())
+    report.what_to_change.push_back(fmt::format(
+        "{}: the paths of the parts around {} sweep over all of {}: move {} off those paths in Algodoo, or leave {} "
+        "out of the print with --exclude {}",
+        names_words(gone), gone.size() == 1 ? "it" : "them", gone.size() == 1 ? "it" : "them",
+        gone.size() == 1 ? "it" : "them", gone.size() == 1 ? "it" : "them", fmt::join(gone_ids, " --exclude ")));
+}
+
+// The same for a failed verification: the pairs that come too close, the hinges that do not
+// hold, the bodies in pieces and the contacts lost.
+void verification_refusal(const Verification& v, BuildReport& report) {
+  int said = 0, more = 0;
+  for (const PairClearance& p : v.pairs) {
+    if (!p.collision && !p.deficit) continue;
+    name_part(report.refused_parts, p.a);
+    name_part(report.refused_parts, p.b);
+    if (said == 4) {
+      ++more;
+      continue;
+    }
+    ++said;
+    report.what_to_change.push_back(fmt::format(
+        "{} and {} {} at z = {:.1f} mm (frame {}): give them more room there in Algodoo, at least {:.1f} mm apart "
+        "where their paths meet",
+        node_name(p.a), node_name(p.b), p.collision ? "collide" : fmt::format("come within {:.2f} mm", p.min_mm),
+        p.z_mm, p.frame, p.required_mm));
+  }
+  if (more > 0) report.what_to_change.push_back(fmt::format("and {} more pair{} like these", more, more == 1 ? "" : "s"));
+  std::vector<std::string> hinges;
+  for (const HingeCheck& h : v.hinges) {
+    if (h.ok()) continue;
+    name_part(report.refused_parts, h.owner);
+    name_part(report.refused_parts, h.other);
+    hinges.push_back(fmt::format("{} on {}", node_name(h.other), node_name(h.owner)));
+  }
+  if (!hinges.empty())
+    report.what_to_change.push_back(fmt::format(
+        "the hinge{} of {} do{} not hold as printed (an axle cut away or loose, or a hole without room round it: "
+        "see the problems in full): in Algodoo, keep the paths of other parts off {}, or move {} to where nothing "
+        "passes",
+        hinges.size() == 1 ? "" : "s", names_words(hinges), hinges.size() == 1 ? "es" : "",
+        hinges.size() == 1 ? "that joint" : "those joints", hinges.size() == 1 ? "it" : "them"));
+  for (const BodyCheck& b : v.bodies) {
+    if (b.pieces <= 1) continue;
+    std::vector<std::string> names;
+    for (const NodeId n : b.parts) {
+      name_part(report.refused_parts, n);
+      names.push_back(node_name(n));
+    }
+    report.what_to_change.push_back(fmt::format("the rigid body of {} prints in {} pieces: make its geoms overlap "
+                                                "more in Algodoo, so that they meet on a common level",
+                                                names_words(names), b.pieces));
+  }
+  for (const ContactCheck& c : v.contacts) {
+    if (c.ok) continue;
+    name_part(report.refused_parts, c.a);
+    name_part(report.refused_parts, c.b);
+  }
+}
+
 // The warning for overlaps at rest that the settling phase resolved, in mm of print.
 std::string settled_warning(const std::vector<RestOverlap>& overlaps, const Trajectory& t, double scale) {
   std::string pairs, moves;
@@ -346,11 +451,9 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   d.title = report.input.filename().string();
   d.summary_json = summary;
   const double scale = report.summary.scale_mm_per_m;
-  std::vector<NodeId> conflict;  // the parts an infeasible layout's conflict names, marked in both pictures
-  if (report.layout)
-    for (const Rule& r : report.layout->conflict)
-      for (const NodeId n : {r.a, r.b})
-        if (std::find(conflict.begin(), conflict.end(), n) == conflict.end()) conflict.push_back(n);
+  // The parts a refusal names (an infeasible layout's conflict, the parts that cannot be
+  // printed and what cuts them, the pairs and hinges that fail), marked in both pictures.
+  const std::vector<NodeId>& conflict = report.refused_parts;
   d.scene_svg = scene_svg(report.scene, scale, report.rest_overlaps, report.rest_overlaps_stay, conflict);
   if (report.observations)
     d.graph_svg = graph_to_svg(*report.observations, report.scene, report.orientation ? &*report.orientation : nullptr,
@@ -526,6 +629,15 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
     if (!traj) {
       report.not_fabricable = traj.error();
+      if (report.rest_overlaps_stay)
+        for (const RestOverlap& o : report.rest_overlaps) {
+          name_part(report.refused_parts, o.a);
+          name_part(report.refused_parts, o.b);
+          report.what_to_change.push_back(fmt::format(
+              "geoms {} and {} overlap by {:.3g} mm² at rest and stay so: move them apart in Algodoo, or put them on "
+              "collision layers that do not meet",
+              o.a, o.b, o.area_mm2));
+        }
       stage_ended({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
     } else {
       report.trajectory = std::move(*traj);
@@ -595,6 +707,15 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
         if (!repairs) return stage_error("layout", repairs.error());
         report.layout_repairs = std::move(*repairs);
         why += repair_words(*report.layout_repairs);
+        for (const auto& set : report.layout_repairs->repairs) {
+          std::vector<std::string> w;
+          for (const DesignChange& c : set) w.push_back(describe(c));
+          report.what_to_change.push_back(fmt::format("{}", fmt::join(w, ", and ")));
+        }
+      }
+      for (const Rule& r : report.layout->conflict) {
+        name_part(report.refused_parts, r.a);
+        name_part(report.refused_parts, r.b);
       }
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
@@ -679,8 +800,10 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     double thinnest = 0.0;
     for (const PartSolid& p : report.geometry->parts)
       if (p.min_wall_mm > 0.0) thinnest = thinnest > 0.0 ? std::min(thinnest, p.min_wall_mm) : p.min_wall_mm;
-    if (!problems.empty() && thinnest > 0.0) problems += thin_wall_advice(thinnest, options, report.summary);
+    const std::string thin_advice = thinnest > 0.0 ? thin_wall_advice(thinnest, options, report.summary) : "";
+    if (!problems.empty()) problems += thin_advice;
     if (!problems.empty()) {
+      geometry_refusal(*report.geometry, thin_advice, report);
       // Never write a mesh that would print broken: the summary says which part and why.
       report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
                                     SourceLocation{options.load.input.string(), 0, 0}};
@@ -807,6 +930,17 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!c.problems.empty()) {
       std::string why = "the chassis cannot be printed as built:";
       for (const std::string& p : c.problems) why += "\n  - " + p;
+      std::vector<std::string> cutters;
+      for (const NodeId n : c.cut_off_by) {
+        name_part(report.refused_parts, n);
+        cutters.push_back(node_name(n));
+      }
+      if (!cutters.empty())
+        report.what_to_change.push_back(fmt::format(
+            "the path{} of {} cut{} the chassis apart between its walls: in Algodoo, move the background geoms named "
+            "above so that {} paths miss them, or join them to the rest of the background",
+            cutters.size() == 1 ? "" : "s", names_words(cutters), cutters.size() == 1 ? "s" : "",
+            cutters.size() == 1 ? "its" : "their"));
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
     } else {
@@ -841,10 +975,16 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       for (const PartFeature& f : report.verification->features)
         if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
           thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
-      if (thinnest > 0.0) why += thin_wall_advice(thinnest, options, report.summary);
+      verification_refusal(*report.verification, report);
+      if (thinnest > 0.0) {
+        why += thin_wall_advice(thinnest, options, report.summary);
+        report.what_to_change.push_back(advice_sentence(thin_wall_advice(thinnest, options, report.summary)));
+      }
       if (!report.verification->fits_bed && report.verification->footprint_mm.x > 0.0 &&
-          report.verification->footprint_mm.y > 0.0)
+          report.verification->footprint_mm.y > 0.0) {
         why += bed_advice(*report.verification, options);
+        report.what_to_change.push_back(advice_sentence(bed_advice(*report.verification, options)));
+      }
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
     } else {

@@ -259,6 +259,8 @@ struct SummaryView {
   std::vector<std::string> drives;    // how the print is turned, in words
   // An infeasible layout: the sets of design changes after which one exists.
   std::vector<std::vector<std::string>> repairs;
+  // Any other refusal: what to change, one sentence each (summary.json `refusal`).
+  std::vector<std::string> what_to_change;
   // What needs the slicer's supports in place: the overhanging area by part, largest first.
   std::vector<std::pair<std::string, double>> overhangs_mm2;
   // `--estimate-print`: PrusaSlicer's words on the print, or why it has none.
@@ -370,6 +372,9 @@ SummaryView read_summary(const std::string& text) {
   }
   if (auto c = number(doc, "chassis", "volume_mm3")) volume += *c, any = true;
   if (any) v.volume_mm3 = volume;
+  if (auto it = doc.find("refusal"); it != doc.end() && it->is_object() && it->contains("what_to_change") &&
+                                     (*it)["what_to_change"].is_array())
+    for (const json& w : (*it)["what_to_change"]) v.what_to_change.push_back(json_text(w));
   if (auto it = doc.find("print_estimate"); it != doc.end() && it->is_object()) {
     if (auto t = number(doc, "print_estimate", "print_time_s")) v.print_time_s = t;
     if (auto f = number(doc, "print_estimate", "filament_mm")) v.slicer_filament_mm = f;
@@ -769,9 +774,19 @@ std::string report_html(const ReportData& data) {
                  "<title>mechfab report: {}</title>\n<style>{}</style>\n</head>\n<body>\n<header>\n"
                  "<h1>mechfab report: {}</h1>\n",
                  title, kStyle, title);
-  if (!summary.status.empty() && summary.repairs.empty())
+  if (!summary.status.empty() && summary.repairs.empty() && summary.what_to_change.empty())
     fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> {}</p>\n", status_class(summary.status),
                    esc(status_words(summary.status)), esc(summary.not_fabricable));
+  if (!summary.status.empty() && summary.repairs.empty() && !summary.what_to_change.empty()) {
+    // What to change first, in design terms; the problems in full folded below.
+    const std::size_t colon = summary.not_fabricable.find(':');
+    fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> {}.</p>\n", status_class(summary.status),
+                   esc(status_words(summary.status)), esc(summary.not_fabricable.substr(0, colon)));
+    out += "<div id=\"refusal\"><p>What to change:</p>\n<ul>\n";
+    for (const std::string& w : summary.what_to_change) fmt::format_to(it, "<li>{}</li>\n", esc(w));
+    fmt::format_to(it, "</ul>\n<details><summary>The problems in full</summary><pre>{}</pre></details></div>\n",
+                   esc(summary.not_fabricable));
+  }
   if (!summary.status.empty() && !summary.repairs.empty()) {
     // The repair first, in design terms; the solver's wording folded below it.
     fmt::format_to(it, "<p>Result: <span class=\"badge {}\">{}</span> no layout exists for this design.</p>\n",
@@ -867,6 +882,12 @@ std::string report_html(const ReportData& data) {
   std::vector<std::string> problems = summary.problems;
   if (!summary.repairs.empty())
     std::erase_if(problems, [](const std::string& p) { return p.rfind("layout.conflict: ", 0) == 0; });
+  // So is a problem that the refusal at the top says in full.
+  if (!summary.what_to_change.empty())
+    std::erase_if(problems, [&](const std::string& p) {
+      const std::size_t at = p.find(": ");
+      return at != std::string::npos && summary.not_fabricable.find(p.substr(at + 2)) != std::string::npos;
+    });
   if (!problems.empty()) {
     out += "<h3>Problems</h3>\n";
     list_items(out, problems);
@@ -938,7 +959,7 @@ std::string report_html(const ReportData& data) {
   image_section(out, "scene", "2D scene", "The 2D scene", data.scene_svg,
                 legend({{"background:#bbb", "the design at rest, at print scale, in its own colours (hover a part for "
                                             "its name)"},
-                        {"border:2px solid #e00000", "a part of the layout's conflict"},
+                        {"border:2px solid #e00000", "a part the refusal names"},
                         {"background:#e00000", "an overlap at rest that stays"},
                         {"border:2px solid #ff8c00", "an overlap at rest, settled apart"}}));
   image_section(out, "graph", "Mechanism graph", "The mechanism graph", data.graph_svg,
@@ -946,7 +967,7 @@ std::string report_html(const ReportData& data) {
                         {"background:#d62728;height:3px", "layered: on levels of their own"},
                         {"background:#1f5fd6;height:4px", "they touch: a common end level"},
                         {"border-top:3px dashed #1f5fd6", "they touch: any common level"},
-                        {"border:3px solid #e00000;border-radius:50%", "a part of the layout's conflict"}}));
+                        {"border:3px solid #e00000;border-radius:50%", "a part the refusal names"}}));
   image_section(out, "depth", "Depth chart", "The depth chart", data.depth_svg,
                 legend({{"background:#888", "the levels each part spans, level 0 on the build plate; the chassis' "
                                             "walls are its first and last level"}}));

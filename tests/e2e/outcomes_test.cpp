@@ -40,6 +40,7 @@ struct BuildRun {
   int code = -1;
   std::string err;
   json summary;  // null when none was written
+  std::string report;  // report.html ("" when none was written)
 };
 
 // `mechfab build SCENE -o OUT ARGS` under timeout(1).
@@ -54,6 +55,7 @@ BuildRun build(const fs::path& scene, const std::string& args, double hang_s) {
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.err = test::read_text(err);
   if (fs::exists(out / "summary.json")) r.summary = json::parse(test::read_text(out / "summary.json"));
+  if (fs::exists(out / "report.html")) r.report = test::read_text(out / "report.html");
   fs::remove_all(out);
   fs::remove(err);
   return r;
@@ -304,6 +306,68 @@ TEST(Real, APartSplitByAPartItIncludesIsLaidOutAgainApart) {
   EXPECT_TRUE(r.summary["verification"]["ok"].get<bool>());
   EXPECT_EQ(r.summary["verification"]["bad_hinges"].get<int>(), 0);
   EXPECT_EQ(r.summary["verification"]["unheld_axles"].get<int>(), 0);
+}
+
+// Issue 18, item 2: every refusal says what to change in design terms, once, and marks the
+// parts it names in the report's pictures. See-Saw_vs._Gears is refused in the geometry:
+// parts swept away (a fix: leave them out), joints too close for the axles (move them), walls
+// drawn thin (a size, or how much to widen them).
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// The parts marked as named by the refusal in one of the report's figures (an SVG in base64).
+std::size_t marked_in(const std::string& html, const std::string& alt) {
+  const std::string img = "alt=\"" + alt + "\" src=\"data:image/svg+xml;base64,";
+  const auto at = html.find(img);
+  if (at == std::string::npos) return 0;
+  const auto from = at + img.size();
+  return count_of(test::unbase64(html.substr(from, html.find('"', from) - from)), "class=\"conflict\"");
+}
+
+bool any_of_has(const json& list, const std::string& what) {
+  return std::any_of(list.begin(), list.end(), [&](const json& w) { return w.get<std::string>().find(what) != std::string::npos; });
+}
+
+TEST(Real, ARefusalInTheGeometrySaysWhatToChangeAndMarksTheParts) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/See-Saw_vs._Gears.phz", "--time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  ASSERT_TRUE(r.summary.contains("refusal")) << r.summary.dump(1);
+  const json& parts = r.summary["refusal"]["parts"];
+  for (const char* p : {"P59", "P74", "P241", "P242"})
+    EXPECT_NE(std::find(parts.begin(), parts.end(), p), parts.end()) << p << " in " << parts.dump();
+  const json& change = r.summary["refusal"]["what_to_change"];
+  EXPECT_TRUE(any_of_has(change, "--exclude 74")) << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "--size-mm")) << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "P59: its joints with P23 and P57 are")) << change.dump(1);
+  EXPECT_NE(r.report.find("<div id=\"refusal\"><p>What to change:</p>"), std::string::npos);
+  // Each part named is marked in the 2D scene and in the graph.
+  EXPECT_EQ(marked_in(r.report, "The 2D scene"), parts.size());
+  EXPECT_EQ(marked_in(r.report, "The mechanism graph"), parts.size());
+  // Said once: the problems folded under the change are not listed again.
+  EXPECT_EQ(r.report.find("geometry.parts.P74.problems"), std::string::npos);
+}
+
+// Two_Scissor_… fails the verification: pairs too close and hinges that do not hold.
+TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
+  const BuildRun r = build(test::shared_dir() /
+                               "scenes/algodoo/algodoo-stuff/"
+                               "Two_Scissor_Mechanisms_For_Colinear_Reverse_Reciprocal_Motion_Transmission.phz",
+                           "--time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  ASSERT_TRUE(r.summary.contains("refusal")) << r.summary.dump(1);
+  const json& change = r.summary["refusal"]["what_to_change"];
+  EXPECT_TRUE(any_of_has(change, "do not hold as printed")) << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "give them more room there in Algodoo")) << change.dump(1);
+  const json& parts = r.summary["refusal"]["parts"];
+  for (const json& v : r.summary["verification"]["pairs"])
+    if (v["collision"].get<bool>() && v["a"] != "chassis" && v["b"] != "chassis")
+      EXPECT_NE(std::find(parts.begin(), parts.end(), v["a"]), parts.end()) << v.dump();
+  EXPECT_NE(r.report.find("<div id=\"refusal\">"), std::string::npos);
+  EXPECT_EQ(marked_in(r.report, "The 2D scene"), parts.size());
+  EXPECT_EQ(marked_in(r.report, "The mechanism graph"), parts.size());
 }
 
 // ---- the zoo ------------------------------------------------------------------------------
