@@ -105,6 +105,9 @@ struct GeometryOptions {
   /// and each mesh: TimeLimit once passed. The chassis and verify stages check their own.
   Deadline deadline;
   Progress progress;  ///< the parts swept, built and meshed so far
+  /// Threads for the sweeps (0: the machine's cores, at most 4). The result is the same
+  /// whatever the count (each sweep is computed on its own and merged in a fixed order).
+  unsigned threads = 0;
 };
 
 /// How much a sampled sweep is dilated beyond the clearance so that it covers the

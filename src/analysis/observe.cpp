@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 
 #include "mechfab/observations.hpp"
+#include "mechfab/parallel.hpp"
 #include "mechfab/polygon.hpp"
 
 namespace mechfab {
@@ -36,31 +37,10 @@ std::size_t first_reaching(std::size_t f, std::size_t n, double budget, Motion&&
   return it == frames.end() ? n : *it;
 }
 
-// Runs work(k) for every k in [0, n) on the machine's cores (two here, at most four), each
-// k once, and returns the first error one of them met (the others then stop taking more).
-// Each k writes only its own results, merged in k's order by the caller: the answer does
-// not depend on which thread ran what.
+// Every pair, axle or group of geoms on the machine's cores (parallel.hpp).
 template <class Work>
 Result<void> parallel_for(std::size_t n, Work&& work) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::optional<Error> first;
-  std::mutex m;
-  auto run = [&] {
-    for (std::size_t k; !failed.load() && (k = next.fetch_add(1)) < n;)
-      if (Result<void> r = work(k); !r) {
-        const std::lock_guard lock(m);
-        if (!first) first = r.error();
-        failed = true;
-      }
-  };
-  const unsigned threads = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads && t < n; ++t) pool.emplace_back(run);
-  run();
-  for (std::thread& t : pool) t.join();
-  if (first) return std::unexpected(*first);
-  return {};
+  return mechfab::parallel_for(n, 0, std::forward<Work>(work));
 }
 
 struct Item {

@@ -12,6 +12,7 @@
 //     joined through the levels by the base block and by posts where no part ever passes,
 //     and by the background axles, which stop where another part's path crosses them.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -24,6 +25,7 @@
 #include <fmt/ranges.h>
 
 #include "mechfab/chassis.hpp"
+#include "mechfab/parallel.hpp"
 #include "mechfab/polygon.hpp"
 #include "mechfab/topopt.hpp"
 
@@ -202,9 +204,17 @@ class Builder {
                                         {a.x - M::half_x_mm, a.y + M::half_y_mm}}}});
       }
     // 1. Sweeps of every part, world frame; --time-limit-s checked per part (a scene of
-    // 1000 parts spends most of a minute here before the optimisation checks it).
+    // 1000 parts spends most of a minute here before the optimisation checks it). Planned
+    // part by part, swept on the machine's cores, kept in the plan's order.
+    struct Job {
+      const PartSolid* part = nullptr;
+      double z0 = 0.0, z1 = 0.0;
+      Region shape;  // in the part's frame (or, when `ready`, the world region itself)
+      std::optional<Vec2> pivot;
+      bool fin = false, ready = false;
+    };
+    std::vector<Job> jobs;
     for (const PartSolid& p : geo_.parts) {
-      o_.progress.set(0.5 * static_cast<double>(&p - geo_.parts.data()) / static_cast<double>(geo_.parts.size()));
       if (o_.deadline.expired())
         return make_error(ErrorCode::TimeLimit, fmt::format("stopped before the sweep of {} (part {} of {})",
                                                             node_name(p.node), &p - geo_.parts.data() + 1,
@@ -239,21 +249,30 @@ class Builder {
         if (band != 0 && drive != geo_.drives.end()) {
           const Region shaft{circle(apply(inverse(p.rest_mm), drive->world_mm), 0.5 * g_.axle_mm + 1e-3)};
           const Region rest = difference(union_of(footprint), shaft);
-          sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
-                             Region{circle(drive->world_mm, 0.5 * g_.axle_mm + g_.clearance_mm, 64)}});
+          jobs.push_back({&p, z0 - g_.spacing_mm, z1 + g_.spacing_mm,
+                          Region{circle(drive->world_mm, 0.5 * g_.axle_mm + g_.clearance_mm, 64)}, std::nullopt, false,
+                          true});
           if (region_area(rest) < 1e-6) continue;
           footprint = {rest};
         }
-        auto sweep = world_sweep(union_of(footprint), traj_, at.at(p.node), g_, o_.deadline, pivot);
-        if (!sweep) return stopped_in(p);
-        sweeps_.push_back({p.node, z0 - g_.spacing_mm, z1 + g_.spacing_mm, std::move(*sweep)});
+        jobs.push_back({&p, z0 - g_.spacing_mm, z1 + g_.spacing_mm, union_of(footprint), pivot, false, false});
       }
-      if (p.has_fins) {
-        auto sweep = world_sweep(p.fin, traj_, at.at(p.node), g_, o_.deadline, pivot);
-        if (!sweep) return stopped_in(p);
-        fins_.push_back({p.node, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm, std::move(*sweep)});
-      }
+      if (p.has_fins)
+        jobs.push_back({&p, p.fin_z0_mm - g_.spacing_mm, p.fin_z1_mm + g_.spacing_mm, p.fin, pivot, true, false});
     }
+    std::vector<std::optional<Region>> swept(jobs.size());
+    std::atomic<std::size_t> done{0};
+    auto one = [&](std::size_t k) -> Result<void> {
+      const Job& j = jobs[k];
+      swept[k] = j.ready ? std::optional(j.shape)
+                         : world_sweep(j.shape, traj_, at.at(j.part->node), g_, o_.deadline, j.pivot);
+      if (!swept[k]) return stopped_in(*j.part);
+      o_.progress.raise(0.5 * static_cast<double>(++done) / static_cast<double>(jobs.size()));
+      return {};
+    };
+    if (auto r = parallel_for(jobs.size(), g_.threads, one); !r) return std::unexpected(r.error());
+    for (std::size_t k = 0; k < jobs.size(); ++k)
+      (jobs[k].fin ? fins_ : sweeps_).push_back({jobs[k].part->node, jobs[k].z0, jobs[k].z1, std::move(*swept[k])});
     // The background geoms (glued to the background, not turning on anything): the base
     // block, and the rails, stops and cylinders that moving parts push on. The loaded ones
     // carry forces; the others hold the chassis (the supports of the optimisation).

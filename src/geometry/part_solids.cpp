@@ -17,6 +17,7 @@
 // Levels: level k spans z in [(t+s)k, (t+s)k + t]; a part on [l, h] spans
 // [(t+s)l, (t+s)(h+1) - s], the gaps between its own levels included.
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
@@ -30,6 +31,7 @@
 #include <fmt/format.h>
 
 #include "mechfab/geometry.hpp"
+#include "mechfab/parallel.hpp"
 
 namespace mechfab {
 
@@ -922,6 +924,7 @@ class Builder {
   // Which parts cut which, over which z-range; the sweeps they cut with.
   Result<void> plan_cuts() {
     const double s = o_.spacing_mm;
+    std::vector<std::pair<const Part*, const Part*>> wanted;  // (host, mover) sweeps not cached yet
     for (const Part& host : parts_) {
       for (const Part& mover : parts_) {
         if (&host == &mover) continue;
@@ -954,9 +957,23 @@ class Builder {
         if (!carve) continue;
         cuts_[host.node].push_back({mover.node, z_lo(mover) - s, z_hi(mover) + s});
         if (auto r = in_time("sweeps", index_.at(host.node)); !r) return r;
-        sweep(host, mover);
+        if (!sweeps_.contains({host.node, mover.node})) wanted.push_back({&host, &mover});
       }
     }
+    // The sweeps, each on its own (in parallel), then cached in the plan's order.
+    std::vector<Region> swept(wanted.size());
+    std::atomic<std::size_t> done{0};
+    auto one = [&](std::size_t i) -> Result<void> {
+      if (o_.deadline.expired())
+        return make_error(ErrorCode::TimeLimit, fmt::format("stopped at the sweeps of {} ({} of {} sweeps done)",
+                                                            node_name(wanted[i].first->node), done.load(), wanted.size()));
+      swept[i] = sweep_uncached(*wanted[i].first, *wanted[i].second);
+      o_.progress.raise(0.6 * static_cast<double>(++done) / static_cast<double>(wanted.size()));
+      return {};
+    };
+    if (auto r = parallel_for(wanted.size(), o_.threads, one); !r) return r;
+    for (std::size_t i = 0; i < wanted.size(); ++i)
+      sweeps_[{wanted[i].first->node, wanted[i].second->node}] = std::move(swept[i]);
     return {};
   }
 
@@ -981,16 +998,20 @@ class Builder {
   const Region& sweep(const Part& host, const Part& mover) {
     const auto k = std::pair{host.node, mover.node};
     if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
-    // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
-    // other's sweep: each keeps half the clearance, so together they keep it once, not twice
-    // (a gear pair would otherwise get 2 x (clearance + step) of backlash).
+    return sweeps_[k] = sweep_uncached(host, mover);
+  }
+  // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
+  // other's sweep: each keeps half the clearance, so together they keep it once, not twice
+  // (a gear pair would otherwise get 2 x (clearance + step) of backlash). Reads only what
+  // the plan has settled (safe to run for several pairs at once).
+  Region sweep_uncached(const Part& host, const Part& mover) const {
     const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
-    return sweeps_[k] = sweep_of(host, mover, mover.outline, share * o_.clearance_mm);
+    return sweep_of(host, mover, mover.outline, share * o_.clearance_mm);
   }
 
   // The sweep of `shape` (in `mover`'s frame: its outline or material beyond it) in `host`'s
   // frame, dilated by `clearance_mm` plus sweep_allowance_mm. Not cached.
-  Region sweep_of(const Part& host, const Part& mover, const Region& shape, double clearance_mm) {
+  Region sweep_of(const Part& host, const Part& mover, const Region& shape, double clearance_mm) const {
     const auto k = std::pair{host.node, mover.node};
     const double step = o_.sweep_step_mm, near = 0.5 * step;
     const double grow = clearance_mm + sweep_allowance_mm(o_);

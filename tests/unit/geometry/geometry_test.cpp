@@ -10,6 +10,8 @@
 #include <set>
 
 #include "../built_support.hpp"
+#include "mechfab/mesh_io.hpp"
+#include "mechfab/stage_io.hpp"
 
 namespace mechfab {
 namespace {
@@ -39,6 +41,32 @@ Trajectory at_rest(const Scene& scene) {
 
 const char* const kBuildable[] = {"gear-pair.phn", "gear-train.phn", "erase.phn",   "detach.phn",  "wheel.phn",
                                   "three-leg.phn", "rack-slider.phn", "scissor.phn", "eagle.phn", "frogger.phn"};
+
+// Issue 16, item 3: the sweeps (the geometry's and the chassis') run on the machine's
+// cores, each on its own, merged in a fixed order: one thread and two give the same solids,
+// byte for byte (the dump without its timings, every part's mesh and the chassis').
+TEST(Geometry, OneThreadAndTwoGiveTheSameSolids) {
+  const auto& s = test::example("gear-train.phn");
+  const auto b = test::build_through(s, test::Through::Layout);
+  auto solids = [&](unsigned threads) {
+    GeometryOptions o = b->options.geometry;
+    o.threads = threads;
+    Diagnostics d;
+    auto g = build_geometry(s.scene, s.trajectory, s.observations, b->layout.orientation, b->layout.layout, o, d);
+    if (!g) throw std::runtime_error(to_string(g.error()));
+    ChassisOptions co = b->options;
+    co.geometry = o;
+    auto c = build_chassis(s.scene, s.trajectory, s.observations, b->layout.layout, *g, co, d);
+    if (!c) throw std::runtime_error(to_string(c.error()));
+    g->sweeps_ms = g->solids_ms = g->meshes_ms = 0.0;
+    std::string bytes = geometry_to_json(*g);
+    for (const PartSolid& p : g->parts) bytes += stl_binary(p.mesh, p.name);
+    return bytes + stl_binary(c->mesh, "chassis");
+  };
+  const std::string one = solids(1), two = solids(2);
+  EXPECT_GT(one.size(), 1000u);
+  EXPECT_TRUE(one == two) << "the solids differ between one thread and two";
+}
 
 TEST(Geometry, PartWithNothingToCarveIsItsAreaTimesItsHeight) {
   Scene scene;
