@@ -129,8 +129,10 @@ std::string depth_to_svg(const Orientation& o, const Layout& l, const Scene& sce
                              static_cast<int>(std::lround(std::clamp(g.color[2], 0.0, 1.0) * 255)));
     svg += fmt::format("<text x=\"10\" y=\"{:.1f}\">{}</text>\n", y + 15, node_name(n));
     if (const auto it = l.intervals.find(n); it != l.intervals.end())
-      svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\" stroke=\"black\"/>\n",
-                         left + col * it->second.l, y + 3, col * (it->second.h - it->second.l + 1), row - 6, colour);
+      svg += fmt::format("<rect data-part=\"{}\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\" "
+                         "stroke=\"black\"/>\n",
+                         node_name(n), left + col * it->second.l, y + 3, col * (it->second.h - it->second.l + 1), row - 6,
+                         colour);
     y += row;
   }
   return svg + "</svg>\n";

@@ -261,9 +261,9 @@ std::string graph_to_svg(const Observations& o, const Scene& scene, const Orient
   for (const NodeId n : nodes) {
     const bool mark = std::find(marked.begin(), marked.end(), n) != marked.end();
     svg += fmt::format(
-        "<circle{} cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"12\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n<text x=\"{:.1f}\" "
-        "y=\"{:.1f}\" text-anchor=\"middle\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\">{}</text>\n",
-        mark ? " class=\"conflict\"" : "", at[n].x, at[n].y, colour[n], mark ? "#e00000" : "black", mark ? 4 : 1, at[n].x,
+        "<circle{} data-part=\"{}\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"12\" fill=\"{}\" stroke=\"{}\" stroke-width=\"{}\"/>\n<text "
+        "x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" paint-order=\"stroke\" stroke=\"white\" stroke-width=\"3\">{}</text>\n",
+        mark ? " class=\"conflict\"" : "", node_name(n), at[n].x, at[n].y, colour[n], mark ? "#e00000" : "black", mark ? 4 : 1, at[n].x,
         at[n].y + 26, node_name(n));
   }
   return svg + "</svg>\n";

@@ -206,9 +206,10 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
     }
     const auto ch = [&](int k) { return static_cast<int>(std::lround(255.0 * std::clamp(g.color[static_cast<std::size_t>(k)], 0.0, 1.0))); };
     const bool mark = g.body != 0 && std::find(marked.begin(), marked.end(), g.id) != marked.end();
-    paths += fmt::format("<path{} d=\"{}\" fill=\"#{:02x}{:02x}{:02x}\" fill-opacity=\"0.8\" stroke=\"{}\" "
+    paths += fmt::format("<path{}{} d=\"{}\" fill=\"#{:02x}{:02x}{:02x}\" fill-opacity=\"0.8\" stroke=\"{}\" "
                          "stroke-width=\"{}\"><title>{}{}</title></path>\n",
-                         mark ? " class=\"conflict\"" : "", d, ch(0), ch(1), ch(2), mark ? "#e00000" : "#333",
+                         mark ? " class=\"conflict\"" : "",
+                         g.body == 0 ? std::string() : fmt::format(" data-part=\"{}\"", node_name(g.id)), d, ch(0), ch(1), ch(2), mark ? "#e00000" : "#333",
                          mark ? 1.2 : 0.3, g.body == 0 ? "background" : node_name(g.id),
                          mark ? " (named in the refusal)" : "");
   }

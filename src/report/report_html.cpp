@@ -691,11 +691,27 @@ constexpr std::string_view kViewer = R"js(
     for (var i = 0; i < parts.length; ++i) if (parts[i].mesh === hit[0].object) return i;
     return -1;
   }
+  // The picked part lit in every figure too (scene, graph, depth chart): each figure's SVG
+  // drawn again with a style for the elements that carry its name (data-part).
+  var figures = Array.prototype.slice.call(document.querySelectorAll('img.figure'));
+  figures.forEach(function (f) { f.dataset.svg = f.src.slice(f.src.indexOf(',') + 1); });
+  function lightFigures(name) {
+    figures.forEach(function (f) {
+      var text = atob(f.dataset.svg);
+      if (name) {
+        var open = text.indexOf('>', text.indexOf('<svg')) + 1;
+        text = text.slice(0, open) + '<style>[data-part="' + name + '"]{stroke:#ff9800 !important;' +
+               'stroke-width:0.6% !important;fill-opacity:1 !important}</style>' + text.slice(open);
+      }
+      f.src = 'data:image/svg+xml;base64,' + btoa(text);
+    });
+  }
   function light(i) {
     if (lit !== null) parts[lit].material.emissive.setHex(0x000000);
     lit = i >= 0 ? i : null;
     if (lit !== null) parts[lit].material.emissive.setHex(0x664400);
     picked.textContent = lit !== null ? parts[lit].name : '';
+    lightFigures(lit !== null && !parts[lit].fixed ? parts[lit].name : '');
     redraw();
   }
   canvas.addEventListener('pointerdown', function (e) { down = [e.clientX, e.clientY]; });

@@ -158,6 +158,11 @@ async function measure(page, shots) {
       await page.waitForTimeout(150);
     }
     result.picked_name = await page.textContent('#view3d-picked');
+    // The figures that now light the picked part (a style for its data-part in their SVG).
+    result.lit_figures = await page.$$eval('img.figure', (els, name) => els.filter((e) => {
+      const svg = atob(e.src.slice(e.src.indexOf(',') + 1));
+      return name && svg.includes('<style>[data-part="' + name + '"]') && svg.includes('data-part="' + name + '" ');
+    }).map((e) => e.alt), result.picked_name);
     result.swatches = await page.$$eval('.swatch', (els) => els.map((e) => getComputedStyle(e).backgroundColor));
     result.scale_text = await page.textContent('#view3d-scale b');
     result.view_buttons = await page.$$eval('button.view-preset', (els) => els.map((e) => e.dataset.view));

@@ -233,6 +233,8 @@ TEST(ReportBrowser, FroggerPartsHaveDistinctColours) {
     }
   EXPECT_FALSE(r["picked_point"].is_null());
   EXPECT_EQ(r["picked_name"], names[0]);
+  // ... and lights it in every figure that draws it (issue 18, item 3).
+  EXPECT_EQ(r["lit_figures"], json({"The 2D scene", "The mechanism graph", "The depth chart"})) << r["lit_figures"];
   EXPECT_EQ(r["renders_while_paused"].get<int>(), 0);
   EXPECT_LE(r["scroll_width_420"].get<int>(), 420);
   fs::remove_all(out);
