@@ -204,7 +204,7 @@ struct PartSolid {
   bool has_fins = false;
   Region fin;                 ///< part frame: the fin band (the chassis cuts its groove)
   double fin_z0_mm = 0.0, fin_z1_mm = 0.0;
-  NodeId absorbed_into = 0;  ///< wholly inside a rigid partner that includes it: no mesh of its own
+  NodeId absorbed_into = 0;  ///< wholly inside a rigid partner (that includes it, or that it gives way to): no mesh of its own
   std::vector<SplitCause> split_by;  ///< when carving splits it: the parts whose paths do it
   std::vector<Thickening> thickened;  ///< thin features grown into free space, bottom to top
   std::vector<std::string> problems;  ///< why this part cannot be printed as is

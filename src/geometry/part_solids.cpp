@@ -162,8 +162,14 @@ class Builder {
         p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
       }
       if (p.mesh.triangles.empty()) {
+        // Inside a rigid partner at all its levels: included by it, or giving way to it on
+        // their common levels (RuleKind::Fuse).
+        const auto gave_way_to = [&](NodeId q) {
+          const auto [from, to] = gives_way_.equal_range(p.node);
+          return std::any_of(from, to, [&](const auto& e) { return e.second == q; });
+        };
         const auto host = std::find_if(parts_.begin(), parts_.end(), [&](const Part& q) {
-          return rigid(q, parts_[index_.at(p.node)]) && includes(q.node, p.node);
+          return rigid(q, parts_[index_.at(p.node)]) && (includes(q.node, p.node) || gave_way_to(q.node));
         });
         if (host != parts_.end()) {
           p.absorbed_into = host->node;
@@ -943,7 +949,7 @@ class Builder {
             if (gives_way(mover, host)) {
               exact_cuts_[mover.node].push_back({host.node, level_bottom_mm(std::max(host.iv.l, mover.iv.l), o_),
                                                  level_top_mm(std::min(host.iv.h, mover.iv.h), o_)});
-              gives_way_.insert(mover.node);
+              gives_way_.emplace(mover.node, host.node);
             }
           } else if (overlaps_.count(k) && !includes(mover.node, host.node) && !layered_hinge_.count(k) &&
                      !fused_.count(k)) {
@@ -1574,7 +1580,7 @@ class Builder {
   std::map<NodeId, std::size_t> index_;
   std::map<NodeId, std::set<NodeId>> kids_, desc_;
   std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_, fused_;
-  std::set<NodeId> gives_way_;  // rigid partners cut by a partner on common levels (gives_way())
+  std::multimap<NodeId, NodeId> gives_way_;  // rigid partner -> the partners it gives way to on common levels (gives_way())
   std::map<NodeId, std::vector<Hole>> holes_;
   std::map<std::pair<NodeId, NodeId>, std::pair<Vec2, Vec2>> pins_;  // (host, mover) -> the pin in each frame
   std::map<NodeId, std::vector<Disc>> discs_;

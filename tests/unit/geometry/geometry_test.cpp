@@ -109,6 +109,64 @@ void expect_whole_and_printable(const Geometry& g) {
   }
 }
 
+// Rigid partners fused by the layout (RuleKind::Fuse) print as one solid: on common levels
+// the one on fewer levels gives way to the other's outline (faces touch), a partner wholly
+// inside another there is printed as part of it, and one on the level above is bridged.
+// One Algodoo body of four geoms: a bar 5 on levels 0-1, a crossing bar 6 on level 1, a
+// small block 7 inside 5 on level 0, and a plate 8 on level 2 over 5's end.
+TEST(Geometry, FusedRigidPartnersPrintAsOneSolid) {
+  Scene scene;
+  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) {
+    Geom g;
+    g.id = id;
+    g.kind = ShapeKind::Box;
+    g.size_m = size_m;
+    g.body = 40;
+    g.pos_m = pos_m;
+    scene.geoms.push_back(g);
+  };
+  box(5, {0.040, 0.008}, {0.0, 0.0});
+  box(6, {0.008, 0.040}, {0.0, 0.0});
+  box(7, {0.004, 0.004}, {-0.012, 0.0});
+  box(8, {0.010, 0.010}, {0.018, 0.0});
+  Trajectory traj;
+  traj.geoms = {5, 6, 7, 8};
+  for (int k = 0; k <= 10; ++k) {
+    traj.frames.push_back(Frame{});
+    traj.frames.back().time_s = 0.01 * k;
+    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{0, 0, 0}, Pose2{-0.012, 0, 0}, Pose2{0.018, 0, 0}};
+  }
+  Observations obs;
+  obs.parts = {5, 6, 7, 8};
+  obs.joints = {{5, 6, 0}, {5, 7, 0}, {5, 8, 0}};
+  obs.overlaps = obs.joints;
+  obs.rigid = obs.joints;
+  Orientation orient;
+  orient.nodes = {5, 6, 7, 8};
+  for (const NodeId n : {6, 7, 8}) orient.rules.push_back(Rule{RuleKind::Fuse, 5, n, "test", false, 0});
+  Layout layout;
+  layout.intervals = {{5, {0, 1}}, {6, {1, 1}}, {7, {0, 0}}, {8, {2, 2}}};
+  layout.objective = 1;
+  ASSERT_FALSE(check_layout(orient, layout).has_value());
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  for (const PartSolid& p : g->parts) EXPECT_TRUE(p.problems.empty()) << p.name << ": " << p.problems.front();
+  EXPECT_EQ(part(*g, 7).absorbed_into, 5) << "7 lies inside 5 at its level";
+  // 6 gives way to 5 on level 1: its two arms beside the bar, the bar's width cut out.
+  EXPECT_NEAR(part(*g, 6).volume_mm3, (40.0 - 8.0) * 8.0 * o.thickness_mm, 1.0);
+  EXPECT_NEAR(part(*g, 5).volume_mm3, 40.0 * 8.0 * (2 * o.thickness_mm + o.spacing_mm), 1.0);
+  // The body prints as one connected solid (8 bridged down onto 5 across the gap).
+  VerifyOptions vo;
+  vo.geometry = o;
+  auto v = verify(scene, traj, obs, *g, nullptr, vo);
+  ASSERT_TRUE(v.has_value()) << v.error().message;
+  EXPECT_EQ(v->bodies_in_pieces, 0);
+  EXPECT_EQ(v->collisions, 0);
+}
+
 // Three parts on one pin, drawn as two hinges on one spot (A-C and B-C), with A including
 // B and B including C: A's pin is the axle of both. It goes through a hole in C and one in
 // B over their levels, so that it reaches A's own material at the levels below and above
