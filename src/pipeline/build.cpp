@@ -233,13 +233,15 @@ std::string scene_svg(const Scene& scene, double scale, const std::vector<RestOv
                      box.height() + 4, paths);
 }
 
+// One repair of an infeasible layout in design terms: its changes, all of them needed.
+std::string set_words(const std::vector<DesignChange>& changes) {
+  std::vector<std::string> w;
+  for (const DesignChange& c : changes) w.push_back(describe(c));
+  return fmt::format("{}", fmt::join(w, ", and "));
+}
+
 // The repairs of an infeasible layout, for the refusal: what to change, in design terms.
 std::string repair_words(const LayoutRepairs& r) {
-  auto set_words = [](const std::vector<DesignChange>& changes) {
-    std::vector<std::string> w;
-    for (const DesignChange& c : changes) w.push_back(describe(c));
-    return fmt::format("{}", fmt::join(w, ", and "));
-  };
   if (r.repairs.size() == 1) return fmt::format("\nWhat to change: a layout exists once {}.", set_words(r.repairs[0]));
   if (!r.repairs.empty()) {
     std::string out = "\nWhat to change: a layout exists once any one of these holds:";
@@ -708,11 +710,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
         if (!repairs) return stage_error("layout", repairs.error());
         report.layout_repairs = std::move(*repairs);
         why += repair_words(*report.layout_repairs);
-        for (const auto& set : report.layout_repairs->repairs) {
-          std::vector<std::string> w;
-          for (const DesignChange& c : set) w.push_back(describe(c));
-          report.what_to_change.push_back(fmt::format("{}", fmt::join(w, ", and ")));
-        }
+        for (const auto& set : report.layout_repairs->repairs) report.what_to_change.push_back(set_words(set));
       }
       for (const Rule& r : report.layout->conflict) {
         name_part(report.refused_parts, r.a);
@@ -977,14 +975,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
         if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
           thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
       verification_refusal(*report.verification, report);
-      if (thinnest > 0.0) {
-        why += thin_wall_advice(thinnest, options, report.summary);
-        report.what_to_change.push_back(advice_sentence(thin_wall_advice(thinnest, options, report.summary)));
-      }
+      std::vector<std::string> advice;
+      if (thinnest > 0.0) advice.push_back(thin_wall_advice(thinnest, options, report.summary));
       if (!report.verification->fits_bed && report.verification->footprint_mm.x > 0.0 &&
-          report.verification->footprint_mm.y > 0.0) {
-        why += bed_advice(*report.verification, options);
-        report.what_to_change.push_back(advice_sentence(bed_advice(*report.verification, options)));
+          report.verification->footprint_mm.y > 0.0)
+        advice.push_back(bed_advice(*report.verification, options));
+      for (const std::string& a : advice) {
+        why += a;
+        report.what_to_change.push_back(advice_sentence(a));
       }
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});

@@ -16,6 +16,17 @@
 namespace mechfab {
 namespace {
 
+// A box geom of one Algodoo body, in scene metres.
+Geom box_geom(GeomId id, Vec2 size_m, Vec2 pos_m, std::int64_t body) {
+  Geom g;
+  g.id = id;
+  g.kind = ShapeKind::Box;
+  g.size_m = size_m;
+  g.body = body;
+  g.pos_m = pos_m;
+  return g;
+}
+
 using test::Built;
 
 const Built& built(const std::string& name) { return test::built_example(name, test::Through::Geometry); }
@@ -116,15 +127,7 @@ void expect_whole_and_printable(const Geometry& g) {
 // small block 7 inside 5 on level 0, and a plate 8 on level 2 over 5's end.
 TEST(Geometry, FusedRigidPartnersPrintAsOneSolid) {
   Scene scene;
-  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) {
-    Geom g;
-    g.id = id;
-    g.kind = ShapeKind::Box;
-    g.size_m = size_m;
-    g.body = 40;
-    g.pos_m = pos_m;
-    scene.geoms.push_back(g);
-  };
+  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) { scene.geoms.push_back(box_geom(id, size_m, pos_m, 40)); };
   box(5, {0.040, 0.008}, {0.0, 0.0});
   box(6, {0.008, 0.040}, {0.0, 0.0});
   box(7, {0.004, 0.004}, {-0.012, 0.0});
@@ -175,15 +178,7 @@ TEST(Geometry, FusedRigidPartnersPrintAsOneSolid) {
 // that had owned the second hinge got neither a pin nor a hole.
 TEST(Geometry, ThreePartsOnOnePinTurnOnTheIncludersAxle) {
   Scene scene;
-  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) {
-    Geom g;
-    g.id = id;
-    g.kind = ShapeKind::Box;
-    g.size_m = size_m;
-    g.body = id;
-    g.pos_m = pos_m;
-    scene.geoms.push_back(g);
-  };
+  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) { scene.geoms.push_back(box_geom(id, size_m, pos_m, id)); };
   box(5, {0.040, 0.012}, {0.0, 0.0});      // A, the slider: its centre is the pin
   box(6, {0.030, 0.006}, {0.0135, 0.0});   // B, a bar with its end on the pin
   box(7, {0.015, 0.006}, {0.006, 0.0});    // C, a shorter bar between (B stays whole past its reach)
