@@ -1134,37 +1134,129 @@ class Builder {
     // What the maker drew thin stays (the checks refuse it and say the fix): only slivers
     // that are not thin in the part's own outline are the carving's and the holes' doing.
     auto drawn = drawn_thin_.find(p.node);
-    if (drawn == drawn_thin_.end()) drawn = drawn_thin_.emplace(p.node, thin_of(p.outline)).first;
-    std::vector<Box2> piece_boxes;
-    for (const Region& piece : region_pieces(r)) piece_boxes.push_back(bounds(piece));
-    std::size_t pieces = piece_boxes.size();
-    for (const Region& t : thin) {
+    if (drawn == drawn_thin_.end()) {
+      DrawnThin d;
+      for (Region& piece : region_pieces(thin_of(p.outline))) {
+        d.boxes.push_back(bounds(piece));
+        d.pieces.push_back(std::move(piece));
+      }
+      drawn = drawn_thin_.emplace(p.node, std::move(d)).first;
+    }
+    // The drawn thin pieces that can meet `t`: the pieces are disjoint, so intersecting with
+    // these alone gives what intersecting with all of them gives.
+    auto drawn_near = [&](const Box2& tb) {
+      Region near;
+      for (std::size_t i = 0; i < drawn->second.pieces.size(); ++i) {
+        const Box2& b = drawn->second.boxes[i];
+        if (b.max.x < tb.min.x || b.min.x > tb.max.x || b.max.y < tb.min.y || b.min.y > tb.max.y) continue;
+        near.insert(near.end(), drawn->second.pieces[i].begin(), drawn->second.pieces[i].end());
+      }
+      return near;
+    };
+    // The pieces of `r` as they are cut: a cut changes only the pieces that can meet the
+    // sliver, so each one is made on those alone (the pieces are disjoint).
+    std::vector<Region> cur = region_pieces(r);
+    std::vector<Box2> cur_boxes;
+    for (const Region& piece : cur) cur_boxes.push_back(bounds(piece));
+    const std::vector<Box2> piece_boxes = cur_boxes;  // before any cut
+    auto meets = [](const Box2& a, const Box2& b) {
+      return !(a.max.x < b.min.x || a.min.x > b.max.x || a.max.y < b.min.y || a.min.y > b.max.y);
+    };
+    auto pieces_near = [&](const Box2& box, std::vector<std::size_t>* which) {
+      Region near;
+      for (std::size_t i = 0; i < cur.size(); ++i) {
+        if (!meets(cur_boxes[i], box)) continue;
+        near.insert(near.end(), cur[i].begin(), cur[i].end());
+        if (which) which->push_back(i);
+      }
+      return near;
+    };
+    auto box_within = [](const Box2& b, const Box2& tb) {
+      return b.min.x >= tb.min.x - 1e-6 && b.min.y >= tb.min.y - 1e-6 && b.max.x <= tb.max.x + 1e-6 &&
+             b.max.y <= tb.max.y + 1e-6;
+    };
+    std::vector<bool> small(thin.size()), alone(thin.size());
+    std::vector<Box2> tbs(thin.size());
+    for (std::size_t i = 0; i < thin.size(); ++i) {
+      small[i] = region_area(thin[i]) <= min_area;
+      tbs[i] = bounds(thin[i]);
+      alone[i] = std::any_of(piece_boxes.begin(), piece_boxes.end(), [&](const Box2& b) { return box_within(b, tbs[i]); });
+    }
+    std::vector<std::optional<bool>> drawn_cache(thin.size());
+    auto drawn_here = [&](std::size_t i) {
+      if (!drawn_cache[i]) {
+        const Region near = drawn_near(tbs[i]);
+        drawn_cache[i] = !near.empty() && region_area(intersection(thin[i], near)) > 0.5 * region_area(thin[i]);
+      }
+      return *drawn_cache[i];
+    };
+    // Where a split is allowed, every small sliver that is neither alone nor drawn needs the
+    // test below, and nearly all of them are corners. Cutting them all at once from the region
+    // as it is and finding its pieces unchanged settles them all as corners: each one cut
+    // alone leaves at least as many pieces as the region had (none is a piece of its own) and
+    // at most as many as all of them cut together. Valid until a cut changes the region.
+    int corners_only = -1;  // -1: not known for the region as it is
+    auto all_corners = [&](std::size_t from) {
+      std::vector<Region> knives;
+      for (std::size_t j = from; j < thin.size(); ++j) {
+        if (!small[j] || alone[j] || drawn_here(j)) continue;
+        if (std::any_of(cur_boxes.begin(), cur_boxes.end(), [&](const Box2& b) { return box_within(b, tbs[j]); }))
+          return false;  // it may be a piece of its own now
+        knives.push_back(offset(thin[j], 1e-4, kArcTol));
+      }
+      Region now;
+      for (const Region& piece : cur) now.insert(now.end(), piece.begin(), piece.end());
+      return region_pieces(difference(now, union_of(knives))).size() == cur.size();
+    };
+    bool changed = false;
+    for (std::size_t i = 0; i < thin.size(); ++i) {
+      const Region& t = thin[i];
       // Small thin pieces are mostly the corners an opening rounds off: left alone, except a
       // sliver on its own (a piece of the region inside it: the maker drew no such thing,
       // whatever the outline is like there) and a short neck between two pieces where the
       // split is allowed (what the wall check would refuse).
-      const bool small = region_area(t) <= min_area;
-      const Box2 tb = bounds(t);
-      const bool alone = std::any_of(piece_boxes.begin(), piece_boxes.end(), [&](const Box2& b) {
-        return b.min.x >= tb.min.x - 1e-6 && b.min.y >= tb.min.y - 1e-6 && b.max.x <= tb.max.x + 1e-6 &&
-               b.max.y <= tb.max.y + 1e-6;
-      });
-      if (small && !alone && !may_split) continue;
-      const bool drawn_here =
-          !drawn->second.empty() && region_area(intersection(t, drawn->second)) > 0.5 * region_area(t);
-      if (!alone && drawn_here) continue;
+      if (small[i] && !alone[i] && !may_split) continue;
+      if (!alone[i] && drawn_here(i)) continue;
       // A piece on its own that is all as drawn (a part drawn as one thin bar: nothing near
       // it carved off) stays too: it is the maker's, not a sliver.
-      if (alone && drawn_here && region_area(difference(intersection(p.outline, offset(t, 0.1, kArcTol)), r)) < 1e-6)
-        continue;
-      Region cut = difference(r, offset(t, 1e-4, kArcTol));
-      const std::size_t left = region_pieces(cut).size();
-      if (small && left == pieces) continue;  // a corner the opening rounds off
-      if (left > pieces && !may_split) continue;
-      r = std::move(cut);
-      pieces = left;
+      if (alone[i] && drawn_here(i)) {
+        const Region around = intersection(p.outline, offset(t, 0.1, kArcTol));
+        if (region_area(difference(around, pieces_near(bounds(around), nullptr))) < 1e-6) continue;
+      }
+      if (small[i] && !alone[i]) {
+        if (corners_only < 0) corners_only = all_corners(i) ? 1 : 0;
+        if (corners_only == 1) continue;  // a corner the opening rounds off
+      }
+      const Region knife = offset(t, 1e-4, kArcTol);
+      std::vector<std::size_t> hit;
+      const Region local = pieces_near(bounds(knife), &hit);
+      std::vector<Region> after = region_pieces(difference(local, knife));
+      const std::size_t left = cur.size() - hit.size() + after.size();
+      if (small[i] && left == cur.size()) continue;  // a corner the opening rounds off
+      if (left > cur.size() && !may_split) continue;
+      std::vector<Region> next;
+      std::vector<Box2> next_boxes;
+      for (std::size_t q = 0, k = 0; q < cur.size(); ++q) {
+        if (k < hit.size() && hit[k] == q) {
+          ++k;
+          continue;
+        }
+        next.push_back(std::move(cur[q]));
+        next_boxes.push_back(cur_boxes[q]);
+      }
+      for (Region& a : after) {
+        next_boxes.push_back(bounds(a));
+        next.push_back(std::move(a));
+      }
+      cur = std::move(next);
+      cur_boxes = std::move(next_boxes);
+      changed = true;
+      corners_only = -1;
     }
-    return r;
+    if (!changed) return r;
+    Region out;
+    for (const Region& piece : cur) out.insert(out.end(), piece.begin(), piece.end());
+    return out;
   }
 
   // Which parts' paths split `p`: at each of its levels where what carving leaves is empty
@@ -1589,7 +1681,11 @@ class Builder {
   std::vector<Motor> motors_;  // motors between a part and the background
   std::vector<Drive> unbuilt_drives_;  // motors on an excluded geom or between two moving parts
   std::map<NodeId, Fuse> fins_;
-  std::map<NodeId, Region> drawn_thin_;  // per part: what its own outline has thinner than a wall
+  struct DrawnThin {
+    std::vector<Region> pieces;  // what the part's own outline has thinner than a wall
+    std::vector<Box2> boxes;     // their bounds
+  };
+  std::map<NodeId, DrawnThin> drawn_thin_;
   std::map<NodeId, std::vector<Fuse>> grown_;  // per part: what thickening added, by z-range
   std::map<NodeId, Box2> motion_boxes_;
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
