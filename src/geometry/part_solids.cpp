@@ -1626,15 +1626,26 @@ class Builder {
           double t = thinnest_feature(prism, o_.min_wall_mm, 0.75 * o_.min_wall_mm * o_.min_wall_mm);
           if (!(t < o_.min_wall_mm - 0.01)) {
             // Too small a piece for the feature test (a bar a few hundredths of a millimetre
-            // across, a short neck): the widest erosion that still keeps the pieces as they are.
-            double lo = 0.0, hi = o_.min_wall_mm;
+            // across, a short neck, a pointed tip): the widest erosion that still keeps the
+            // pieces as they are. The count is not monotonic in the width (a tip comes apart,
+            // then vanishes), so the first change is found in steps, then narrowed down.
+            const double step = 0.05, tested = o_.min_wall_mm - 2e-3;  // erosion_splits' width
+            double hi = tested;
+            for (double w = step; w < tested; w += step)
+              if (outer_count(offset(prism, -0.5 * w, kArcTol)) != before) {
+                hi = w;
+                break;
+              }
+            double lo = std::max(0.0, hi - step);
             for (int it = 0; it < 7; ++it) {
               const double mid = 0.5 * (lo + hi);
               (outer_count(offset(prism, -0.5 * mid, kArcTol)) == before ? lo : hi) = mid;
             }
             t = lo;
           }
-          if (t < o_.min_wall_mm - 0.01) out.min_wall_mm = out.min_wall_mm > 0.0 ? std::min(out.min_wall_mm, t) : t;
+          // Below the wall it is, since the erosion by the wall splits it.
+          t = std::min(t, o_.min_wall_mm - 2e-3);
+          out.min_wall_mm = out.min_wall_mm > 0.0 ? std::min(out.min_wall_mm, t) : t;
           const std::string msg = fmt::format("a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm", o_.min_wall_mm,
                                               z0, z1);
           if (std::find(out.problems.begin(), out.problems.end(), msg) == out.problems.end())

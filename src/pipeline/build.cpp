@@ -279,11 +279,14 @@ std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, co
   const double size = std::ceil(options.load.size_mm * k);
   const double w = summary.size_mm.x * size / options.load.size_mm, h = summary.size_mm.y * size / options.load.size_mm;
   const bool fits = w <= options.bed_x_mm && h <= options.bed_y_mm;
+  // Within a hundredth of the wall, two decimals would read as the wall itself.
+  const std::string how_thin =
+      thinnest_mm > options.min_wall_mm - 0.01 ? fmt::format("{:.3f}", thinnest_mm) : fmt::format("{:.2f}", thinnest_mm);
   return fmt::format(
-      "\n  The thinnest of these is {:.2f} mm. Walls drawn thin grow with the model: at --size-mm {:.0f} (now {:.0f}) "
+      "\n  The thinnest of these is {} mm. Walls drawn thin grow with the model: at --size-mm {:.0f} (now {:.0f}) "
       "it becomes {:.1f} mm, and the model, {:.0f} x {:.0f} mm, {} the {:.0f} x {:.0f} mm bed{}. Walls left thin by "
       "carving beside another part's path grow less, since the clearance stays {:.1f} mm.",
-      thinnest_mm, size, options.load.size_mm, options.min_wall_mm, w, h, fits ? "fits" : "does not fit",
+      how_thin, size, options.load.size_mm, options.min_wall_mm, w, h, fits ? "fits" : "does not fit",
       options.bed_x_mm, options.bed_y_mm,
       fits ? "" : fmt::format(": widen the parts named above in Algodoo by {:.0f} % instead", 100.0 * (k - 1.0)),
       options.clearance_mm);
@@ -402,11 +405,19 @@ void verification_refusal(const Verification& v, BuildReport& report) {
                                                 "more in Algodoo, so that they meet on a common level",
                                                 names_words(names), b.pieces));
   }
+  std::vector<std::string> lost;
   for (const ContactCheck& c : v.contacts) {
     if (c.ok) continue;
     name_part(report.refused_parts, c.a);
     name_part(report.refused_parts, c.b);
+    lost.push_back(fmt::format("{} and {}", node_name(c.a), node_name(c.b)));
   }
+  if (!lost.empty())
+    report.what_to_change.push_back(fmt::format(
+        "{} push each other in the simulation but do not meet as printed: where one must push the other, make "
+        "them overlap more where they touch in Algodoo, so that the carving leaves material at a common level; "
+        "where they need not touch, put them on different collision layers",
+        names_words(lost)));
 }
 
 // The warning for overlaps at rest that the settling phase resolved, in mm of print.
@@ -715,6 +726,22 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
       for (const Rule& r : report.layout->conflict) {
         name_part(report.refused_parts, r.a);
         name_part(report.refused_parts, r.b);
+      }
+      // No repair found (or none searched): the change is the maker's to choose, among the
+      // ways these parts meet.
+      if (report.what_to_change.empty() && !report.refused_parts.empty()) {
+        std::vector<std::string> names;
+        for (const NodeId n : report.refused_parts) names.push_back(node_name(n));
+        const LayoutRepairs* searched = report.layout_repairs ? &*report.layout_repairs : nullptr;
+        report.what_to_change.push_back(fmt::format(
+            "{}: the hinges, contacts and overlaps among them ask for levels that cannot all exist{}; in Algodoo, "
+            "change how these parts meet: let fewer of them touch or overlap (put the ones that need not push each "
+            "other on another collision layer), or hinge fewer of them to each other",
+            names_words(names),
+            searched ? fmt::format(", and no change of one or two of them that was tried ({} layout{}{}) gives a layout",
+                                   searched->tried, searched->tried == 1 ? "" : "s",
+                                   searched->stopped ? ", before the search ran out of time" : "")
+                     : ""));
       }
       report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
       stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});

@@ -252,6 +252,12 @@ TEST_P(Real, Save) {
   // Issue 14, item 5: a mesh that does not close is a defect, never an outcome (shapes.phz's
   // thickened parts once meshed open while the save was refused for thin walls anyway).
   EXPECT_EQ(r.err.find("not a closed 2-manifold"), std::string::npos) << r.err;
+  // A refusal says what to change (issue 14: "refused for a reason that is true of the
+  // design and says what would change it").
+  if (r.code == 3) {
+    ASSERT_TRUE(r.summary.is_object() && r.summary.contains("refusal")) << r.err;
+    EXPECT_FALSE(r.summary["refusal"]["what_to_change"].empty()) << r.err;
+  }
   if (updating()) {
     store(real_golden(), "saves", GetParam(), got);
     GTEST_SKIP() << "golden entry rewritten";
@@ -362,9 +368,11 @@ TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
   EXPECT_TRUE(any_of_has(change, "do not hold as printed")) << change.dump(1);
   EXPECT_TRUE(any_of_has(change, "give them more room there in Algodoo")) << change.dump(1);
   const json& parts = r.summary["refusal"]["parts"];
-  for (const json& v : r.summary["verification"]["pairs"])
-    if (v["collision"].get<bool>() && v["a"] != "chassis" && v["b"] != "chassis")
+  for (const json& v : r.summary["verification"]["pairs"]) {
+    if (v["collision"].get<bool>() && v["a"] != "chassis" && v["b"] != "chassis") {
       EXPECT_NE(std::find(parts.begin(), parts.end(), v["a"]), parts.end()) << v.dump();
+    }
+  }
   EXPECT_NE(r.report.find("<div id=\"refusal\">"), std::string::npos);
   EXPECT_EQ(marked_in(r.report, "The 2D scene"), parts.size());
   EXPECT_EQ(marked_in(r.report, "The mechanism graph"), parts.size());
@@ -429,6 +437,9 @@ TEST_P(Zoo, Mechanism) {
   r.err = test::read_text(out.string() + ".err");
   if (fs::exists(out / "summary.json")) r.summary = json::parse(test::read_text(out / "summary.json"));
   EXPECT_TRUE(r.code == 0 || r.code == 3) << "a zoo mechanism is a valid scene: it prints or is refused\n" << r.err;
+  if (r.code == 3) {
+    EXPECT_FALSE(r.summary["refusal"]["what_to_change"].empty()) << "a refusal says what to change\n" << r.err;
+  }
   if (r.code == 0) {
     const json& v = r.summary["verification"];
     EXPECT_EQ(v["bodies_in_pieces"].get<int>(), 0);
