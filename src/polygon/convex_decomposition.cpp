@@ -82,46 +82,68 @@ Loop join_holes(Loop outer, std::vector<Loop> holes) {
   return outer;
 }
 
+// Ear clipping that cuts the ear with the shortest new edge first: the triangles stay
+// compact, so the convex pieces merged from them are too. The first-ear rule fanned long
+// thin triangles across a gear from one vertex, and their bounds overlapped every tooth of
+// the gear meshing with it (Box2D made a pair of each such overlap). Only the two neighbours
+// of a clipped ear change their status (Eberly, "Triangulation by ear clipping").
 std::vector<std::array<Vec2, 3>> ear_clip(Loop loop) {
   std::vector<std::array<Vec2, 3>> out;
-  std::vector<std::size_t> idx(loop.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-  std::size_t guard = 0;
-  while (idx.size() > 3 && guard++ < 4 * loop.size() * loop.size() + 16) {
-    const std::size_t n = idx.size();
-    bool clipped = false;
-    std::size_t fallback = 0;
+  const std::size_t n0 = loop.size();
+  if (n0 < 3) return out;
+  std::vector<std::size_t> prev(n0), next(n0);
+  for (std::size_t i = 0; i < n0; ++i) {
+    prev[i] = (i + n0 - 1) % n0;
+    next[i] = (i + 1) % n0;
+  }
+  std::vector<char> ear(n0, 0);
+  std::vector<double> score(n0, 0.0);
+  auto update = [&](std::size_t k) {
+    const Vec2 a = loop[prev[k]], b = loop[k], c = loop[next[k]];
+    ear[k] = 0;
+    if (cross(a, b, c) <= 0) return;
+    for (std::size_t j = next[next[k]]; j != prev[k]; j = next[j]) {
+      const Vec2 p = loop[j];
+      if (p == a || p == b || p == c) continue;  // bridge duplicates
+      if (in_triangle(p, a, b, c)) return;
+    }
+    ear[k] = 1;
+    score[k] = (a.x - c.x) * (a.x - c.x) + (a.y - c.y) * (a.y - c.y);
+  };
+  for (std::size_t i = 0; i < n0; ++i) update(i);
+  std::size_t left = n0, start = 0;
+  auto remove = [&](std::size_t k) {
+    next[prev[k]] = next[k];
+    prev[next[k]] = prev[k];
+    start = next[k];
+    --left;
+  };
+  while (left > 3) {
+    std::size_t best = n0, fallback = start;
+    double best_score = std::numeric_limits<double>::infinity();
     double fallback_cross = -std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vec2 a = loop[idx[(k + n - 1) % n]], b = loop[idx[k]], c = loop[idx[(k + 1) % n]];
-      const double cr = cross(a, b, c);
+    std::size_t k = start;
+    for (std::size_t m = 0; m < left; ++m, k = next[k]) {
+      if (ear[k] && score[k] < best_score) {
+        best_score = score[k];
+        best = k;
+      }
+      const double cr = cross(loop[prev[k]], loop[k], loop[next[k]]);
       if (cr > fallback_cross) {
         fallback_cross = cr;
         fallback = k;
       }
-      if (cr <= 0) continue;
-      bool blocked = false;
-      for (std::size_t j = 0; j < n && !blocked; ++j) {
-        if (j == k || j == (k + n - 1) % n || j == (k + 1) % n) continue;
-        const Vec2 p = loop[idx[j]];
-        if (p == a || p == b || p == c) continue;  // bridge duplicates
-        blocked = in_triangle(p, a, b, c);
-      }
-      if (blocked) continue;
-      out.push_back({a, b, c});
-      idx.erase(idx.begin() + static_cast<long>(k));
-      clipped = true;
-      break;
     }
-    if (!clipped) {  // degenerate remainder: cut the most convex corner to make progress
-      const std::size_t k = fallback;
-      const Vec2 a = loop[idx[(k + n - 1) % n]], b = loop[idx[k]], c = loop[idx[(k + 1) % n]];
-      if (cross(a, b, c) > 0) out.push_back({a, b, c});
-      idx.erase(idx.begin() + static_cast<long>(k));
-    }
+    // A degenerate remainder has no ear: cut the most convex corner to make progress.
+    const std::size_t cut = best != n0 ? best : fallback;
+    const std::size_t a = prev[cut], c = next[cut];
+    if (best != n0 || cross(loop[a], loop[cut], loop[c]) > 0) out.push_back({loop[a], loop[cut], loop[c]});
+    remove(cut);
+    update(a);
+    update(c);
   }
-  if (idx.size() == 3 && cross(loop[idx[0]], loop[idx[1]], loop[idx[2]]) > 0)
-    out.push_back({loop[idx[0]], loop[idx[1]], loop[idx[2]]});
+  const std::size_t a = start, b = next[a], c = next[b];
+  if (cross(loop[a], loop[b], loop[c]) > 0) out.push_back({loop[a], loop[b], loop[c]});
   return out;
 }
 

@@ -87,7 +87,11 @@ def geneva_drive():
     rp = 0.15                             # pin radius
     hw = rp + GUIDE_GAP                   # half width of a slot
     r_bot = (C - a) - rp - 0.05           # slot bottom (pin's deepest inner edge + 0.05)
-    R_out = math.hypot(R, rp)             # outer radius of the wheel
+    # outer radius of the wheel: the horns stop 0.05 short of where the slot edges leave the
+    # pin circle, as real wheels truncate them; drawn to that point, their tips carved by the
+    # locking disc (which rattles in its arc) were a wall's width at 150 mm and the print
+    # was refused or not as the simulation's rattle happened to fall (145 mm: refused)
+    R_out = math.hypot(R, rp) - 0.05
     R_lock = 1.40                         # locking disc radius
     rho = R_lock + 0.05                   # concave locking arcs of the wheel
     # wheel at rest: the lobe between the slots at 135 and 225 deg faces the driver

@@ -51,6 +51,25 @@ TEST(ConvexDecomposition, SquareWithTwoHoles) {
 
 TEST(ConvexDecomposition, LShape) { expect_decomposition({Loop{{0, 0}, {3, 0}, {3, 1}, {1, 1}, {1, 3}, {0, 3}}}); }
 
+// The pieces of a gear stay local (the longest-edge-last ears): a tooth of a meshing gear
+// meets the bounds of few pieces, where the first-ear rule fanned long triangles across the
+// gear from one vertex and 22 of its 86 pieces' bounds met one tooth tip. Box2D makes a pair
+// of every overlap of bounds, and on gear-train that scan took 70 % of the simulation.
+TEST(ConvexDecomposition, GearPiecesStayLocal) {
+  const Loop gear = star(40, 0.9, 1.0, 4);
+  expect_decomposition({gear});
+  const auto pieces = convex_decomposition({gear}, 8);
+  int meet_tip = 0;
+  double box_area = 0;
+  for (const Loop& p : pieces) {
+    const Box2 b = bounds(Region{p});
+    box_area += b.width() * b.height();
+    if (b.max.x >= 0.95 && b.min.x <= 1.05 && b.max.y >= -0.05 && b.min.y <= 0.05) ++meet_tip;
+  }
+  EXPECT_LE(meet_tip, 4);
+  EXPECT_LE(box_area, 3.0 * region_area({gear}));
+}
+
 TEST(Simplify, KeepsTheOutlineWithinTolerance) {
   const Loop dense = star(10, 0.95, 1.0, 40);
   const Loop s = simplified(dense, 1e-3);
