@@ -45,7 +45,7 @@ struct PartSweep {
 // Unioned in batches, with the deadline checked between them: one part's sweep over many
 // frames is seconds of Clipper work. nullopt once the deadline has passed.
 // A part that turns about a point fixed in the world (its background pivot, `local` in its
-// frame) through at least a full turn sweeps, exactly, the annulus between the nearest and
+// frame) through at least a full turn (or on round, period after period) sweeps, exactly, the annulus between the nearest and
 // the farthest point of `shape` from that point: no placements to union (a gear on its axle
 // took seconds of Clipper work for what is a disc). Dilated like the sampled sweep, and by
 // the pivot's drift in the simulation (at most kDrift, else nullopt), polygons drawn so that
@@ -59,7 +59,8 @@ std::optional<Region> turning_sweep(const Region& shape, const Trajectory& traj,
   if (traj.frames.empty() || shape.empty()) return std::nullopt;
   const Pose2 first = scaled(traj.frames.front().poses[index], o.scale_mm_per_m);
   const Vec2 w0 = apply(first, local);
-  double turned = 0.0, lo = 0.0, hi = 0.0, previous = first.angle_rad;
+  double turned = 0.0, lo = 0.0, hi = 0.0, previous = first.angle_rad, at_period = 0.0;
+  bool period_seen = false;
   for (const Frame& f : traj.frames) {
     const Pose2 p = scaled(f.poses[index], o.scale_mm_per_m);
     const Vec2 w = apply(p, local);
@@ -68,8 +69,16 @@ std::optional<Region> turning_sweep(const Region& shape, const Trajectory& traj,
     previous = p.angle_rad;
     lo = std::min(lo, turned);
     hi = std::max(hi, turned);
+    if (!period_seen && f.time_s >= traj.period_start_s - 1e-9) {
+      period_seen = true;
+      at_period = turned;
+    }
   }
-  if (hi - lo < 2.0 * std::numbers::pi) return std::nullopt;
+  // A periodic motion repeats for as long as the mechanism runs: a part whose period brings
+  // it back turned by a whole number of turns (not zero) goes on round, whatever the few
+  // hundredths of a radian that the period match leaves short of the turn.
+  const bool goes_round = traj.period_found && period_seen && std::fabs(turned - at_period) >= std::numbers::pi;
+  if (hi - lo < 2.0 * std::numbers::pi && !goes_round) return std::nullopt;
   const double near = distance_to_region(local, shape);
   double far = 0.0;
   for (const Loop& l : shape)
