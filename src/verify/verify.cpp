@@ -425,7 +425,10 @@ class Verifier {
   // kTimeOrderBudget measurements (a fast spin: no frame is near the one before it), the
   // frames left are visited by angle instead, where neighbours are near and the rule skips.
   PairClearance replay(const Body& a, const Body& b, double za, double zb, double report_cap) {
-    constexpr double kFar = 2.0;
+    // How far beyond the cap edges are followed one by one. Wider lets a measurement skip
+    // more frames but makes each one look at more edges: at 2 mm frogger's 90 k measurements
+    // took 2.9 s, at 0.6 mm 4 % more of them take 2.1 s (the same minima: the rule is exact).
+    constexpr double kFar = 0.6;
     const double kExact = o_.exact_to_mm;
     PairClearance out{a.node, b.node, report_cap, 0, za, level_of(za), false, 0};
     const Slab* sa = slab_at(*a.slabs, za);
