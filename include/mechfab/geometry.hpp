@@ -72,6 +72,11 @@ struct Slab {
 [[nodiscard]] bool meshes_intersect(const Mesh& a, const Mesh& b);
 /// The mesh moved by a planar pose (x, y in mm; angle about z).
 [[nodiscard]] Mesh posed(const Mesh& mesh, const Pose2& pose_mm);
+/// The mesh as STL and 3MF store it, made so: the vertices that round to one float32 point
+/// merged (the first one kept) and the triangles that collapse with the edge between them
+/// dropped. A part turned into its place in the assembly can bring two vertices of its own
+/// closed mesh within float32's resolution of each other.
+[[nodiscard]] Mesh welded_as_float32(const Mesh& mesh);
 
 /// How the printed mechanism is turned where Algodoo's motor turned it (`--drive`).
 enum class DriveKind {

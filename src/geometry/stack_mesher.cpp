@@ -419,6 +419,27 @@ bool mesh_self_intersects(const Mesh& mesh) { return cgal::self_intersects(mesh)
 
 bool meshes_intersect(const Mesh& a, const Mesh& b) { return cgal::meshes_intersect(a, b); }
 
+Mesh welded_as_float32(const Mesh& mesh) {
+  std::map<std::array<float, 3>, int> index;
+  std::vector<int> remap(mesh.vertices.size());
+  Mesh out;
+  for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
+    const Vec3& v = mesh.vertices[k];
+    const std::array<float, 3> key{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
+    auto [it, fresh] = index.try_emplace(key, static_cast<int>(out.vertices.size()));
+    if (fresh) out.vertices.push_back(v);
+    remap[k] = it->second;
+  }
+  out.triangles.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    const std::array<int, 3> u{remap[static_cast<std::size_t>(t[0])], remap[static_cast<std::size_t>(t[1])],
+                               remap[static_cast<std::size_t>(t[2])]};
+    if (u[0] == u[1] || u[1] == u[2] || u[0] == u[2]) continue;  // it collapses with the edge it had
+    out.triangles.push_back(u);
+  }
+  return out;
+}
+
 Mesh posed(const Mesh& mesh, const Pose2& pose) {
   Mesh out = mesh;
   for (Vec3& v : out.vertices) {

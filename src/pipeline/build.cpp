@@ -1028,7 +1028,7 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     std::vector<MeshObject> objects;
     for (const PartSolid& p : report.geometry->parts) {
       if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
-      objects.push_back({p.name, p.color, posed(p.mesh, p.rest_mm)});
+      objects.push_back({p.name, p.color, welded_as_float32(posed(p.mesh, p.rest_mm))});
       if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
         return std::unexpected(r.error());
     }

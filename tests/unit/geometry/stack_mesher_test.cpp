@@ -131,6 +131,31 @@ TEST(StackMesher, ManifoldCheckRejectsAnOpenMesh) {
   EXPECT_FALSE(is_closed_manifold(open));
 }
 
+// A part turned into its place in the assembly can bring two vertices of its closed mesh
+// within float32's resolution of each other (rack-slider's P6 wrote 4 collapsed triangles
+// into mechanism.stl): written as is, the triangles on the edge between them collapse.
+// Welded as float32, they are dropped and the mesh stays closed.
+TEST(StackMesher, VerticesThatMeetAsFloat32AreWeldedAndTheirTrianglesDropped) {
+  // A tetrahedron near (100, 100) mm with its edge A-B split 1e-6 mm from A: the faces on
+  // that edge are two triangles each.
+  const Vec3 a{100, 100, 0}, b{110, 100, 0}, c{100, 110, 0}, d{100, 100, 10};
+  const Vec3 m{100.000001, 100, 0};
+  Mesh split;
+  split.vertices = {a, b, c, d, m};
+  // Outward faces of the tetrahedron a b c d: a c b, a b d, a d c, b c d; a-b split by m.
+  split.triangles = {{0, 2, 4}, {4, 2, 1}, {0, 4, 3}, {4, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  ASSERT_TRUE(is_closed_manifold(split));
+  EXPECT_FALSE(is_closed_manifold_as_float32(split)) << "m and a are one float32 point";
+  const Mesh welded = welded_as_float32(split);
+  EXPECT_EQ(welded.triangles.size(), 4u);
+  EXPECT_TRUE(is_closed_manifold(welded));
+  EXPECT_TRUE(is_closed_manifold_as_float32(welded));
+  EXPECT_NEAR(mesh_volume(welded), 1000.0 / 6.0, 1e-6);
+  // A mesh with nothing to weld comes back as it was.
+  const Mesh box = *mesh_stack({prism(0, 2, {rect(0, 0, 10, 5)})});
+  EXPECT_EQ(welded_as_float32(box).triangles, box.triangles);
+}
+
 // A micro-spike (a difference of many sweeps left it in frogger's chassis at --size-mm 100)
 // folds into edges used twice when the mesher snaps: the stack does not close as drawn. The
 // chassis stage cleans each section at 1e-4 mm first (chassis.cpp), and then it closes.
