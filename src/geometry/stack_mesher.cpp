@@ -331,19 +331,33 @@ bool is_closed_manifold(const Mesh& mesh) {
   return true;
 }
 
-bool is_closed_manifold_as_float32(const Mesh& mesh) {
-  // The mesh as STL and 3MF store it: every coordinate rounded to float32, vertices that
-  // round to one point merged.
+namespace {
+
+// The vertices as STL and 3MF store them: those that round to one float32 point become one
+// vertex of `out` (rounded, or the first one as it was). Returns each vertex's new index.
+std::vector<int> float32_points(const Mesh& mesh, Mesh& out, bool rounded) {
   std::map<std::array<float, 3>, int> index;
   std::vector<int> remap(mesh.vertices.size());
-  Mesh f;
   for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
     const Vec3& v = mesh.vertices[k];
     const std::array<float, 3> key{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
-    auto [it, fresh] = index.try_emplace(key, static_cast<int>(f.vertices.size()));
-    if (fresh) f.vertices.push_back({static_cast<double>(key[0]), static_cast<double>(key[1]), static_cast<double>(key[2])});
+    auto [it, fresh] = index.try_emplace(key, static_cast<int>(out.vertices.size()));
+    if (fresh)
+      out.vertices.push_back(rounded ? Vec3{static_cast<double>(key[0]), static_cast<double>(key[1]),
+                                            static_cast<double>(key[2])}
+                                     : v);
     remap[k] = it->second;
   }
+  return remap;
+}
+
+}  // namespace
+
+bool is_closed_manifold_as_float32(const Mesh& mesh) {
+  // The mesh as STL and 3MF store it: every coordinate rounded to float32, vertices that
+  // round to one point merged.
+  Mesh f;
+  const std::vector<int> remap = float32_points(mesh, f, true);
   f.triangles.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     const std::array<int, 3> u{remap[static_cast<std::size_t>(t[0])], remap[static_cast<std::size_t>(t[1])],
@@ -420,16 +434,8 @@ bool mesh_self_intersects(const Mesh& mesh) { return cgal::self_intersects(mesh)
 bool meshes_intersect(const Mesh& a, const Mesh& b) { return cgal::meshes_intersect(a, b); }
 
 Mesh welded_as_float32(const Mesh& mesh) {
-  std::map<std::array<float, 3>, int> index;
-  std::vector<int> remap(mesh.vertices.size());
   Mesh out;
-  for (std::size_t k = 0; k < mesh.vertices.size(); ++k) {
-    const Vec3& v = mesh.vertices[k];
-    const std::array<float, 3> key{static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)};
-    auto [it, fresh] = index.try_emplace(key, static_cast<int>(out.vertices.size()));
-    if (fresh) out.vertices.push_back(v);
-    remap[k] = it->second;
-  }
+  const std::vector<int> remap = float32_points(mesh, out, false);
   out.triangles.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     const std::array<int, 3> u{remap[static_cast<std::size_t>(t[0])], remap[static_cast<std::size_t>(t[1])],
