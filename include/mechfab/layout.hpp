@@ -116,6 +116,9 @@ struct SolveOptions {
   Deadline deadline;
   /// Stop at the first answer of each component (status Feasible): a feasibility check.
   bool first_answer = false;
+  /// An infeasible problem comes back with its minimal conflict (Z3); false where only
+  /// feasibility matters (the deletion filtering is most of the time of a small no).
+  bool explain = true;
 };
 
 /// Solves the depth problem (§4.4–4.5) on each independent component with Z3, tightening

@@ -336,9 +336,10 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
   if (!out || out->layout.status == LayoutStatus::Infeasible) return out;
   // A handle needs its shaft's way up to the top wall free: the paths that cross the driven
   // part's pivot above it would cut the shaft.
-  for (const NodeId part : driven) {
+  // The rules that clear `part`'s shaft, when a path crosses its pivot above it.
+  auto blocking = [&](NodeId part) -> std::optional<std::vector<Rule>> {
     const auto p = out->layout.intervals.find(part);
-    if (p == out->layout.intervals.end()) continue;
+    if (p == out->layout.intervals.end()) return std::nullopt;
     std::vector<Rule> below;
     bool above = false;
     for (const NodeId d : pivot_crossers(observations, part)) {
@@ -351,12 +352,66 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
                                    node_name(d), node_name(part), node_name(part)),
                        false});
     }
-    if (!above) continue;
-    Orientation o = out->orientation;
-    o.rules.insert(o.rules.end(), below.begin(), below.end());
+    if (!above) return std::nullopt;
+    return below;
+  };
+  // A path below the part cannot be one nested with it (the crank holding its own rod):
+  // such a part stays blocked without a solve.
+  auto nested = [&](NodeId a, NodeId b) {
+    std::map<NodeId, std::vector<NodeId>> inside;
+    for (const Rule& r : out->orientation.rules)
+      if (r.kind == RuleKind::Include) inside[r.a].push_back(r.b);
+    auto holds = [&](NodeId from, NodeId to) {
+      std::set<NodeId> seen;
+      std::vector<NodeId> todo{from};
+      while (!todo.empty()) {
+        const NodeId n = todo.back();
+        todo.pop_back();
+        for (const NodeId c : inside[n]) {
+          if (c == to) return true;
+          if (seen.insert(c).second) todo.push_back(c);
+        }
+      }
+      return false;
+    };
+    return holds(a, b) || holds(b, a);
+  };
+  auto hopeless = [&](const std::vector<Rule>& below) {
+    return std::any_of(below.begin(), below.end(), [&](const Rule& r) { return nested(r.a, r.b); });
+  };
+  std::vector<std::pair<NodeId, std::vector<Rule>>> blocked;  // driven parts, the rules that clear them
+  for (const NodeId part : driven)
+    if (auto rules = blocking(part)) blocked.emplace_back(part, std::move(*rules));
+  // One solve with the rules of them all (fourbars-100: 34 driven parts, one solve instead of
+  // 34); when that has no answer, part by part, each kept when its rules can hold.
+  auto with = [&](const Orientation& base, const std::vector<const std::vector<Rule>*>& rules) {
+    Orientation o = base;
+    for (const auto* r : rules) o.rules.insert(o.rules.end(), r->begin(), r->end());
     SolveOptions left = options;
     left.time_limit_s = std::max(0.01, std::min(options.deadline.remaining_s(), options.time_limit_s));
-    auto again = solve_depths_within(o, left);
+    left.explain = false;  // a no keeps the layout before; its conflict is not shown
+    return std::pair(o, solve_depths_within(o, left));
+  };
+  const bool any_hopeless = std::any_of(blocked.begin(), blocked.end(), [&](const auto& b) { return hopeless(b.second); });
+  if (blocked.size() > 1 && !any_hopeless) {
+    std::vector<const std::vector<Rule>*> all;
+    for (const auto& [part, rules] : blocked) all.push_back(&rules);
+    auto [o, again] = with(out->orientation, all);
+    if (again && again->status != LayoutStatus::Infeasible) {
+      out->orientation = std::move(o);
+      out->layout = std::move(*again);
+      for (const auto& [part, rules] : blocked) out->drives_cleared.push_back(part);
+      return out;
+    }
+  }
+  for (const NodeId part : driven) {
+    const auto below = blocking(part);  // on the layout as the parts before left it
+    if (!below) continue;
+    if (hopeless(*below)) {
+      out->drives_blocked.push_back(part);
+      continue;
+    }
+    auto [o, again] = with(out->orientation, {&*below});
     if (!again) {
       if (again.error().code == ErrorCode::TimeLimit) {
         out->drives_blocked.push_back(part);

@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <map>
+#include <memory>
 #include <set>
 
 #include <fmt/format.h>
@@ -40,8 +42,14 @@ long inclusion_lower_bound(const std::vector<const Rule*>& rules, const std::vec
 
 class ComponentSolver {
  public:
-  ComponentSolver(const std::vector<NodeId>& nodes, std::vector<const Rule*> rules, int top)
-      : nodes_(nodes), rules_(std::move(rules)), solver_(ctx_), objective_(ctx_.int_val(0)), tracks_(ctx_) {
+  // `bisect`: the optimum is searched by halving [inclusion bound, first answer] rather than
+  // by tightening one level at a time (the held groups, whose first answers can be far off).
+  // A Z3 context takes tens of milliseconds to make: the solvers of one depth problem share one.
+  ComponentSolver(z3::context& ctx, const std::vector<NodeId>& nodes, std::vector<const Rule*> rules, int top,
+                  bool bisect = false)
+      : nodes_(nodes), rules_(std::move(rules)), bisect_(bisect), ctx_(ctx),
+        solver_(bisect ? z3::solver(ctx_, z3::solver::simple()) : z3::solver(ctx_)), objective_(ctx_.int_val(0)),
+        tracks_(ctx_) {
     for (const NodeId n : nodes_) {
       const z3::expr l = ctx_.int_const(fmt::format("l_{}", n).c_str());
       const z3::expr h = ctx_.int_const(fmt::format("h_{}", n).c_str());
@@ -77,28 +85,50 @@ class ComponentSolver {
   }
 
   // Returns the best intervals found; `optimal` tells whether the optimum was proven.
-  Result<void> solve(double deadline_s, Clock::time_point start, bool first_answer, Layout& out, bool& infeasible) {
-    infeasible = false;
+  Result<void> solve(double deadline_s, Clock::time_point start, bool first_answer, bool explain, Layout& out,
+                     bool& infeasible) {
+    Answer a = optimise(deadline_s, start, first_answer, explain);
+    infeasible = a.infeasible;
+    if (infeasible) return {};
+    if (!a.best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
+    for (const auto& [n, i] : *a.best) out.intervals[n] = i;
+    out.objective += a.value;
+    out.bound += a.proven ? a.value : inclusion_lower_bound(rules_, nodes_);
+    if (!a.proven) out.status = LayoutStatus::Feasible;
+    return {};
+  }
+
+  struct Answer {
     std::optional<std::map<NodeId, Interval>> best;
-    long best_value = 0;
-    bool proven = false;
+    long value = 0;
+    bool proven = false, infeasible = false;
+  };
+  // The best answer with every node on levels lo..hi; the solver is left as it was.
+  Answer optimise_within(int lo, int hi, double deadline_s, Clock::time_point start) {
+    solver_.push();
+    for (const NodeId n : nodes_) solver_.add(l_.at(n) >= lo && h_.at(n) <= hi);
+    Answer a = optimise(deadline_s, start, false, false);
+    solver_.pop();
+    return a;
+  }
+
+  std::vector<const Rule*> conflict() const { return conflict_; }
+
+ private:
+  // The bound-tightening loop: models of ever smaller objective until unsat (proven) or the
+  // time runs out; the unsat core of a problem with no answer when `explain`.
+  Answer optimise(double deadline_s, Clock::time_point start, bool first_answer, bool explain) {
+    Answer a;
     z3::expr_vector assumptions = tracks_;
-    for (;;) {
+    auto check = [&]() {
       const double left_s = deadline_s - std::chrono::duration<double>(Clock::now() - start).count();
-      if (left_s <= 0) break;
+      if (left_s <= 0) return z3::unknown;
       z3::params p(ctx_);
       p.set("timeout", static_cast<unsigned>(std::max(1.0, left_s * 1000.0)));
       solver_.set(p);
-      const z3::check_result r = solver_.check(assumptions);
-      if (r == z3::unknown) break;
-      if (r == z3::unsat) {
-        if (!best) {
-          infeasible = true;
-          conflict_ = minimal_conflict(deadline_s, start);
-        }
-        proven = best.has_value();
-        break;
-      }
+      return solver_.check(assumptions);
+    };
+    auto take = [&]() {
       const z3::model m = solver_.get_model();
       std::map<NodeId, Interval> iv;
       long value = 0;
@@ -107,23 +137,47 @@ class ComponentSolver {
         iv[n] = i;
         value += i.h - i.l;
       }
-      best = std::move(iv);
-      best_value = value;
-      if (first_answer) break;
-      solver_.add(objective_ <= static_cast<int>(value - 1));  // tighten: any better answer?
+      a.best = std::move(iv);
+      a.value = value;
+    };
+    const z3::check_result first = check();
+    if (first == z3::unknown) return a;
+    if (first == z3::unsat) {
+      a.infeasible = true;
+      if (explain) conflict_ = minimal_conflict(deadline_s, start);
+      return a;
     }
-    if (infeasible) return {};
-    if (!best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
-    for (const auto& [n, i] : *best) out.intervals[n] = i;
-    out.objective += best_value;
-    out.bound += proven ? best_value : inclusion_lower_bound(rules_, nodes_);
-    if (!proven) out.status = LayoutStatus::Feasible;
-    return {};
+    take();
+    if (first_answer) return a;
+    if (bisect_) {
+      // The optimum lies in [lo, a.value]: halve the range, each half bound in its own scope.
+      long lo = inclusion_lower_bound(rules_, nodes_);
+      while (lo < a.value) {
+        const long mid = lo + (a.value - lo) / 2;
+        solver_.push();
+        solver_.add(objective_ <= static_cast<int>(mid));
+        const z3::check_result r = check();
+        if (r == z3::sat) take();
+        solver_.pop();
+        if (r == z3::unknown) return a;
+        if (r == z3::unsat) lo = mid + 1;
+      }
+      a.proven = true;
+      return a;
+    }
+    for (;;) {
+      solver_.add(objective_ <= static_cast<int>(a.value - 1));  // tighten: any better answer?
+      const z3::check_result r = check();
+      if (r == z3::unknown) break;
+      if (r == z3::unsat) {
+        a.proven = true;
+        break;
+      }
+      take();
+    }
+    return a;
   }
 
-  std::vector<const Rule*> conflict() const { return conflict_; }
-
- private:
   // Unsat core of the rule literals, then deletion filtering to a minimal subset.
   std::vector<const Rule*> minimal_conflict(double deadline_s, Clock::time_point start) {
     // The core of the check that just failed (no objective bound was added yet), then
@@ -162,7 +216,8 @@ class ComponentSolver {
 
   const std::vector<NodeId>& nodes_;
   std::vector<const Rule*> rules_;
-  z3::context ctx_;
+  bool bisect_ = false;
+  z3::context& ctx_;
   z3::solver solver_;
   z3::expr objective_;
   z3::expr_vector tracks_;
@@ -171,6 +226,128 @@ class ComponentSolver {
   std::vector<const Rule*> conflict_;
 };
 
+// A node that holds every other node of a component between its walls, by inclusions alone,
+// and has no other rule: the chassis, in most mechanisms. Its interval may be taken as
+// [0, w] (moving a whole component changes no rule and not the objective), and then the
+// other nodes need only lie on levels 1..w-1: they fall into groups that no rule joins, each
+// solved on its own.
+std::optional<NodeId> holder_of_all(const std::vector<NodeId>& nodes, const std::vector<const Rule*>& rules) {
+  if (nodes.size() < 3) return std::nullopt;
+  std::map<NodeId, std::vector<NodeId>> inside;
+  for (const Rule* r : rules)
+    if (r->kind == RuleKind::Include) inside[r->a].push_back(r->b);
+  for (const NodeId h : nodes) {
+    const bool only_includes = std::all_of(rules.begin(), rules.end(), [&](const Rule* r) {
+      const bool names = r->a == h || r->b == h || (r->kind == RuleKind::SameSide && r->pivot == h);
+      return !names || (r->kind == RuleKind::Include && r->a == h);
+    });
+    if (!only_includes) continue;
+    std::set<NodeId> reached;
+    std::vector<NodeId> todo{h};
+    while (!todo.empty()) {
+      const NodeId n = todo.back();
+      todo.pop_back();
+      for (const NodeId c : inside[n])
+        if (reached.insert(c).second) todo.push_back(c);
+    }
+    if (reached.size() + 1 == nodes.size() && !reached.contains(h)) return h;
+  }
+  return std::nullopt;
+}
+
+// The component held by `holder`, solved as holder [0, w] and its groups on levels 1..w-1:
+// the total is w + Σ f_g(w), where f_g, a group's optimum, does not grow with w and is its
+// unbounded optimum U_g from the span of that answer on. So w runs up from the holder's
+// inclusion bound until w + Σ U_g reaches the best total: every larger w is worse. Returns
+// false (nothing written) when a group has no answer at all: the whole component is then
+// solved at once, for its conflict.
+Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeId>& nodes, const std::vector<const Rule*>& rules, int top,
+                        double deadline_s, Clock::time_point start, Layout& out) {
+  std::map<NodeId, NodeId> parent;
+  for (const NodeId n : nodes)
+    if (n != holder) parent[n] = n;
+  std::function<NodeId(NodeId)> find = [&](NodeId x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  for (const Rule* r : rules) {
+    if (r->a == holder) continue;
+    parent[find(r->a)] = find(r->b);
+    if (r->kind == RuleKind::SameSide) parent[find(r->pivot)] = find(r->b);
+  }
+  std::map<NodeId, std::size_t> group_of;
+  std::vector<std::vector<NodeId>> groups;
+  for (const NodeId n : nodes) {
+    if (n == holder) continue;
+    const auto [it, fresh] = group_of.emplace(find(n), groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(n);
+  }
+  std::vector<std::vector<const Rule*>> group_rules(groups.size());
+  for (const Rule* r : rules)
+    if (r->a != holder) group_rules[group_of.at(find(r->a))].push_back(r);
+  std::vector<std::unique_ptr<ComponentSolver>> solvers;
+  std::vector<ComponentSolver::Answer> unbounded;
+  long sum_unbounded = 0;
+  int widest = 0;  // the span the unbounded answers need
+  bool proven = true;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    solvers.push_back(std::make_unique<ComponentSolver>(ctx, groups[g], group_rules[g], top, true));
+    ComponentSolver::Answer a = solvers.back()->optimise_within(1, top - 1, deadline_s, start);
+    if (a.infeasible) return false;
+    if (!a.best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
+    int lo = top, hi = 0;
+    for (const auto& [n, i] : *a.best) lo = std::min(lo, i.l), hi = std::max(hi, i.h);
+    widest = std::max(widest, hi - lo);
+    sum_unbounded += a.value;
+    proven = proven && a.proven;
+    unbounded.push_back(std::move(a));
+  }
+  // The answer at w = widest + 2: every group's unbounded answer, moved onto levels 1..
+  auto moved = [](const std::map<NodeId, Interval>& iv) {
+    int lo = std::numeric_limits<int>::max();
+    for (const auto& [n, i] : iv) lo = std::min(lo, i.l);
+    std::map<NodeId, Interval> m;
+    for (const auto& [n, i] : iv) m[n] = {i.l - lo + 1, i.h - lo + 1};
+    return m;
+  };
+  int best_w = widest + 2;
+  long best = best_w + sum_unbounded;
+  std::vector<std::map<NodeId, Interval>> unbounded_iv;
+  for (const ComponentSolver::Answer& a : unbounded) unbounded_iv.push_back(moved(*a.best));
+  std::vector<std::map<NodeId, Interval>> best_iv = unbounded_iv;
+  const int w_lo = static_cast<int>(inclusion_lower_bound(rules, {holder}));
+  int w = std::max(w_lo, 2);
+  for (; proven && w < best_w && w + sum_unbounded < best; ++w) {
+    long total = w;
+    std::vector<std::map<NodeId, Interval>> iv(groups.size());
+    bool fits = true;
+    for (std::size_t g = 0; g < groups.size() && fits; ++g) {
+      int lo = top, hi = 0;
+      for (const auto& [n, i] : *unbounded[g].best) lo = std::min(lo, i.l), hi = std::max(hi, i.h);
+      if (hi - lo <= w - 2) {  // the unbounded answer fits as it is
+        iv[g] = unbounded_iv[g];
+        total += unbounded[g].value;
+        continue;
+      }
+      ComponentSolver::Answer a = solvers[g]->optimise_within(1, w - 1, deadline_s, start);
+      if (a.infeasible) fits = false;
+      else if (!a.best || !a.proven) proven = false, fits = a.best.has_value();
+      if (!fits) break;
+      iv[g] = *a.best;
+      total += a.value;
+    }
+    if (fits && total < best) best = total, best_w = w, best_iv = std::move(iv);
+  }
+  out.intervals[holder] = {0, best_w};
+  for (const auto& iv : best_iv)
+    for (const auto& [n, i] : iv) out.intervals[n] = i;
+  out.objective += best;
+  if (proven) out.bound += best;
+  else {
+    out.bound += std::max<long>(inclusion_lower_bound(rules, nodes), std::max(w_lo, 2) + sum_unbounded);
+    out.status = LayoutStatus::Feasible;
+  }
+  return true;
+}
+
 }  // namespace
 
 Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOptions& options) {
@@ -178,15 +355,26 @@ Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOption
   Layout out;
   const int top = 2 * static_cast<int>(orientation.nodes.size());
   try {
+    z3::context ctx;
     for (const auto& nodes : rule_components(orientation)) {
       std::set<NodeId> in(nodes.begin(), nodes.end());
       std::vector<const Rule*> rules;
       for (const Rule& r : orientation.rules)
         if (in.contains(r.a)) rules.push_back(&r);
       ++out.components;
-      ComponentSolver solver(nodes, rules, top);
+      if (const auto holder = options.first_answer ? std::nullopt : holder_of_all(nodes, rules)) {
+        auto held = solve_held(ctx, *holder, nodes, rules, top, options.time_limit_s, start, out);
+        if (!held) return std::unexpected(held.error());
+        if (*held) continue;
+        if (!options.explain) {  // a group has no answer: so has the component
+          out.status = LayoutStatus::Infeasible;
+          out.intervals.clear();
+          break;
+        }
+      }
+      ComponentSolver solver(ctx, nodes, rules, top);
       bool infeasible = false;
-      if (auto r = solver.solve(options.time_limit_s, start, options.first_answer, out, infeasible); !r) return std::unexpected(r.error());
+      if (auto r = solver.solve(options.time_limit_s, start, options.first_answer, options.explain, out, infeasible); !r) return std::unexpected(r.error());
       if (infeasible) {
         out.status = LayoutStatus::Infeasible;
         out.intervals.clear();

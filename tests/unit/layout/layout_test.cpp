@@ -8,6 +8,7 @@
 
 #include "../sim/sim_support.hpp"
 #include "mechfab/layout.hpp"
+#include "mechfab/stage_io.hpp"
 
 namespace mechfab {
 namespace {
@@ -497,6 +498,68 @@ TEST(Layout, Z3AndCbcAgreeOnTheOptimum) {
       EXPECT_FALSE(check_layout(o, *b).has_value());
     }
   }
+}
+
+// A component held by one node (the chassis holding every part) is solved group by group,
+// conditioned on the holder's width: on random held models its optimum must be the one the
+// whole model has, found by the other back end (CBC solves the model at once), and so must
+// its infeasibility.
+TEST(Layout, AHeldModelSolvedGroupByGroupHasTheWholeModelsOptimum) {
+  std::mt19937 rng(11);
+  int optimal = 0, infeasible = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 4 + static_cast<int>(rng() % 6);  // parts 2..n+1, the holder 1
+    std::vector<Rule> rules;
+    for (NodeId p = 2; p <= n + 1; ++p) rules.push_back({RuleKind::Include, 1, p, "held"});
+    const int extra = static_cast<int>(rng() % static_cast<unsigned>(n + 2));
+    for (int k = 0; k < extra; ++k) {
+      const NodeId a = 2 + static_cast<NodeId>(rng() % static_cast<unsigned>(n));
+      const NodeId b = 2 + static_cast<NodeId>(rng() % static_cast<unsigned>(n));
+      if (a == b) continue;
+      const RuleKind kinds[] = {RuleKind::Include, RuleKind::LayerOverlap, RuleKind::LayerHinge, RuleKind::Interact,
+                                RuleKind::Below};
+      const RuleKind kind = kinds[rng() % 5];
+      if (kind == RuleKind::Include && a > b) continue;  // no inclusion cycle by construction
+      rules.push_back({kind, a, b, "random"});
+    }
+    const Orientation o = tiny(rules);
+    SolveOptions z3, cbc;
+    cbc.solver = DepthSolver::Cbc;
+    auto a = solve_depths(o, z3);
+    auto b = solve_depths(o, cbc);
+    ASSERT_TRUE(a && b) << "trial " << trial;
+    ASSERT_EQ(a->status, b->status) << "trial " << trial;
+    if (a->status == LayoutStatus::Infeasible) {
+      ++infeasible;
+      EXPECT_FALSE(a->conflict.empty()) << "trial " << trial;
+      continue;
+    }
+    ++optimal;
+    EXPECT_EQ(a->status, LayoutStatus::Optimal) << "trial " << trial;
+    EXPECT_EQ(a->objective, b->objective) << "trial " << trial;
+    EXPECT_EQ(a->bound, a->objective) << "trial " << trial;
+    EXPECT_FALSE(check_layout(o, *a).has_value()) << "trial " << trial;
+  }
+  EXPECT_GT(optimal, 10);
+  EXPECT_GT(infeasible, 0);
+}
+
+// Issue 16, item 5: scripts/bench's mixed-100 (25 gear-and-link units in one chassis), whose
+// whole model Z3 could not prove in 30 s (184 against a bound of 156) and CBC neither (182
+// against 160), is proven optimal within a few seconds once the chassis' groups are solved
+// apart. The fixture is its analysis as `mechfab build --stop-after analyze` dumps it (the
+// scene: `mechfab_stagebench gen mixed 100`); 182 is also the best Gecode finds.
+TEST(Layout, TheHundredPartMixedMechanismIsProvenOptimal) {
+  auto obs = observations_from_json(test::read_text(test::source_dir() / "tests/fixtures/mixed-100.observations.json"));
+  ASSERT_TRUE(obs.has_value()) << obs.error().message;
+  SolveOptions so;
+  so.time_limit_s = 10.0;
+  auto r = layout_mechanism(*obs, so);
+  ASSERT_TRUE(r.has_value()) << r.error().message;
+  EXPECT_EQ(r->layout.status, LayoutStatus::Optimal);
+  EXPECT_EQ(r->layout.objective, 182);
+  EXPECT_EQ(r->layout.bound, r->layout.objective);
+  EXPECT_FALSE(check_layout(r->orientation, r->layout).has_value());
 }
 
 }  // namespace
