@@ -1,6 +1,8 @@
 """Crank-sliders and their relatives: a crank, a rod or a slot, and a block
 that slides in guides glued to the background."""
 
+import math
+
 from .common import *  # noqa: F401,F403
 
 
@@ -161,10 +163,51 @@ def quick_return():
     return sc
 
 
+def eccentric_rod():
+    """Eccentric and eccentric rod, as on a steam engine's valve gear: a
+    motor sheave (a disc turning about a point off its centre) and a rod
+    whose round strap lies over the whole sheave, hinged at the sheave's
+    centre; the rod's far end slides a block in glued rails through twice
+    the eccentricity.  The strap covers the sheave and its axle at every
+    instant, so neither can hold the other between its walls: the two lie
+    on adjacent levels with a pin between them."""
+    sc = Scene("eccentric-rod", "Eccentric and rod",
+               "a motor sheave turning off its centre and a rod whose round strap covers it, "
+               "hinged at the sheave's centre, slide a block in glued rails")
+    O = (0.0, 3.0)
+    e, R, L = 0.4, 0.7, 2.6                # eccentricity, sheave radius, rod length (m)
+    C = add(O, (0.0, e))                   # sheave centre, above the shaft at rest
+    sheave = sc.circle("sheave", C, R, ORANGE, collide=A)
+    sc.hinge(sheave, None, O, motor=motor(1.5, True, 500.0))
+    Q = (O[0] + (L ** 2 - e ** 2) ** 0.5, O[1])
+    # the rod drawn in one stroke: the round strap and the bar to the block
+    Rs, w, ext = R + 0.15, 0.3, 0.15
+    d = mul(sub(Q, C), 1.0 / dist(Q, C))
+    n = (-d[1], d[0])
+    t0 = (Rs ** 2 - (w / 2) ** 2) ** 0.5
+    top, bot = add(C, add(mul(n, w / 2), mul(d, t0))), add(C, add(mul(n, -w / 2), mul(d, t0)))
+    far = dist(Q, C) + ext
+    a_top, a_bot = angle_of(sub(top, C)), angle_of(sub(bot, C))
+    strap_arc = [polar(Rs, a_top + (a_bot + 2 * math.pi - a_top) * i / 48, C) for i in range(1, 48)]
+    outline = ([bot, add(C, add(mul(n, -w / 2), mul(d, far))), add(C, add(mul(n, w / 2), mul(d, far))), top]
+               + strap_arc)
+    rod = sc.polygon("eccentric-rod", [outline], BLUE, collide=B)
+    blk_w, blk_h = 0.9, 0.6
+    block = sc.box("block", Q, blk_w, blk_h, color=GREEN, collide=A)
+    sc.hinge(rod, sheave, C)
+    sc.hinge(rod, block, Q)
+    x0 = O[0] + L - e - blk_w / 2 - 0.3
+    x1 = O[0] + L + e + blk_w / 2 + 0.3
+    rails_around(sc, "rail", x0, x1, O[1] - blk_h / 2, O[1] + blk_h / 2, collide=A)
+    base(sc, (0.0, 1.2))
+    return sc
+
+
 SCENES = [
     ("crank-slider", crank_slider),
     ("offset-crank-slider", offset_crank_slider),
     ("piston-engine", piston_engine),
     ("scotch-yoke", scotch_yoke),
     ("quick-return", quick_return),
+    ("eccentric-rod", eccentric_rod),
 ]
