@@ -9,6 +9,7 @@ add_executable(mechfab_tests
   unit/io/scene_json_test.cpp
   unit/io/mesh_io_test.cpp
   unit/pipeline/cli_test.cpp
+  unit/pipeline/docs_test.cpp
   unit/polygon/convex_decomposition_test.cpp
   unit/polygon/region_test.cpp
   unit/geometry/stack_mesher_test.cpp
