@@ -565,196 +565,211 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
   return d;
 }
 
-}  // namespace
+// One build as the stages pass it on: the options, the report the stages fill in, the files
+// they write (rolled back unless the build ends well), and the deadline.
+class Build {
+ public:
+  Build(const BuildOptions& build_options, Diagnostics& said)
+      : options(build_options),
+        diagnostics(said),
+        t_total(Clock::now()),
+        deadline(Deadline::after(build_options.time_limit_s)),
+        input{build_options.load.input.string(), 0, 0},
+        out(build_options.out_dir),
+        last(build_options.stop_after.value_or(Stage::Verify)) {
+    report.input = build_options.load.input;
+  }
 
-Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
-  const auto t_total = Clock::now();
-  const Deadline deadline = Deadline::after(options.time_limit_s);
-  BuildReport report;
   // Each stage's report as it ends, to the caller at once (the CLI prints it then).
-  const auto stage_ended = [&](StageReport r) {
+  void stage_ended(StageReport r) {
     report.stages.push_back(std::move(r));
     if (options.stage_done) options.stage_done(report.stages.back());
-  };
-  report.input = options.load.input;
-  const SourceLocation input{options.load.input.string(), 0, 0};
+  }
 
   // --time-limit-s: the stage that was running when it ran out, and nothing written (the
-  // OutputSet below is rolled back when run_build returns an error).
-  const auto out_of_time = [&](std::string_view where, const std::string& detail) {
+  // OutputSet is rolled back when run_build returns an error).
+  Error out_of_time(std::string_view where, const std::string& detail) const {
     return Error{ErrorCode::TimeLimit,
                  fmt::format("the time limit (--time-limit-s {:g}) ran out during the {} stage, after {:.2f} s{}{}; "
                              "nothing was written",
                              options.time_limit_s, where, ms_since(t_total) / 1000.0, detail.empty() ? "" : ": ", detail),
                  input};
-  };
+  }
   // Checked after each stage (the long loops inside the stages check it too).
-  const auto over = [&](std::string_view where) -> std::optional<Error> {
+  std::optional<Error> over(std::string_view where) const {
     if (!deadline.expired()) return std::nullopt;
     return out_of_time(where, "");
-  };
+  }
   // A stage's own TimeLimit error is the build's when the deadline has passed.
-  const auto stage_error = [&](std::string_view where, const Error& e) {
+  std::unexpected<Error> stage_error(std::string_view where, const Error& e) const {
     if (e.code == ErrorCode::TimeLimit && deadline.expired()) return std::unexpected(out_of_time(where, e.message));
     return std::unexpected(e);
-  };
-
-  const auto t_read = Clock::now();
-  auto loaded = load_scene(options.load, diagnostics);
-  if (!loaded) return std::unexpected(loaded.error());
-  report.format = loaded->format;
-  report.scene = std::move(loaded->scene);
-  report.summary = summarize_scene(report.scene, options.load.size_mm);
-  stage_ended({Stage::Read, StageStatus::Done, "", ms_since(t_read)});
-  if (report.summary.parts == 0)
-    report.not_fabricable = Error{ErrorCode::NotFabricable,
-                                  "nothing to fabricate: the scene has no moving part (every geom is background, "
-                                  "excluded, or absent)",
-                                  SourceLocation{options.load.input.string(), 0, 0}};
-
-  // Forced layout rules are read with the scene: a bad file is bad input, before any work.
-  if (options.constraints_file) {
-    auto text = read_small_file(*options.constraints_file, 1u << 20);
-    if (!text) return std::unexpected(text.error());
-    auto forced = constraints_from_json(*text, options.constraints_file->string(), report.scene);
-    if (!forced) return std::unexpected(forced.error());
-    report.forced = std::move(*forced);
   }
-  const Stage last = options.stop_after.value_or(Stage::Verify);
-  auto wanted = [&](Stage s) {
+  // Whether the stage runs: the design is not refused yet, and the build goes that far.
+  bool wanted(Stage s) {
     const bool yes = !report.not_fabricable && static_cast<int>(s) <= static_cast<int>(last);
     if (yes) options.stage_fraction.set(0.0);
     if (yes && options.progress) options.progress(s);
     return yes;
-  };
-  if (auto e = over("read")) return std::unexpected(*e);
-  OutputSet out(options.out_dir);
-  const double scale = report.summary.scale_mm_per_m;
-  StageOptions stage = stage_options(report.summary, options, deadline);
+  }
 
-  if (wanted(Stage::Simulate)) {
-    const auto t0 = Clock::now();
-    if (auto e = over("simulate")) return std::unexpected(*e);
-    report.sample_mm = options.sample_mm;
-    SettledStart start;
-    auto traj = simulate_settled(report.scene, stage.simulate, scale, start, diagnostics);
-    report.rest_overlaps = std::move(start.overlaps);
-    report.rest_overlaps_stay = start.stay;
-    if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
-    if (!traj) {
-      report.not_fabricable = traj.error();
-      if (report.rest_overlaps_stay)
-        for (const RestOverlap& o : report.rest_overlaps) {
-          name_part(report.refused_parts, o.a);
-          name_part(report.refused_parts, o.b);
-          report.what_to_change.push_back(fmt::format(
-              "geoms {} and {} overlap by {:.3g} mm² at rest and stay so: move them apart in Algodoo, or put them on "
-              "collision layers that do not meet",
-              o.a, o.b, o.area_mm2));
-        }
-      stage_ended({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
-    } else {
-      report.trajectory = std::move(*traj);
-      stage_ended({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
-      if (auto r = out.add("trajectory.json", trajectory_to_json(*report.trajectory)); !r) return std::unexpected(r.error());
+  Result<void> read() {
+    const auto t_read = Clock::now();
+    auto loaded = load_scene(options.load, diagnostics);
+    if (!loaded) return std::unexpected(loaded.error());
+    report.format = loaded->format;
+    report.scene = std::move(loaded->scene);
+    report.summary = summarize_scene(report.scene, options.load.size_mm);
+    stage_ended({Stage::Read, StageStatus::Done, "", ms_since(t_read)});
+    if (report.summary.parts == 0)
+      report.not_fabricable = Error{ErrorCode::NotFabricable,
+                                    "nothing to fabricate: the scene has no moving part (every geom is background, "
+                                    "excluded, or absent)",
+                                    SourceLocation{options.load.input.string(), 0, 0}};
+
+    // Forced layout rules are read with the scene: a bad file is bad input, before any work.
+    if (options.constraints_file) {
+      auto text = read_small_file(*options.constraints_file, 1u << 20);
+      if (!text) return std::unexpected(text.error());
+      auto forced = constraints_from_json(*text, options.constraints_file->string(), report.scene);
+      if (!forced) return std::unexpected(forced.error());
+      report.forced = std::move(*forced);
     }
-    if (auto e = over("simulate")) return std::unexpected(*e);
+    if (auto e = over("read")) return std::unexpected(*e);
+    scale = report.summary.scale_mm_per_m;
+    stage = stage_options(report.summary, options, deadline);
+    return {};
   }
-  if (wanted(Stage::Analyze)) {
-    const auto t0 = Clock::now();
-    auto obs = observe(report.scene, *report.trajectory, stage.analyze, diagnostics);
-    if (!obs) return stage_error("analyze", obs.error());
-    report.observations = std::move(*obs);
-    stage_ended({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
-    if (auto r = out.add("observations.json", observations_to_json(*report.observations, report.scene)); !r)
-      return std::unexpected(r.error());
-    if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
-      return std::unexpected(r.error());
-    if (auto e = over("analyze")) return std::unexpected(*e);
+
+  Result<void> simulate() {
+      const auto t0 = Clock::now();
+      if (auto e = over("simulate")) return std::unexpected(*e);
+      report.sample_mm = options.sample_mm;
+      SettledStart start;
+      auto traj = simulate_settled(report.scene, stage.simulate, scale, start, diagnostics);
+      report.rest_overlaps = std::move(start.overlaps);
+      report.rest_overlaps_stay = start.stay;
+      if (!traj && traj.error().code != ErrorCode::NotFabricable) return stage_error("simulate", traj.error());
+      if (!traj) {
+        report.not_fabricable = traj.error();
+        if (report.rest_overlaps_stay)
+          for (const RestOverlap& o : report.rest_overlaps) {
+            name_part(report.refused_parts, o.a);
+            name_part(report.refused_parts, o.b);
+            report.what_to_change.push_back(fmt::format(
+                "geoms {} and {} overlap by {:.3g} mm² at rest and stay so: move them apart in Algodoo, or put them on "
+                "collision layers that do not meet",
+                o.a, o.b, o.area_mm2));
+          }
+        stage_ended({Stage::Simulate, StageStatus::Failed, traj.error().message, ms_since(t0)});
+      } else {
+        report.trajectory = std::move(*traj);
+        stage_ended({Stage::Simulate, StageStatus::Done, "", ms_since(t0)});
+        if (auto r = out.add("trajectory.json", trajectory_to_json(*report.trajectory)); !r) return std::unexpected(r.error());
+      }
+      if (auto e = over("simulate")) return std::unexpected(*e);
+    return {};
   }
-  // The layout stage's dumps, written again when the geometry lays out anew.
-  auto layout_dumps = [&]() -> Result<void> {
+
+  Result<void> analyze() {
+      const auto t0 = Clock::now();
+      auto obs = observe(report.scene, *report.trajectory, stage.analyze, diagnostics);
+      if (!obs) return stage_error("analyze", obs.error());
+      report.observations = std::move(*obs);
+      stage_ended({Stage::Analyze, StageStatus::Done, "", ms_since(t0)});
+      if (auto r = out.add("observations.json", observations_to_json(*report.observations, report.scene)); !r)
+        return std::unexpected(r.error());
+      if (auto r = out.add("graph.svg", graph_to_svg(*report.observations, report.scene)); !r)
+        return std::unexpected(r.error());
+      if (auto e = over("analyze")) return std::unexpected(*e);
+    return {};
+  }
+
+  // The layout stage's dumps, written again when the geometry or the chassis lays out anew.
+  Result<void> layout_dumps() {
     if (auto r = out.add("layout.json", layout_to_json(*report.orientation, *report.layout)); !r) return r;
     if (auto r = out.add("depth.svg", depth_to_svg(*report.orientation, *report.layout, report.scene)); !r) return r;
     return out.add("graph.svg", graph_to_svg(*report.observations, report.scene, &*report.orientation));
-  };
-  if (wanted(Stage::Layout)) {
-    const auto t0 = Clock::now();
-    SolveOptions so = stage.solve;
-    // Z3 and CBC take a time limit: the solver's own, or what is left of the build's.
-    const bool build_bound = deadline.remaining_s() < so.time_limit_s;
-    so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
-    so.deadline = deadline;
-    auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced,
-                                   driven_parts(report.scene, *report.observations, options.drive));
-    report.layout_mode = options.layout_mode;
-    if (!result && result.error().code == ErrorCode::TimeLimit && (build_bound || deadline.expired()))
-      return std::unexpected(out_of_time("layout", result.error().message));
-    if (!result && result.error().code == ErrorCode::TimeLimit) {
-      Error e = result.error();
-      e.message += fmt::format(" (--solver-time-s {:g}); raise --solver-time-s; nothing was written", options.solver_time_s);
-      e.location = input;
-      return std::unexpected(std::move(e));
-    }
-    if (!result) return stage_error("layout", result.error());
-    if (result->layout.status == LayoutStatus::Feasible && !build_bound)
-      diagnostics.warn("layout", fmt::format("the depth solver reached its time limit ({:g} s) before proving the best "
-                                             "layout: this one is feasible, its objective {} against a lower bound of {} "
-                                             "(raise --solver-time-s for the optimum)",
-                                             so.time_limit_s, result->layout.objective, result->layout.bound));
-    report.orientation = std::move(result->orientation);
-    report.layout = std::move(result->layout);
-    report.orient_ms = result->orient_ms;
-    report.layout_retries = result->retries;
-    const std::string unsettled = std::move(result->unsettled);
-    report.hinges = hinge_support(*report.observations, *report.orientation);
-    report.thickness_mm = options.thickness_mm;
-    report.spacing_mm = options.spacing_mm;
-    if (report.layout->status == LayoutStatus::Infeasible) {
-      std::string why = "no layout exists: these rules cannot hold together:";
-      for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
-      if (!unsettled.empty()) why += fmt::format("\n  and {}", unsettled);
-      // What the maker can change: the contacts, overlaps and hinge crossings behind the
-      // conflict, undone one at a time (then two), each layout solved again.
-      if (options.layout_mode == LayoutMode::Inclusion && !report.layout->conflict.empty()) {
-        auto repairs = layout_repairs(*report.observations, *report.layout, so, options.layout_mode, report.forced);
-        if (!repairs) return stage_error("layout", repairs.error());
-        report.layout_repairs = std::move(*repairs);
-        why += repair_words(*report.layout_repairs);
-        for (const auto& set : report.layout_repairs->repairs) report.what_to_change.push_back(set_words(set));
-      }
-      for (const Rule& r : report.layout->conflict) {
-        name_part(report.refused_parts, r.a);
-        name_part(report.refused_parts, r.b);
-      }
-      // No repair found (or none searched): the change is the maker's to choose, among the
-      // ways these parts meet.
-      if (report.what_to_change.empty() && !report.refused_parts.empty()) {
-        std::vector<std::string> names;
-        for (const NodeId n : report.refused_parts) names.push_back(node_name(n));
-        const LayoutRepairs* searched = report.layout_repairs ? &*report.layout_repairs : nullptr;
-        report.what_to_change.push_back(fmt::format(
-            "{}: the hinges, contacts and overlaps among them ask for levels that cannot all exist{}; in Algodoo, "
-            "change how these parts meet: let fewer of them touch or overlap (put the ones that need not push each "
-            "other on another collision layer), or hinge fewer of them to each other",
-            names_words(names),
-            searched ? fmt::format(", and no change of one or two of them that was tried ({} layout{}{}) gives a layout",
-                                   searched->tried, searched->tried == 1 ? "" : "s",
-                                   searched->stopped ? ", before the search ran out of time" : "")
-                     : ""));
-      }
-      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
-    } else {
-      stage_ended({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
-    }
-    if (auto r = layout_dumps(); !r) return std::unexpected(r.error());
-    if (auto e = over("layout")) return std::unexpected(*e);
   }
-  std::vector<ForcedRule> avoided;  // the rules the retries below added so far
+
+  Result<void> layout() {
+      const auto t0 = Clock::now();
+      SolveOptions so = stage.solve;
+      // Z3 and CBC take a time limit: the solver's own, or what is left of the build's.
+      const bool build_bound = deadline.remaining_s() < so.time_limit_s;
+      so.time_limit_s = std::min(so.time_limit_s, deadline.remaining_s());
+      so.deadline = deadline;
+      auto result = layout_mechanism(*report.observations, so, options.layout_mode, report.forced,
+                                     driven_parts(report.scene, *report.observations, options.drive));
+      report.layout_mode = options.layout_mode;
+      if (!result && result.error().code == ErrorCode::TimeLimit && (build_bound || deadline.expired()))
+        return std::unexpected(out_of_time("layout", result.error().message));
+      if (!result && result.error().code == ErrorCode::TimeLimit) {
+        Error e = result.error();
+        e.message += fmt::format(" (--solver-time-s {:g}); raise --solver-time-s; nothing was written", options.solver_time_s);
+        e.location = input;
+        return std::unexpected(std::move(e));
+      }
+      if (!result) return stage_error("layout", result.error());
+      if (result->layout.status == LayoutStatus::Feasible && !build_bound)
+        diagnostics.warn("layout", fmt::format("the depth solver reached its time limit ({:g} s) before proving the best "
+                                               "layout: this one is feasible, its objective {} against a lower bound of {} "
+                                               "(raise --solver-time-s for the optimum)",
+                                               so.time_limit_s, result->layout.objective, result->layout.bound));
+      report.orientation = std::move(result->orientation);
+      report.layout = std::move(result->layout);
+      report.orient_ms = result->orient_ms;
+      report.layout_retries = result->retries;
+      const std::string unsettled = std::move(result->unsettled);
+      report.hinges = hinge_support(*report.observations, *report.orientation);
+      report.thickness_mm = options.thickness_mm;
+      report.spacing_mm = options.spacing_mm;
+      if (report.layout->status == LayoutStatus::Infeasible) {
+        std::string why = "no layout exists: these rules cannot hold together:";
+        for (const Rule& r : report.layout->conflict) why += fmt::format("\n  - {} ({})", describe(r), r.reason);
+        if (!unsettled.empty()) why += fmt::format("\n  and {}", unsettled);
+        // What the maker can change: the contacts, overlaps and hinge crossings behind the
+        // conflict, undone one at a time (then two), each layout solved again.
+        if (options.layout_mode == LayoutMode::Inclusion && !report.layout->conflict.empty()) {
+          auto repairs = layout_repairs(*report.observations, *report.layout, so, options.layout_mode, report.forced);
+          if (!repairs) return stage_error("layout", repairs.error());
+          report.layout_repairs = std::move(*repairs);
+          why += repair_words(*report.layout_repairs);
+          for (const auto& set : report.layout_repairs->repairs) report.what_to_change.push_back(set_words(set));
+        }
+        for (const Rule& r : report.layout->conflict) {
+          name_part(report.refused_parts, r.a);
+          name_part(report.refused_parts, r.b);
+        }
+        // No repair found (or none searched): the change is the maker's to choose, among the
+        // ways these parts meet.
+        if (report.what_to_change.empty() && !report.refused_parts.empty()) {
+          std::vector<std::string> names;
+          for (const NodeId n : report.refused_parts) names.push_back(node_name(n));
+          const LayoutRepairs* searched = report.layout_repairs ? &*report.layout_repairs : nullptr;
+          report.what_to_change.push_back(fmt::format(
+              "{}: the hinges, contacts and overlaps among them ask for levels that cannot all exist{}; in Algodoo, "
+              "change how these parts meet: let fewer of them touch or overlap (put the ones that need not push each "
+              "other on another collision layer), or hinge fewer of them to each other",
+              names_words(names),
+              searched ? fmt::format(", and no change of one or two of them that was tried ({} layout{}{}) gives a layout",
+                                     searched->tried, searched->tried == 1 ? "" : "s",
+                                     searched->stopped ? ", before the search ran out of time" : "")
+                       : ""));
+        }
+        report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+        stage_ended({Stage::Layout, StageStatus::Failed, "infeasible", ms_since(t0)});
+      } else {
+        stage_ended({Stage::Layout, StageStatus::Done, "", ms_since(t0)});
+      }
+      if (auto r = layout_dumps(); !r) return std::unexpected(r.error());
+      if (auto e = over("layout")) return std::unexpected(*e);
+    return {};
+  }
+
   // The layout solved again with `more` rules forced beside the user's and those added so
   // far: nullopt when it has none, or breaks a forced rule.
-  const auto relayout = [&](const std::vector<ForcedRule>& more) -> std::optional<LayoutResult> {
+  std::optional<LayoutResult> relayout(const std::vector<ForcedRule>& more) {
     std::vector<ForcedRule> forced = report.forced;
     forced.insert(forced.end(), avoided.begin(), avoided.end());
     forced.insert(forced.end(), more.begin(), more.end());
@@ -766,95 +781,96 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     if (!again || again->layout.status == LayoutStatus::Infeasible || !again->orientation.broken_forced.empty())
       return std::nullopt;
     return std::move(*again);
-  };
-  if (wanted(Stage::Geometry)) {
-    const auto t0 = Clock::now();
-    // The warnings of the geometry that is kept only (one built for a layout given up below says nothing).
-    Diagnostics geo_said;
-    auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
-                              *report.layout, stage.geometry, geo_said);
-    if (!geo) {
-      diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
-      return stage_error("geometry", geo.error());
-    }
-    if (auto e = over("geometry")) return std::unexpected(*e);
-    report.geometry = std::move(*geo);
-    // A part split by the path of a part it includes (issue 14, item 3): another layout may
-    // put the two apart (layered) instead, so the layout is solved again with that inclusion
-    // forbidden, and the geometry built again; adopted when it has fewer problems. A few
-    // rounds at most, and never past the deadline.
-    for (int round = 0; round < 3 && options.layout_mode == LayoutMode::Inclusion && !deadline.expired(); ++round) {
-      std::vector<ForcedRule> more;
-      std::vector<std::string> said;
-      for (const PartSolid& p : report.geometry->parts)
-        for (const SplitCause& c : p.split_by) {
-          const bool user_wants = std::any_of(report.forced.begin(), report.forced.end(), [&](const ForcedRule& f) {
-            return f.kind == ForcedRule::Kind::Include && f.a == p.node && f.b == c.by;
-          });
-          if (!c.included || user_wants) continue;
-          more.push_back({ForcedRule::Kind::NoInclude, p.node, c.by,
-                          fmt::format("the geometry (the path of {} splits {} when {} includes it)", node_name(c.by),
-                                      p.name, p.name)});
-          said.push_back(fmt::format("{} was split by the path of {}", p.name, node_name(c.by)));
-        }
-      if (more.empty()) break;
-      auto again = relayout(more);
-      if (!again) break;
-      Diagnostics scratch;
-      auto g = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation,
-                              again->layout, stage.geometry, scratch);
-      if (!g || problem_count(*g) >= problem_count(*report.geometry)) break;
-      avoided.insert(avoided.end(), more.begin(), more.end());
-      diagnostics.warn("geometry", fmt::format("{}; laid out again with {} (layered apart instead)",
-                                               fmt::join(said, ", "), more.size() == 1 ? "that inclusion forbidden"
-                                                                                        : "those inclusions forbidden"));
-      geo_said = std::move(scratch);
-      report.orientation = std::move(again->orientation);
-      report.layout = std::move(again->layout);
-      report.layout_retries += again->retries;
-      report.hinges = hinge_support(*report.observations, *report.orientation);
-      report.geometry = std::move(*g);
-      if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
-    }
-    diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
-    if (auto e = over("geometry")) return std::unexpected(*e);
-    report.clearance_mm = options.clearance_mm;
-    report.min_wall_mm = options.min_wall_mm;
-    std::string problems;
-    for (const PartSolid& p : report.geometry->parts)
-      for (const std::string& why : p.problems) problems += fmt::format("\n  - {}: {}", p.name, why);
-    double thinnest = 0.0;
-    for (const PartSolid& p : report.geometry->parts)
-      if (p.min_wall_mm > 0.0) thinnest = thinnest > 0.0 ? std::min(thinnest, p.min_wall_mm) : p.min_wall_mm;
-    const std::string thin_advice = thinnest > 0.0 ? thin_wall_advice(thinnest, options, report.summary) : "";
-    if (!problems.empty()) problems += thin_advice;
-    if (!problems.empty()) {
-      geometry_refusal(*report.geometry, thin_advice, report);
-      // Never write a mesh that would print broken: the summary says which part and why.
-      report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
-                                    SourceLocation{options.load.input.string(), 0, 0}};
-      stage_ended({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
-    } else {
-      stage_ended({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
-    }
   }
-  // The warnings as the geometry stage left them (printed already): a build again without
-  // the drives starts from here.
-  const Diagnostics after_geometry = diagnostics;
+
+  Result<void> geometry() {
+      const auto t0 = Clock::now();
+      // The warnings of the geometry that is kept only (one built for a layout given up below says nothing).
+      Diagnostics geo_said;
+      auto geo = build_geometry(report.scene, *report.trajectory, *report.observations, *report.orientation,
+                                *report.layout, stage.geometry, geo_said);
+      if (!geo) {
+        diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
+        return stage_error("geometry", geo.error());
+      }
+      if (auto e = over("geometry")) return std::unexpected(*e);
+      report.geometry = std::move(*geo);
+      // A part split by the path of a part it includes (issue 14, item 3): another layout may
+      // put the two apart (layered) instead, so the layout is solved again with that inclusion
+      // forbidden, and the geometry built again; adopted when it has fewer problems. A few
+      // rounds at most, and never past the deadline.
+      for (int round = 0; round < 3 && options.layout_mode == LayoutMode::Inclusion && !deadline.expired(); ++round) {
+        std::vector<ForcedRule> more;
+        std::vector<std::string> said;
+        for (const PartSolid& p : report.geometry->parts)
+          for (const SplitCause& c : p.split_by) {
+            const bool user_wants = std::any_of(report.forced.begin(), report.forced.end(), [&](const ForcedRule& f) {
+              return f.kind == ForcedRule::Kind::Include && f.a == p.node && f.b == c.by;
+            });
+            if (!c.included || user_wants) continue;
+            more.push_back({ForcedRule::Kind::NoInclude, p.node, c.by,
+                            fmt::format("the geometry (the path of {} splits {} when {} includes it)", node_name(c.by),
+                                        p.name, p.name)});
+            said.push_back(fmt::format("{} was split by the path of {}", p.name, node_name(c.by)));
+          }
+        if (more.empty()) break;
+        auto again = relayout(more);
+        if (!again) break;
+        Diagnostics scratch;
+        auto g = build_geometry(report.scene, *report.trajectory, *report.observations, again->orientation,
+                                again->layout, stage.geometry, scratch);
+        if (!g || problem_count(*g) >= problem_count(*report.geometry)) break;
+        avoided.insert(avoided.end(), more.begin(), more.end());
+        diagnostics.warn("geometry", fmt::format("{}; laid out again with {} (layered apart instead)",
+                                                 fmt::join(said, ", "), more.size() == 1 ? "that inclusion forbidden"
+                                                                                          : "those inclusions forbidden"));
+        geo_said = std::move(scratch);
+        report.orientation = std::move(again->orientation);
+        report.layout = std::move(again->layout);
+        report.layout_retries += again->retries;
+        report.hinges = hinge_support(*report.observations, *report.orientation);
+        report.geometry = std::move(*g);
+        if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
+      }
+      diagnostics.warnings.insert(diagnostics.warnings.end(), geo_said.warnings.begin(), geo_said.warnings.end());
+      if (auto e = over("geometry")) return std::unexpected(*e);
+      report.clearance_mm = options.clearance_mm;
+      report.min_wall_mm = options.min_wall_mm;
+      std::string problems;
+      for (const PartSolid& p : report.geometry->parts)
+        for (const std::string& why : p.problems) problems += fmt::format("\n  - {}: {}", p.name, why);
+      double thinnest = 0.0;
+      for (const PartSolid& p : report.geometry->parts)
+        if (p.min_wall_mm > 0.0) thinnest = thinnest > 0.0 ? std::min(thinnest, p.min_wall_mm) : p.min_wall_mm;
+      const std::string thin_advice = thinnest > 0.0 ? thin_wall_advice(thinnest, options, report.summary) : "";
+      if (!problems.empty()) problems += thin_advice;
+      if (!problems.empty()) {
+        geometry_refusal(*report.geometry, thin_advice, report);
+        // Never write a mesh that would print broken: the summary says which part and why.
+        report.not_fabricable = Error{ErrorCode::NotFabricable, "these parts cannot be printed as built:" + problems,
+                                      SourceLocation{options.load.input.string(), 0, 0}};
+        stage_ended({Stage::Geometry, StageStatus::Failed, "parts cannot be printed", ms_since(t0)});
+      } else {
+        stage_ended({Stage::Geometry, StageStatus::Done, "", ms_since(t0)});
+      }
+    return {};
+  }
+
   // A build adopted from the geometry on: the warnings as the geometry stage left them, then
   // the new build's own that were not said already.
-  const auto adopt_warnings = [&](Diagnostics& scratch) {
+  void adopt_warnings(Diagnostics& scratch) {
     diagnostics = after_geometry;
     for (Warning& w : scratch.warnings)
       if (std::none_of(diagnostics.warnings.begin(), diagnostics.warnings.end(),
                        [&](const Warning& x) { return x.message == w.message; }))
         diagnostics.warnings.push_back(std::move(w));
-  };
+  }
+
   // Where a drive leaves the chassis in pieces or fails the verification (its shaft took the
   // place of an axle that joined the walls, say), the part keeps the chassis' axle: the
   // geometry and the chassis (and the verification, when `verified`) again without the
   // drives, adopted when that build has no problem. Says why in the refused drives' reasons.
-  const auto without_drives = [&](const std::string& why, bool verified) -> bool {
+  bool without_drives(const std::string& why, bool verified) {
     if (!report.geometry || std::none_of(report.geometry->drives.begin(), report.geometry->drives.end(),
                                          [](const Drive& d) { return d.built; }))
       return false;
@@ -884,13 +900,14 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
     adopt_warnings(scratch);
     stage = std::move(again);
     return true;
-  };
+  }
+
   // Where the paths of parts on the walls' levels cut the chassis into pieces (a planet
   // orbiting at the top wall's level cuts out the wall round a sun's shaft), the layout is
   // solved again with the chassis holding those parts strictly between its walls, and the
   // geometry and the chassis built again: adopted when neither has a problem. The walls then
   // lie above and below every path that cut them, at the cost of the levels that takes.
-  const auto walls_apart = [&]() -> Result<bool> {
+  Result<bool> walls_apart() {
     const Chassis& c = *report.chassis;
     if (c.cut_off_by.empty() || report.not_fabricable || options.layout_mode != LayoutMode::Inclusion ||
         deadline.expired())
@@ -932,149 +949,220 @@ Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnost
                                                 : fmt::format("{} levels instead of {}", levels_after, levels_before)));
     if (auto r = layout_dumps(); !r) return std::unexpected(r.error());  // the new layout's
     return true;
-  };
-  if (wanted(Stage::Chassis)) {
-    const auto t0 = Clock::now();
-    auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
-                            stage.chassis, diagnostics);
-    if (!ch) return stage_error("chassis", ch.error());
-    if (auto e = over("chassis")) return std::unexpected(*e);
-    report.chassis = std::move(*ch);
-    if (!report.chassis->problems.empty()) {
-      auto apart = walls_apart();
-      if (!apart) return std::unexpected(apart.error());
-      if (auto e = over("chassis")) return std::unexpected(*e);
-    }
-    if (!report.chassis->problems.empty() &&
-        without_drives(fmt::format("with its shaft turning in the walls in place of the chassis' axle, {}; it turns on "
-                                   "the chassis' axle instead",
-                                   report.chassis->problems.front()),
-                       false)) {
-      if (auto e = over("chassis")) return std::unexpected(*e);
-    }
-    const Chassis& c = *report.chassis;
-    if (!c.problems.empty()) {
-      std::string why = "the chassis cannot be printed as built:";
-      for (const std::string& p : c.problems) why += "\n  - " + p;
-      std::vector<std::string> cutters;
-      for (const NodeId n : c.cut_off_by) {
-        name_part(report.refused_parts, n);
-        cutters.push_back(node_name(n));
-      }
-      if (!cutters.empty())
-        report.what_to_change.push_back(fmt::format(
-            "the path{} of {} cut{} the chassis apart between its walls: in Algodoo, move the background geoms named "
-            "above so that {} paths miss them, or join them to the rest of the background",
-            cutters.size() == 1 ? "" : "s", names_words(cutters), cutters.size() == 1 ? "s" : "",
-            cutters.size() == 1 ? "its" : "their"));
-      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      stage_ended({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
-    } else {
-      stage_ended({Stage::Chassis, StageStatus::Done, c.present ? "" : c.absent_reason, ms_since(t0)});
-    }
-    if (c.present) {
-      if (auto r = out.add("chassis.svg", chassis_to_svg(c)); !r) return std::unexpected(r.error());
-      if (auto r = out.add("chassis-density.png", chassis_density_png(c)); !r) return std::unexpected(r.error());
-    }
   }
-  // Every solid is known and printable (a failed verification below still writes them).
-  const bool solids_ok = report.geometry && !report.not_fabricable;
-  if (solids_ok && wanted(Stage::Verify)) {
-    const auto t0 = Clock::now();
-    auto v = verify(report.scene, *report.trajectory, *report.observations, *report.geometry,
-                    report.chassis ? &*report.chassis : nullptr, stage.verify);
-    if (!v) return stage_error("verify", v.error());
-    if (auto e = over("verify")) return std::unexpected(*e);
-    report.verification = std::move(*v);
-    if (!report.verification->ok() &&
-        without_drives(fmt::format("with its {}, the verification fails ({}); it turns on the chassis' axle instead",
-                                   stage.geometry.drive == DriveKind::Socket ? "motor socket" : "handle",
-                                   report.verification->failures.empty() ? std::string("?")
-                                                                         : report.verification->failures.front()),
-                       true)) {
-      if (auto e = over("verify")) return std::unexpected(*e);
-    }
-    if (!report.verification->ok()) {
-      std::string why = "the verification over the motion failed:";
-      for (const std::string& f : report.verification->failures) why += "\n  - " + f;
-      double thinnest = 0.0;
-      for (const PartFeature& f : report.verification->features)
-        if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
-          thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
-      verification_refusal(*report.verification, report);
-      std::vector<std::string> advice;
-      if (thinnest > 0.0) advice.push_back(thin_wall_advice(thinnest, options, report.summary));
-      if (!report.verification->fits_bed && report.verification->footprint_mm.x > 0.0 &&
-          report.verification->footprint_mm.y > 0.0)
-        advice.push_back(bed_advice(*report.verification, options));
-      for (const std::string& a : advice) {
-        why += a;
-        report.what_to_change.push_back(advice_sentence(a));
-      }
-      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
-      stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
-    } else {
-      stage_ended({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
-    }
-  }
-  // The solids as the stages left them (the dumps read back by geometry_from_json and
-  // chassis_from_json), printable or not: no mesh in them.
-  if (report.geometry)
-    if (auto r = out.add("geometry.json", geometry_to_json(*report.geometry)); !r) return std::unexpected(r.error());
-  if (report.chassis)
-    if (auto r = out.add("chassis.json", chassis_to_json(*report.chassis)); !r) return std::unexpected(r.error());
-  // The meshes, once every solid is known and printable: never a partial mechanism.
-  if (solids_ok) {
-    std::vector<MeshObject> objects;
-    for (const PartSolid& p : report.geometry->parts) {
-      if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
-      objects.push_back({p.name, p.color, welded_as_float32(posed(p.mesh, p.rest_mm))});
-      if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
-        return std::unexpected(r.error());
-    }
-    if (report.chassis && report.chassis->present) {
-      objects.push_back({"chassis", Color{0.55, 0.36, 0.17, 1.0}, report.chassis->mesh});
-      if (auto r = out.add("parts/chassis.stl", stl_binary(report.chassis->mesh, "mechfab chassis")); !r)
-        return std::unexpected(r.error());
-    }
-    auto threemf = threemf_bytes(objects);
-    if (!threemf) return std::unexpected(threemf.error());
-    if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
-    if (options.estimate_print) {
-      // The slicer gets what is left of the build's time, the export's share kept back.
-      const double left = std::min(120.0, deadline.remaining_s() - 5.0);
-      if (left < 5.0) {
-        report.print_estimate_skipped = "not estimated: too little of --time-limit-s was left for PrusaSlicer";
-      } else if (auto e = estimate_print(*threemf, left)) {
-        report.print_estimate = *e;
-      } else {
-        report.print_estimate_skipped = "not estimated: " + e.error().message;
-      }
-    }
-    if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
-      return std::unexpected(r.error());
-  }
-  if (auto e = over("export")) return std::unexpected(*e);
-  report.warnings = warning_lines(diagnostics);
 
-  const auto t_export = Clock::now();
-  if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
-  // A report once there is motion to show, or overlaps at rest to draw (a refusal).
-  const bool with_report = report.trajectory.has_value() || !report.rest_overlaps.empty();
-  report.outputs = out.names();
-  if (with_report) report.outputs.push_back("report.html");
-  report.outputs.push_back("summary.json");
-  report.export_ms = ms_since(t_export);
-  report.total_ms = ms_since(t_total);
-  const std::string summary = summary_to_json(report);
-  if (with_report) {
-    if (auto r = out.add("report.html", report_html(report_data(report, summary))); !r)
-      return std::unexpected(r.error());
+  Result<void> chassis() {
+    after_geometry = diagnostics;
+      const auto t0 = Clock::now();
+      auto ch = build_chassis(report.scene, *report.trajectory, *report.observations, *report.layout, *report.geometry,
+                              stage.chassis, diagnostics);
+      if (!ch) return stage_error("chassis", ch.error());
+      if (auto e = over("chassis")) return std::unexpected(*e);
+      report.chassis = std::move(*ch);
+      if (!report.chassis->problems.empty()) {
+        auto apart = walls_apart();
+        if (!apart) return std::unexpected(apart.error());
+        if (auto e = over("chassis")) return std::unexpected(*e);
+      }
+      if (!report.chassis->problems.empty() &&
+          without_drives(fmt::format("with its shaft turning in the walls in place of the chassis' axle, {}; it turns on "
+                                     "the chassis' axle instead",
+                                     report.chassis->problems.front()),
+                         false)) {
+        if (auto e = over("chassis")) return std::unexpected(*e);
+      }
+      const Chassis& c = *report.chassis;
+      if (!c.problems.empty()) {
+        std::string why = "the chassis cannot be printed as built:";
+        for (const std::string& p : c.problems) why += "\n  - " + p;
+        std::vector<std::string> cutters;
+        for (const NodeId n : c.cut_off_by) {
+          name_part(report.refused_parts, n);
+          cutters.push_back(node_name(n));
+        }
+        if (!cutters.empty())
+          report.what_to_change.push_back(fmt::format(
+              "the path{} of {} cut{} the chassis apart between its walls: in Algodoo, move the background geoms named "
+              "above so that {} paths miss them, or join them to the rest of the background",
+              cutters.size() == 1 ? "" : "s", names_words(cutters), cutters.size() == 1 ? "s" : "",
+              cutters.size() == 1 ? "its" : "their"));
+        report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+        stage_ended({Stage::Chassis, StageStatus::Failed, "the chassis cannot be printed", ms_since(t0)});
+      } else {
+        stage_ended({Stage::Chassis, StageStatus::Done, c.present ? "" : c.absent_reason, ms_since(t0)});
+      }
+      if (c.present) {
+        if (auto r = out.add("chassis.svg", chassis_to_svg(c)); !r) return std::unexpected(r.error());
+        if (auto r = out.add("chassis-density.png", chassis_density_png(c)); !r) return std::unexpected(r.error());
+      }
+    return {};
   }
-  if (auto e = over("export")) return std::unexpected(*e);  // the report of a large mechanism takes a while
-  if (auto r = out.add("summary.json", summary); !r) return std::unexpected(r.error());
-  if (auto r = out.commit(); !r) return std::unexpected(r.error());
-  return report;
+
+  // Every solid is known and printable (a failed verification below still writes them).
+  bool solids_known() {
+    solids_ok = report.geometry && !report.not_fabricable;
+    return solids_ok;
+  }
+
+  Result<void> verify_motion() {
+      const auto t0 = Clock::now();
+      auto v = verify(report.scene, *report.trajectory, *report.observations, *report.geometry,
+                      report.chassis ? &*report.chassis : nullptr, stage.verify);
+      if (!v) return stage_error("verify", v.error());
+      if (auto e = over("verify")) return std::unexpected(*e);
+      report.verification = std::move(*v);
+      if (!report.verification->ok() &&
+          without_drives(fmt::format("with its {}, the verification fails ({}); it turns on the chassis' axle instead",
+                                     stage.geometry.drive == DriveKind::Socket ? "motor socket" : "handle",
+                                     report.verification->failures.empty() ? std::string("?")
+                                                                           : report.verification->failures.front()),
+                         true)) {
+        if (auto e = over("verify")) return std::unexpected(*e);
+      }
+      if (!report.verification->ok()) {
+        std::string why = "the verification over the motion failed:";
+        for (const std::string& f : report.verification->failures) why += "\n  - " + f;
+        double thinnest = 0.0;
+        for (const PartFeature& f : report.verification->features)
+          if (f.thinnest_mm < options.min_wall_mm - VerifyOptions{}.feature_tolerance_mm)
+            thinnest = thinnest > 0.0 ? std::min(thinnest, f.thinnest_mm) : f.thinnest_mm;
+        verification_refusal(*report.verification, report);
+        std::vector<std::string> advice;
+        if (thinnest > 0.0) advice.push_back(thin_wall_advice(thinnest, options, report.summary));
+        if (!report.verification->fits_bed && report.verification->footprint_mm.x > 0.0 &&
+            report.verification->footprint_mm.y > 0.0)
+          advice.push_back(bed_advice(*report.verification, options));
+        for (const std::string& a : advice) {
+          why += a;
+          report.what_to_change.push_back(advice_sentence(a));
+        }
+        report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+        stage_ended({Stage::Verify, StageStatus::Failed, "verification failed", ms_since(t0)});
+      } else {
+        stage_ended({Stage::Verify, StageStatus::Done, "", ms_since(t0)});
+      }
+    return {};
+  }
+
+  // The dumps, the meshes (once every solid is known and printable), the scene, the report
+  // and the summary, then every file at once.
+  Result<void> finish() {
+    // The solids as the stages left them (the dumps read back by geometry_from_json and
+    // chassis_from_json), printable or not: no mesh in them.
+    if (report.geometry)
+      if (auto r = out.add("geometry.json", geometry_to_json(*report.geometry)); !r) return std::unexpected(r.error());
+    if (report.chassis)
+      if (auto r = out.add("chassis.json", chassis_to_json(*report.chassis)); !r) return std::unexpected(r.error());
+    // The meshes, once every solid is known and printable: never a partial mechanism.
+    if (solids_ok) {
+      std::vector<MeshObject> objects;
+      for (const PartSolid& p : report.geometry->parts) {
+        if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner (warned)
+        objects.push_back({p.name, p.color, welded_as_float32(posed(p.mesh, p.rest_mm))});
+        if (auto r = out.add("parts/" + p.name + ".stl", stl_binary(p.mesh, "mechfab part " + p.name)); !r)
+          return std::unexpected(r.error());
+      }
+      if (report.chassis && report.chassis->present) {
+        objects.push_back({"chassis", Color{0.55, 0.36, 0.17, 1.0}, report.chassis->mesh});
+        if (auto r = out.add("parts/chassis.stl", stl_binary(report.chassis->mesh, "mechfab chassis")); !r)
+          return std::unexpected(r.error());
+      }
+      auto threemf = threemf_bytes(objects);
+      if (!threemf) return std::unexpected(threemf.error());
+      if (auto r = out.add("mechanism.3mf", *threemf); !r) return std::unexpected(r.error());
+      if (options.estimate_print) {
+        // The slicer gets what is left of the build's time, the export's share kept back.
+        const double left = std::min(120.0, deadline.remaining_s() - 5.0);
+        if (left < 5.0) {
+          report.print_estimate_skipped = "not estimated: too little of --time-limit-s was left for PrusaSlicer";
+        } else if (auto e = estimate_print(*threemf, left)) {
+          report.print_estimate = *e;
+        } else {
+          report.print_estimate_skipped = "not estimated: " + e.error().message;
+        }
+      }
+      if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
+        return std::unexpected(r.error());
+    }
+    if (auto e = over("export")) return std::unexpected(*e);
+    report.warnings = warning_lines(diagnostics);
+
+    const auto t_export = Clock::now();
+    if (auto r = out.add("scene.json", scene_to_json(report.scene)); !r) return std::unexpected(r.error());
+    // A report once there is motion to show, or overlaps at rest to draw (a refusal).
+    const bool with_report = report.trajectory.has_value() || !report.rest_overlaps.empty();
+    report.outputs = out.names();
+    if (with_report) report.outputs.push_back("report.html");
+    report.outputs.push_back("summary.json");
+    report.export_ms = ms_since(t_export);
+    report.total_ms = ms_since(t_total);
+    const std::string summary = summary_to_json(report);
+    if (with_report) {
+      if (auto r = out.add("report.html", report_html(report_data(report, summary))); !r)
+        return std::unexpected(r.error());
+    }
+    if (auto e = over("export")) return std::unexpected(*e);  // the report of a large mechanism takes a while
+    if (auto r = out.add("summary.json", summary); !r) return std::unexpected(r.error());
+    if (auto r = out.commit(); !r) return std::unexpected(r.error());
+    return {};
+  }
+
+  const BuildOptions& options;
+  Diagnostics& diagnostics;
+  BuildReport report;
+  const Clock::time_point t_total;
+  const Deadline deadline;
+  const SourceLocation input;
+  OutputSet out;
+  const Stage last;
+  double scale = 0.0;
+  StageOptions stage;
+  std::vector<ForcedRule> avoided;  // the rules the retries added so far
+  Diagnostics after_geometry;       // the warnings as the geometry stage left them (printed already)
+  bool solids_ok = false;
+};
+
+// The stages in order: each one's run function, the condition it also needs (beyond
+// `Build::wanted`, which the read stage does not ask), and the files it may write.
+struct StageStep {
+  Stage stage;
+  Result<void> (Build::*run)();
+  bool (Build::*ready)() = nullptr;
+  bool gated = true;
+  std::vector<std::string_view> files;
+};
+
+const std::vector<StageStep>& stage_table() {
+  static const std::vector<StageStep> steps{
+      {Stage::Read, &Build::read, nullptr, false, {}},
+      {Stage::Simulate, &Build::simulate, nullptr, true, {"trajectory.json"}},
+      {Stage::Analyze, &Build::analyze, nullptr, true, {"observations.json", "graph.svg"}},
+      {Stage::Layout, &Build::layout, nullptr, true, {"layout.json", "depth.svg", "graph.svg"}},
+      {Stage::Geometry, &Build::geometry, nullptr, true, {"layout.json", "depth.svg", "graph.svg"}},
+      {Stage::Chassis, &Build::chassis, nullptr, true,
+       {"chassis.svg", "chassis-density.png", "layout.json", "depth.svg", "graph.svg"}},
+      {Stage::Verify, &Build::verify_motion, &Build::solids_known, true, {}},
+  };
+  return steps;
+}
+
+}  // namespace
+
+Result<BuildReport> run_build(const BuildOptions& options, Diagnostics& diagnostics) {
+  Build b(options, diagnostics);
+  for (const StageStep& step : stage_table()) {
+    if (step.ready && !(b.*step.ready)()) continue;
+    if (step.gated && !b.wanted(step.stage)) continue;
+    const std::vector<std::string> before = b.out.names();
+    if (auto r = (b.*step.run)(); !r) return std::unexpected(r.error());
+    for (const std::string& name : b.out.names())
+      if (std::find(before.begin(), before.end(), name) == before.end() &&
+          std::find(step.files.begin(), step.files.end(), name) == step.files.end())
+        return make_error(ErrorCode::Internal, fmt::format("the {} stage wrote {}, which its entry in the stage table "
+                                                           "does not name", to_string(step.stage), name));
+  }
+  if (auto r = b.finish(); !r) return std::unexpected(r.error());
+  return std::move(b.report);
 }
 
 }  // namespace mechfab
