@@ -226,6 +226,11 @@ class ComponentSolver {
   std::vector<const Rule*> conflict_;
 };
 
+// Groups up to this many nodes are solved on Z3's simple solver (no preprocessing: a check
+// costs about 0.2 ms instead of 4), halving the objective's range; larger ones on the default
+// solver, tightening one level at a time, which does better on them within a time limit.
+constexpr std::size_t kSmallGroup = 40;
+
 // A node that holds every other node of a component between its walls, by inclusions alone,
 // and has no other rule: the chassis, in most mechanisms. Its interval may be taken as
 // [0, w] (moving a whole component changes no rule and not the objective), and then the
@@ -280,6 +285,8 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     if (fresh) groups.emplace_back();
     groups[it->second].push_back(n);
   }
+  // One group: conditioning on the holder gains nothing over the whole model.
+  if (groups.size() < 2) return false;
   std::vector<std::vector<const Rule*>> group_rules(groups.size());
   for (const Rule* r : rules)
     if (r->a != holder) group_rules[group_of.at(find(r->a))].push_back(r);
@@ -289,7 +296,9 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
   int widest = 0;  // the span the unbounded answers need
   bool proven = true;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    solvers.push_back(std::make_unique<ComponentSolver>(ctx, groups[g], group_rules[g], top, true));
+    // Small groups on Z3's simple solver, halving; large ones as the whole model is solved.
+    const bool small = groups[g].size() <= kSmallGroup;
+    solvers.push_back(std::make_unique<ComponentSolver>(ctx, groups[g], group_rules[g], top, small));
     ComponentSolver::Answer a = solvers.back()->optimise_within(1, top - 1, deadline_s, start);
     if (a.infeasible) return false;
     if (!a.best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
