@@ -17,11 +17,11 @@
 #include <numeric>
 #include <optional>
 #include <set>
-#include <thread>
 #include <tuple>
 
 #include <fmt/format.h>
 
+#include "mechfab/parallel.hpp"
 #include "mechfab/verify.hpp"
 
 namespace mechfab {
@@ -378,18 +378,14 @@ class Verifier {
     for (std::size_t k = 0; k < closest.size(); ++k)
       if (k < kMeshPairs || closest[k]->collision) sample.push_back(closest[k]);
     std::vector<int> meets(sample.size(), -1);
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < sample.size();) {
-        const Body *a = body(sample[k]->a), *b = body(sample[k]->b);
-        if (!a || !b || !a->mesh || !b->mesh) continue;
-        const Rigid r = relative_at(*a, *b, pin(*a, *b), static_cast<std::size_t>(sample[k]->frame));
-        meets[k] = meshes_intersect(*a->mesh, posed(*b->mesh, Pose2{r.x, r.y, r.angle})) ? 1 : 0;
-      }
-    };
-    std::thread helper(work);
-    work();
-    helper.join();
+    (void)parallel_for(sample.size(), 2, [&](std::size_t k) -> Result<void> {
+      if (o_.deadline.expired()) return make_error(ErrorCode::TimeLimit, "the verification ran out of time");
+      const Body *a = body(sample[k]->a), *b = body(sample[k]->b);
+      if (!a || !b || !a->mesh || !b->mesh) return {};
+      const Rigid r = relative_at(*a, *b, pin(*a, *b), static_cast<std::size_t>(sample[k]->frame));
+      meets[k] = meshes_intersect(*a->mesh, posed(*b->mesh, Pose2{r.x, r.y, r.angle})) ? 1 : 0;
+      return {};
+    });
     for (std::size_t k = 0; k < sample.size(); ++k) {
       if (meets[k] < 0) continue;
       ++v_.mesh_check_frames;
@@ -577,20 +573,16 @@ class Verifier {
           jobs.push_back({i, j, z, z});
         }
       }
-    // Two workers (the machine's cores); each job is independent.
+    // On the machine's cores (at most four): each job is independent and writes its own result.
+    // Once the deadline has passed no job is taken (the stage's caller says so).
     std::vector<PairClearance> results(jobs.size());
-    std::atomic<std::size_t> next{0}, done{0};
-    auto work = [&] {
-      for (std::size_t k; !o_.deadline.expired() && (k = next.fetch_add(1)) < jobs.size();) {  // --time-limit-s
-        results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].za, jobs[k].zb, cap);
-        o_.progress.raise(0.9 * static_cast<double>(done.fetch_add(1) + 1) / static_cast<double>(jobs.size()));
-      }
-    };
-    const unsigned n = std::clamp(std::thread::hardware_concurrency(), 1u, 4u);
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < n; ++t) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
+    std::atomic<std::size_t> done{0};
+    (void)parallel_for(jobs.size(), 0, [&](std::size_t k) -> Result<void> {
+      if (o_.deadline.expired()) return make_error(ErrorCode::TimeLimit, "the verification ran out of time");
+      results[k] = replay(bodies_[jobs[k].i], bodies_[jobs[k].j], jobs[k].za, jobs[k].zb, cap);
+      o_.progress.raise(0.9 * static_cast<double>(done.fetch_add(1) + 1) / static_cast<double>(jobs.size()));
+      return {};
+    });
     std::map<std::pair<std::size_t, std::size_t>, PairClearance> worst;
     for (std::size_t k = 0; k < jobs.size(); ++k) {
       const PairClearance& c = results[k];
