@@ -77,12 +77,12 @@ add_library(mechfab_core STATIC
   src/scene/validate_scene.cpp
   src/scene/read_scene.cpp
   src/scene/write_thyme.cpp
-  src/io/scene_json.cpp
+  src/scene/scene_json.cpp
   src/io/summary_json.cpp
-  src/io/trajectory_json.cpp
-  src/io/observations_io.cpp
-  src/io/layout_io.cpp
-  src/io/geometry_io.cpp
+  src/sim/trajectory_json.cpp
+  src/analysis/observations_io.cpp
+  src/layout/layout_io.cpp
+  src/geometry/geometry_io.cpp
   src/io/atomic_file.cpp
   src/io/stl_io.cpp
   src/pipeline/build.cpp
@@ -92,7 +92,7 @@ add_library(mechfab_core STATIC
   src/chassis/topopt.cpp
   src/report/report_html.cpp src/report/preview.cpp ${MECHFAB_REPORT_JS_CPP}
   src/chassis/chassis.cpp
-  src/io/chassis_io.cpp
+  src/chassis/chassis_io.cpp
   src/verify/verify.cpp
 )
 target_include_directories(mechfab_core PUBLIC include)

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab/stage_io.hpp"
-#include "node_names.hpp"
+#include "../io/node_names.hpp"
 
 namespace mechfab {
 namespace {
