@@ -357,10 +357,10 @@ Result<LayoutResult> layout_mechanism(const Observations& observations, const So
   };
   // A path below the part cannot be one nested with it (the crank holding its own rod):
   // such a part stays blocked without a solve.
+  std::map<NodeId, std::vector<NodeId>> inside;  // the inclusions of the layout the parts start from
+  for (const Rule& r : out->orientation.rules)
+    if (r.kind == RuleKind::Include) inside[r.a].push_back(r.b);
   auto nested = [&](NodeId a, NodeId b) {
-    std::map<NodeId, std::vector<NodeId>> inside;
-    for (const Rule& r : out->orientation.rules)
-      if (r.kind == RuleKind::Include) inside[r.a].push_back(r.b);
     auto holds = [&](NodeId from, NodeId to) {
       std::set<NodeId> seen;
       std::vector<NodeId> todo{from};

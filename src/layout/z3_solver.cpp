@@ -293,7 +293,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
   std::vector<std::unique_ptr<ComponentSolver>> solvers;
   std::vector<ComponentSolver::Answer> unbounded;
   long sum_unbounded = 0;
-  int widest = 0;  // the span the unbounded answers need
+  std::vector<int> span;  // of each group's unbounded answer
   bool proven = true;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     // Small groups on Z3's simple solver, halving; large ones as the whole model is solved.
@@ -304,12 +304,12 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     if (!a.best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
     int lo = top, hi = 0;
     for (const auto& [n, i] : *a.best) lo = std::min(lo, i.l), hi = std::max(hi, i.h);
-    widest = std::max(widest, hi - lo);
+    span.push_back(hi - lo);
     sum_unbounded += a.value;
     proven = proven && a.proven;
     unbounded.push_back(std::move(a));
   }
-  // The answer at w = widest + 2: every group's unbounded answer, moved onto levels 1..
+  // The answer at w = the widest span + 2: every group's unbounded answer, moved onto levels 1..
   auto moved = [](const std::map<NodeId, Interval>& iv) {
     int lo = std::numeric_limits<int>::max();
     for (const auto& [n, i] : iv) lo = std::min(lo, i.l);
@@ -317,7 +317,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     for (const auto& [n, i] : iv) m[n] = {i.l - lo + 1, i.h - lo + 1};
     return m;
   };
-  int best_w = widest + 2;
+  int best_w = *std::max_element(span.begin(), span.end()) + 2;
   long best = best_w + sum_unbounded;
   std::vector<std::map<NodeId, Interval>> unbounded_iv;
   for (const ComponentSolver::Answer& a : unbounded) unbounded_iv.push_back(moved(*a.best));
@@ -329,9 +329,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     std::vector<std::map<NodeId, Interval>> iv(groups.size());
     bool fits = true;
     for (std::size_t g = 0; g < groups.size() && fits; ++g) {
-      int lo = top, hi = 0;
-      for (const auto& [n, i] : *unbounded[g].best) lo = std::min(lo, i.l), hi = std::max(hi, i.h);
-      if (hi - lo <= w - 2) {  // the unbounded answer fits as it is
+      if (span[g] <= w - 2) {  // the unbounded answer fits as it is
         iv[g] = unbounded_iv[g];
         total += unbounded[g].value;
         continue;
