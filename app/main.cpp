@@ -270,8 +270,8 @@ int run(int argc, char** argv) {
   build->add_flag("-q,--quiet", quiet, "Print nothing but the reason when the build fails or refuses the design");
   bool estimate = false;
   build->add_flag("--estimate-print", estimate,
-                  "Slice mechanism.3mf with PrusaSlicer, when it is installed, for the print time and filament it "
-                  "estimates (summary.json and the report; at most 120 s)");
+                  "Slice mechanism.3mf with PrusaSlicer, when it is installed, with its supports, for the print time, "
+                  "filament and support it estimates (summary.json and the report; at most 120 s)");
   build->add_option("--max-time-s", max_time_s, "Stop the simulation here when no period is found (s)")
       ->check(CLI::Range(0.1, 3600.0));
   build->add_option("--sample-mm", sample_mm,

@@ -299,7 +299,12 @@ std::string summary_to_json(const BuildReport& report) {
                                     {"filament_mm", e->filament_mm},
                                     {"filament_cm3", e->filament_cm3},
                                     {"filament_g_pla", e->filament_cm3 * 1.24},
-                                    {"profile", "the slicer's default print, filament and printer profiles, no supports"}};
+                                    {"support_filament_mm", e->support_filament_mm},
+                                    {"support_cm3", e->support_cm3},
+                                    {"profile", e->supports ? "the slicer's default print, filament and printer profiles, "
+                                                              "with the supports it generates where it finds overhangs"
+                                                            : "the slicer's default print, filament and printer profiles, "
+                                                              "no supports"}};
   } else if (!report.print_estimate_skipped.empty()) {
     doc["print_estimate"] = ordered{{"skipped", report.print_estimate_skipped}};
   }

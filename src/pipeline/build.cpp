@@ -1075,7 +1075,7 @@ class Build {
         const double left = std::min(120.0, deadline.remaining_s() - 5.0);
         if (left < 5.0) {
           report.print_estimate_skipped = "not estimated: too little of --time-limit-s was left for PrusaSlicer";
-        } else if (auto e = estimate_print(*threemf, left)) {
+        } else if (auto e = estimate_print(*threemf, left, /*supports=*/true)) {
           report.print_estimate = *e;
         } else {
           report.print_estimate_skipped = "not estimated: " + e.error().message;

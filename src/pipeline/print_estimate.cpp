@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -75,15 +76,62 @@ std::string comment_value(const std::string& gcode, std::string_view key) {
   return gcode.substr(from, end == std::string::npos ? std::string::npos : end - from);
 }
 
+// The number after `letter` in a G-code word list ("X1.5 E2.3"), if any.
+std::optional<double> word(std::string_view words, char letter) {
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    if (words[i] != letter || (i > 0 && words[i - 1] != ' ')) continue;
+    const std::string rest(words.substr(i + 1, words.find(' ', i) - i - 1));
+    char* end = nullptr;
+    const double v = std::strtod(rest.c_str(), &end);
+    if (end != rest.c_str()) return v;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
-Result<PrintEstimate> estimate_print(std::string_view threemf, double time_limit_s) {
+std::map<std::string, double> filament_by_role_mm(std::string_view gcode) {
+  std::map<std::string, double> by_role;
+  std::string role;
+  bool relative = false;
+  double e = 0.0;
+  for (std::size_t at = 0; at < gcode.size();) {
+    const std::size_t nl = std::min(gcode.find('\n', at), gcode.size());
+    std::string_view line = gcode.substr(at, nl - at);
+    at = nl + 1;
+    if (line.starts_with(";TYPE:")) {
+      role = std::string(line.substr(6));
+      while (!role.empty() && (role.back() == '\r' || role.back() == ' ')) role.pop_back();
+      continue;
+    }
+    line = line.substr(0, line.find(';'));
+    const std::size_t sp = line.find(' ');
+    const std::string_view command = line.substr(0, sp), words = sp == std::string_view::npos ? "" : line.substr(sp);
+    if (command == "M82") {
+      relative = false;
+    } else if (command == "M83") {
+      relative = true;
+    } else if (command == "G92") {
+      if (const auto v = word(words, 'E')) e = *v;
+    } else if (command == "G1" || command == "G0") {
+      const auto v = word(words, 'E');
+      if (!v) continue;
+      const double delta = relative ? *v : *v - e;
+      if (!relative) e = *v;
+      if (word(words, 'X') || word(words, 'Y')) by_role[role] += delta;
+    }
+  }
+  return by_role;
+}
+
+Result<PrintEstimate> estimate_print(std::string_view threemf, double time_limit_s, bool supports) {
   TempDir dir;
   if (dir.path.empty()) return make_error(ErrorCode::Internal, "no temporary folder for the slicer");
   const fs::path in = dir.path / "mechanism.3mf", out = dir.path / "mechanism.gcode", log = dir.path / "slicer.log";
   std::ofstream(in, std::ios::binary).write(threemf.data(), static_cast<std::streamsize>(threemf.size()));
   std::vector<std::string> args{"prusa-slicer", "--datadir", (dir.path / "config").string(), "--export-gcode",
                                 in.string(),    "--output",  out.string()};
+  if (supports) args.emplace_back("--support-material");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -130,6 +178,12 @@ Result<PrintEstimate> estimate_print(std::string_view threemf, double time_limit
   e.print_time_s = *time;
   e.filament_mm = std::strtod(mm.c_str(), nullptr);
   e.filament_cm3 = std::strtod(cm3.c_str(), nullptr);
+  e.supports = supports;
+  const auto by_role = filament_by_role_mm(gcode);
+  for (const char* role : {"Support material", "Support material interface"})
+    if (const auto it = by_role.find(role); it != by_role.end()) e.support_filament_mm += it->second;
+  // The filament's volume per mm of its length, from the slicer's own figures.
+  if (e.filament_mm > 0.0) e.support_cm3 = e.support_filament_mm * e.filament_cm3 / e.filament_mm;
   return e;
 }
 

@@ -264,7 +264,8 @@ struct SummaryView {
   // What needs the slicer's supports in place: the overhanging area by part, largest first.
   std::vector<std::pair<std::string, double>> overhangs_mm2;
   // `--estimate-print`: PrusaSlicer's words on the print, or why it has none.
-  std::optional<double> print_time_s, slicer_filament_mm, slicer_filament_g;
+  std::optional<double> print_time_s, slicer_filament_mm, slicer_filament_g, slicer_support_cm3;
+  bool slicer_supports = false;  // sliced with the supports it generates
   std::string slicer, estimate_skipped;
 };
 
@@ -379,6 +380,9 @@ SummaryView read_summary(const std::string& text) {
     if (auto t = number(doc, "print_estimate", "print_time_s")) v.print_time_s = t;
     if (auto f = number(doc, "print_estimate", "filament_mm")) v.slicer_filament_mm = f;
     if (auto g = number(doc, "print_estimate", "filament_g_pla")) v.slicer_filament_g = g;
+    v.slicer_support_cm3 = number(doc, "print_estimate", "support_cm3");
+    if (it->contains("profile") && (*it)["profile"].is_string())
+      v.slicer_supports = (*it)["profile"].get<std::string>().find("with the supports") != std::string::npos;
     if (it->contains("slicer") && (*it)["slicer"].is_string()) v.slicer = (*it)["slicer"].get<std::string>();
     if (it->contains("skipped") && (*it)["skipped"].is_string()) v.estimate_skipped = (*it)["skipped"].get<std::string>();
   }
@@ -877,9 +881,14 @@ std::string report_html(const ReportData& data) {
       const long minutes = std::lround(*summary.print_time_s / 60.0);
       fmt::format_to(it,
                      "<span id=\"print-estimate\">{} estimates {}h {:02d}min of printing and {:.1f} m of filament "
-                     "({:.0f} g of PLA), with its default profiles and no supports.</span> ",
+                     "({:.0f} g of PLA), with its default profiles and {}.</span> ",
                      esc(summary.slicer.empty() ? std::string("PrusaSlicer") : summary.slicer), minutes / 60,
-                     minutes % 60, *summary.slicer_filament_mm / 1000.0, *summary.slicer_filament_g);
+                     minutes % 60, *summary.slicer_filament_mm / 1000.0, *summary.slicer_filament_g,
+                     !summary.slicer_supports ? std::string("no supports")
+                     : summary.slicer_support_cm3 && *summary.slicer_support_cm3 > 0.0
+                         ? fmt::format("the supports it generates: {:.1f} cm³ of them to break out after printing",
+                                       *summary.slicer_support_cm3)
+                         : std::string("supports where it finds overhangs (it finds none)"));
     } else if (!summary.estimate_skipped.empty()) {
       fmt::format_to(it, "<span id=\"print-estimate\">Print time: {}.</span> ", esc(summary.estimate_skipped));
     }

@@ -167,6 +167,10 @@ INSTANTIATE_TEST_SUITE_P(Examples, Slicer,
                                            "frogger.phn"),
                          [](const auto& param_info) { return test::example_test_name(param_info.param); });
 
+// PrusaSlicer's paths differ slightly from run to run on one file (its threads); its
+// filament total moved by less than 0.1 % over repeated slices of the examples.
+constexpr double kSlicerRunToRunFilament = 0.001;
+
 // Issue 18, item 1: with --estimate-print, the report says what PrusaSlicer estimates for
 // mechanism.3mf, as slicing that file by hand does; without PrusaSlicer on the PATH it
 // says so and the build still ends well; without the flag nothing is sliced.
@@ -187,13 +191,25 @@ TEST(PrintEstimate, TheReportSaysWhatPrusaSlicerEstimates) {
   EXPECT_GT(e.at("print_time_s").get<double>(), 60.0);
   EXPECT_GT(e.at("filament_mm").get<double>(), 100.0);
   EXPECT_NEAR(e.at("filament_g_pla").get<double>(), 1.24 * e.at("filament_cm3").get<double>(), 1e-9);
-  // The same file sliced by hand gives the same time.
+  // In place, with the supports PrusaSlicer generates (issue 19, item 3).
+  EXPECT_NE(e.at("profile").get<std::string>().find("with the supports"), std::string::npos) << e.dump();
+  // The same file sliced by hand, with supports, gives the same time and support.
   const fs::path gcode = dir / "m.gcode";
-  const Outcome slice = sh(fmt::format("prusa-slicer --datadir {} --export-gcode {} --output {}", q(dir / "config"),
-                                       q(dir / "out" / "mechanism.3mf"), q(gcode)),
-                           dir / "slicer.log");
+  const Outcome slice =
+      sh(fmt::format("prusa-slicer --datadir {} --export-gcode {} --support-material --output {}", q(dir / "config"),
+                     q(dir / "out" / "mechanism.3mf"), q(gcode)),
+         dir / "slicer.log");
   ASSERT_EQ(slice.code, 0) << slice.output;
   const std::string g = test::read_text(gcode);
+  double support_mm = 0.0, all_mm = 0.0;
+  for (const auto& [role, mm] : filament_by_role_mm(g)) {
+    all_mm += mm;
+    if (role.starts_with("Support material")) support_mm += mm;
+  }
+  // The roles account for the slicer's own total (its figure is rounded to 0.01 mm).
+  EXPECT_NEAR(all_mm, e.at("filament_mm").get<double>(), 0.01 + kSlicerRunToRunFilament * all_mm);
+  EXPECT_NEAR(support_mm, e.at("support_filament_mm").get<double>(), 0.01 + kSlicerRunToRunFilament * support_mm);
+  EXPECT_GE(e.at("support_cm3").get<double>(), 0.0);
   const std::string key = "; estimated printing time (normal mode) = ";
   const std::size_t at = g.rfind(key);
   ASSERT_NE(at, std::string::npos);
@@ -206,6 +222,8 @@ TEST(PrintEstimate, TheReportSaysWhatPrusaSlicerEstimates) {
   const std::string html = test::read_text(dir / "out" / "report.html");
   EXPECT_NE(html.find("id=\"print-estimate\""), std::string::npos);
   EXPECT_NE(html.find("of printing and"), std::string::npos);
+  EXPECT_NE(html.find(e.at("support_cm3").get<double>() > 0.0 ? "of them to break out" : "it finds none"),
+            std::string::npos);
 
   // No PrusaSlicer on the PATH: said in the summary and the report, and the build ends well.
   const Outcome none = sh(fmt::format("env PATH=/nonexistent '{}' build {} -o {} --estimate-print", MECHFAB_CLI, scene,
@@ -220,6 +238,35 @@ TEST(PrintEstimate, TheReportSaysWhatPrusaSlicerEstimates) {
   ASSERT_EQ(plain.code, 0) << plain.output;
   EXPECT_FALSE(nlohmann::json::parse(test::read_text(dir / "plain" / "summary.json")).contains("print_estimate"));
   fs::remove_all(dir);
+}
+
+// The filament of each extrusion role, from the moves: absolute and relative extrusion,
+// G92 resets, and moves of the extruder alone (retract, unretract) left out.
+TEST(PrintEstimate, CountsTheFilamentOfEachRole) {
+  const std::string gcode =
+      "M82 ; absolute\n"
+      "G92 E0\n"
+      "G1 X1 Y1 E0.5 ; prime line before any role\n"
+      ";TYPE:Perimeter\n"
+      "G1 X2 Y1 E1.5\n"
+      "G1 E-0.8 F2400 ; retract\n"
+      "G1 X9 Y9 F9000\n"
+      ";TYPE:Support material\n"
+      "G1 E1.5 ; unretract\n"
+      "G1 X3 Y1 E4.0\n"
+      "G92 E0\n"
+      "G1 Y2 E0.25\n"
+      ";TYPE:Support material interface\n"
+      "M83 ; relative\n"
+      "G1 X4 Y2 E0.75\n"
+      "G1 E-0.8\n"
+      "G1 X5 E1.0 ; comment E9\n";
+  const auto by = filament_by_role_mm(gcode);
+  ASSERT_EQ(by.size(), 4u);
+  EXPECT_DOUBLE_EQ(by.at(""), 0.5);
+  EXPECT_DOUBLE_EQ(by.at("Perimeter"), 1.0);
+  EXPECT_DOUBLE_EQ(by.at("Support material"), 2.5 + 0.25);
+  EXPECT_DOUBLE_EQ(by.at("Support material interface"), 1.75);
 }
 
 TEST(PrintEstimate, ReadsPrusaSlicersTimes) {
