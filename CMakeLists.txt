@@ -89,6 +89,7 @@ add_library(mechfab_core STATIC
   src/pipeline/print_estimate.cpp
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
+  src/kit/print_flat.cpp
   src/chassis/topopt.cpp
   src/report/report_html.cpp src/report/preview.cpp ${MECHFAB_REPORT_JS_CPP}
   src/chassis/chassis.cpp

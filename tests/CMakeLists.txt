@@ -13,6 +13,7 @@ add_executable(mechfab_tests
   unit/polygon/convex_decomposition_test.cpp
   unit/polygon/region_test.cpp
   unit/geometry/stack_mesher_test.cpp
+  unit/kit/print_flat_test.cpp
   unit/chassis/topopt_test.cpp
   unit/report/report_html_test.cpp
 )
