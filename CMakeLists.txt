@@ -90,6 +90,7 @@ add_library(mechfab_core STATIC
   src/geometry/part_solids.cpp
   src/geometry/stack_mesher.cpp
   src/kit/print_flat.cpp
+  src/kit/kit_plan.cpp
   src/chassis/topopt.cpp
   src/report/report_html.cpp src/report/preview.cpp ${MECHFAB_REPORT_JS_CPP}
   src/chassis/chassis.cpp

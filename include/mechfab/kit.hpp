@@ -3,8 +3,11 @@
 /// support for, read from its mesh, and the way to lay it on the bed so that it needs none.
 /// Millimetres, z up from the bed.
 #include <array>
+#include <cstddef>
+#include <string>
 #include <vector>
 
+#include "mechfab/error.hpp"
 #include "mechfab/geometry.hpp"
 
 namespace mechfab {
@@ -36,6 +39,11 @@ struct SupportRules {
 /// The area below which what needs support is float noise of the mesh, not a feature
 /// (a millionth of a 1 mm² square).
 inline constexpr double kSupportAreaNoiseMm2 = 1e-6;
+/// A ceiling narrower than this on average (twice its area over its rim's length) is a
+/// sliver that the region kernel's rounding leaves between two slabs meant to be equal
+/// (1e-3 mm² along a 3500 mm² chassis wall): an eighth of a 0.4 mm line, nothing a slicer
+/// prints or holds up.
+inline constexpr double kSliverWidthMm = 0.05;
 
 /// What a closed mesh standing on the bed (its lowest point at z = 0) needs support for.
 struct SupportCheck {
@@ -46,6 +54,7 @@ struct SupportCheck {
   double bridged_area_mm2 = 0.0;   ///< their area
   double longest_bridge_mm = 0.0;  ///< the longest line of those bridges, in their best direction
   double bed_area_mm2 = 0.0;       ///< the area lying on the bed
+  double slivers_mm2 = 0.0;        ///< ceilings left out as slivers (`kSliverWidthMm`)
   [[nodiscard]] bool needs_support() const { return overhang_area_mm2 > kSupportAreaNoiseMm2; }
 };
 
@@ -67,5 +76,104 @@ struct LaidFlat {
 /// some, on the one that needs least. Only faces the whole solid lies on one side of are
 /// tried (a face in a pocket cannot stand on the bed).
 [[nodiscard]] LaidFlat lay_flat(const Mesh& mesh, const SupportRules& rules = {});
+
+/// How the pieces of a kit fit together: fits for a 0.4 mm nozzle.
+struct KitOptions {
+  SupportRules rules;
+  double peg_mm = 2.4;            ///< a square peg's side: one square peg keeps two pieces from turning
+  double min_peg_mm = 1.2;        ///< the thinnest peg tried where a wider one finds no room (three lines of 0.4 mm)
+  double peg_fit_mm = 0.1;        ///< the gap on each side of a peg in its socket, and at its end: a push fit
+  double peg_depth_mm = 2.0;      ///< how far a peg goes into its socket
+  double min_peg_depth_mm = 1.0;  ///< the shallowest socket that still holds
+  double wall_mm = 0.8;           ///< material kept round a socket and beyond its end
+};
+
+/// One printed piece of a kit: consecutive slabs of a part's solid (or of the chassis'),
+/// printed on its bottom as assembled (upright) or on its top (flipped).
+struct KitPiece {
+  NodeId part = 0;           ///< kChassisNode for the chassis
+  std::string name;          ///< the part's name; "P5.1", "P5.2", ... from the bottom up when it is cut
+  std::size_t first_slab = 0, last_slab = 0;  ///< in the part's slabs
+  /// Those slabs (the part's frame, the heights as assembled); once joined to the part's
+  /// other pieces, less its sockets and with its pegs.
+  std::vector<Slab> slabs;
+  Pose2 rest_mm;             ///< the part's frame -> the world, as assembled
+  double z0_mm = 0.0, z1_mm = 0.0;  ///< its bottom and top as assembled
+  bool flipped = false;      ///< printed upside down
+  bool prints_either_way = false;  ///< it needs no support upright nor flipped
+  Pose3 print_pose;          ///< as assembled (part frame) -> as printed (on the bed, centred on x = y = 0)
+  Mesh mesh;                 ///< as printed
+  SupportCheck support;      ///< as printed
+};
+
+/// Cuts a solid between its slabs into the fewest pieces that each print upright or flipped
+/// without support (`check_support` on each piece's mesh), never across `cuts` (slab
+/// indices a piece must start at); of those, the cuts where the smallest peg finds room
+/// first. Each piece the way up with more area on the bed. A piece of one slab always
+/// prints (a prism stands on its face; a tapered slab on its wider face). Internal when a
+/// piece does not mesh.
+[[nodiscard]] Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string& name,
+                                                               const std::vector<Slab>& slabs, Pose2 rest_mm,
+                                                               const std::vector<std::size_t>& cuts,
+                                                               const KitOptions& options);
+
+/// The order to put the pieces together in, each lowered straight down onto those already
+/// placed: a piece goes after every piece with material below its own somewhere (a slab
+/// wholly lower, overlapping it in the world's plane by more than `kAssemblyOverlapMm2`),
+/// and among the pieces free to go, the lowest first. Pieces that each rest on another of
+/// them cannot be assembled so: `stuck` lists them, `order` holds the pieces placed before.
+struct Assembly {
+  std::vector<std::size_t> order;  ///< indices into the pieces
+  std::vector<std::vector<std::size_t>> rests_on;  ///< per piece: the pieces with material below its own
+  std::vector<std::size_t> stuck;
+};
+inline constexpr double kAssemblyOverlapMm2 = 0.01;
+[[nodiscard]] Assembly assembly_order(const std::vector<KitPiece>& pieces);
+
+/// How two pieces of one part are joined at their cut.
+enum class PegKind {
+  OnLower,  ///< pegs stand on the lower piece (its cut face is its top as printed)
+  OnUpper,  ///< pegs hang from the upper piece (printed flipped, its cut face up)
+  Dowel,    ///< both cut faces lie on the bed as printed: separate pegs (dowels), a socket in each piece
+};
+
+/// The pieces of one part that meet at a cut, and the pegs that join them there.
+struct KitJoint {
+  NodeId part = 0;
+  std::size_t lower = 0, upper = 0;  ///< pieces
+  double z_mm = 0.0;                 ///< the cut, as assembled
+  PegKind kind = PegKind::OnLower;
+  double side_mm = 0.0;              ///< the pegs' side (0: no peg found room)
+  double depth_mm = 0.0;             ///< how deep each socket is
+  std::vector<Vec2> pegs_mm;         ///< peg centres, the part's frame; one per patch the two pieces meet on
+  std::vector<std::size_t> dowels;   ///< Dowel: the pieces that are the pegs
+};
+
+/// A solid to make a kit of: a part's (or the chassis') slabs and rest pose.
+struct KitSolid {
+  NodeId part = 0;
+  std::string name;
+  std::vector<Slab> slabs;
+  Pose2 rest_mm;
+};
+
+struct KitPlan {
+  std::vector<KitPiece> pieces;  ///< solid by solid, each bottom up; then the dowels
+  std::vector<KitJoint> joints;
+  Assembly assembly;
+  std::vector<std::string> problems;  ///< why the kit cannot be put together, in the maker's words
+};
+
+/// Every solid cut into pieces that print flat (`cut_for_flat_print`) and the order that
+/// assembles them (`assembly_order`). Two pieces that each rest on the other are cut apart
+/// where one of them passes from below the other to above it (at a slab boundary between),
+/// and the plan made again, until the pieces can be assembled or no such cut is left.
+/// Then the pieces of each part are joined where they meet (`KitJoint`): on each patch they
+/// meet on, a square peg of `peg_mm` (or thinner, down to `min_peg_mm`) with a socket
+/// `peg_depth_mm` deep (or shallower, down to `min_peg_depth_mm`) in prism slabs, a wall
+/// round it and beyond its end. The peg stands on the piece whose cut face is up as
+/// printed; when neither's is, it is a separate dowel. A cut that no peg finds room on, or
+/// a piece that needs support once joined, is a problem.
+[[nodiscard]] Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& options = {});
 
 }  // namespace mechfab

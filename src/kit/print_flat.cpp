@@ -189,6 +189,14 @@ SupportCheck check_support(const Mesh& mesh, const SupportRules& rules) {
     for (const auto& [i, e] : rim) pieces[find(i)].second.push_back(e);
     for (const auto& [root, piece] : pieces) {
       const auto& [area, edges] = piece;
+      // A sliver the region kernel's rounding leaves between two slabs that are meant to
+      // be the same: narrower on average than kSliverWidthMm, it is no ceiling to print.
+      double rim_mm = 0.0;
+      for (const RimEdge& e : edges) rim_mm += std::hypot(e.b.x - e.a.x, e.b.y - e.a.y);
+      if (rim_mm > 0.0 && 2.0 * area / rim_mm < kSliverWidthMm) {
+        out.slivers_mm2 += area;
+        continue;
+      }
       // The best direction: every line held at both ends, the longest of them shortest.
       std::optional<double> best;
       for (int deg = 0; deg < 180; deg += 2)

@@ -81,12 +81,19 @@ TEST(PrintFlat, ACeilingHeldAtBothEndsIsABridgeUpToTheRule) {
   }
 }
 
-// A ledge held on one side only is not a bridge, however short.
+// A ledge held on one side only is not a bridge, however short; down to a sliver of
+// rounding noise, which is left out.
 TEST(PrintFlat, ALedgeHeldOnOneSideIsNoBridge) {
   const Mesh m = stack({prism(0, 4, {rect(0, 0, 10, 10)}), prism(4, 6, {rect(0, 0, 12, 10)})});
   const SupportCheck c = check_support(m);
   EXPECT_TRUE(c.needs_support());
   EXPECT_NEAR(c.overhang_area_mm2, 20.0, 1e-6);
+  const SupportCheck narrow = check_support(stack({prism(0, 4, {rect(0, 0, 10, 10)}), prism(4, 6, {rect(0, 0, 10.2, 10)})}));
+  EXPECT_NEAR(narrow.overhang_area_mm2, 2.0, 1e-6) << "0.2 mm is a ledge";
+  const SupportCheck sliver =
+      check_support(stack({prism(0, 4, {rect(0, 0, 10, 10)}), prism(4, 6, {rect(0, 0, 10.0001, 10)})}));
+  EXPECT_FALSE(sliver.needs_support());
+  EXPECT_NEAR(sliver.slivers_mm2, 0.001, 1e-6);
 }
 
 // Walls sloping at the rule print; sloping further they need support (their projection).
@@ -117,6 +124,158 @@ TEST(PrintFlat, PosesComposeAndInvert) {
   EXPECT_NEAR(back.x, p.x, 1e-12);
   EXPECT_NEAR(back.y, p.y, 1e-12);
   EXPECT_NEAR(back.z, p.z, 1e-12);
+}
+
+}  // namespace
+}  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+Loop square_at(double x0, double y0, double side) { return rect(x0, y0, x0 + side, y0 + side); }
+
+Loop disc(Vec2 c, double r, bool cw = false) {
+  Loop l;
+  for (int k = 0; k < 48; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 48 * (cw ? -1.0 : 1.0);
+    l.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return on_grid(l);
+}
+
+// A dumbbell (wide, narrow, wide) prints neither way whole: it is cut once, where the
+// narrow neck meets the upper plate, the lower piece upright and the upper one as it comes.
+TEST(KitPlan, ASolidIsCutWhereItStopsPrintingOneWay) {
+  const std::vector<Slab> slabs{prism(0, 2, {square_at(0, 0, 20)}), prism(2, 6, {square_at(8, 8, 4)}),
+                                prism(6, 8, {square_at(0, 0, 20)})};
+  auto pieces = cut_for_flat_print(5, "P5", slabs, Pose2{}, {}, {});
+  ASSERT_TRUE(pieces.has_value()) << pieces.error().message;
+  ASSERT_EQ(pieces->size(), 2u);
+  EXPECT_EQ((*pieces)[0].name, "P5.1");
+  EXPECT_EQ((*pieces)[0].last_slab, 1u);
+  EXPECT_FALSE((*pieces)[0].flipped);
+  EXPECT_EQ((*pieces)[1].name, "P5.2");
+  EXPECT_EQ((*pieces)[1].first_slab, 2u);
+  EXPECT_NEAR((*pieces)[1].z0_mm, 6.0, 1e-12);
+  double volume = 0.0;
+  for (const KitPiece& p : *pieces) {
+    EXPECT_FALSE(p.support.needs_support()) << p.name;
+    EXPECT_NEAR(lowest_z(p.mesh), 0.0, 1e-12) << p.name;
+    volume += mesh_volume(p.mesh);
+  }
+  EXPECT_NEAR(volume, 800.0 + 64.0 + 800.0, 1e-6) << "the pieces are the solid";
+  // A mushroom is one piece, on its cap.
+  auto mushroom = cut_for_flat_print(6, "P6", {prism(0, 5, {square_at(8, 8, 4)}), prism(5, 7, {square_at(0, 0, 20)})},
+                                     Pose2{}, {}, {});
+  ASSERT_TRUE(mushroom.has_value());
+  ASSERT_EQ(mushroom->size(), 1u);
+  EXPECT_EQ(mushroom->front().name, "P6");
+  EXPECT_TRUE(mushroom->front().flipped);
+  // A cut asked for is kept, even where the solid would print whole.
+  auto asked = cut_for_flat_print(6, "P6", {prism(0, 5, {square_at(0, 0, 20)}), prism(5, 7, {square_at(0, 0, 20)})},
+                                  Pose2{}, {1}, {});
+  ASSERT_TRUE(asked.has_value());
+  EXPECT_EQ(asked->size(), 2u);
+}
+
+// A bar turning on an axle between the two plates of its holder (an included hinge): the
+// holder is cut above the axle, and the kit goes together as holder's plate with its axle,
+// the bar over the axle, the holder's upper plate.
+TEST(KitPlan, AHolderIsCutOpenForWhatItHolds) {
+  const Vec2 axis{10, 10};
+  const KitSolid holder{1, "P1",
+                        {prism(0, 2, {square_at(0, 0, 20)}), prism(2, 4.4, {disc(axis, 2.5)}),
+                         prism(4.4, 6.4, {square_at(0, 0, 20)})},
+                        Pose2{}};
+  const KitSolid bar{2, "P2", {prism(2.4, 4.4, {rect(5, 5, 40, 15), disc(axis, 2.9, true)})}, Pose2{}};
+  auto plan = plan_kit({holder, bar});
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  EXPECT_TRUE(plan->problems.empty());
+  ASSERT_EQ(plan->pieces.size(), 3u);
+  std::vector<std::string> order;
+  for (const std::size_t i : plan->assembly.order) order.push_back(plan->pieces[i].name);
+  EXPECT_EQ(order, (std::vector<std::string>{"P1.1", "P2", "P1.2"}));
+  for (const KitPiece& p : plan->pieces) EXPECT_FALSE(p.support.needs_support()) << p.name;
+  // Moved in the world, the same: the rest poses place the solids.
+  const Pose2 moved{100.0, -50.0, 0.7};
+  KitSolid h2 = holder, b2 = bar;
+  h2.rest_mm = b2.rest_mm = moved;
+  auto again = plan_kit({h2, b2});
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->assembly.order, plan->assembly.order);
+  // The bar held apart in the plane: it rests on nothing, and the holder's upper plate
+  // only on the holder's own lower piece.
+  KitSolid far = bar;
+  far.rest_mm = Pose2{200.0, 0.0, 0.0};
+  auto apart = plan_kit({holder, far});
+  ASSERT_TRUE(apart.has_value());
+  ASSERT_EQ(apart->pieces.size(), 3u);
+  EXPECT_TRUE(apart->assembly.rests_on[2].empty());
+  EXPECT_EQ(apart->assembly.rests_on[1], (std::vector<std::size_t>{0}));
+}
+
+}  // namespace
+}  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+double volume_of(const KitPiece& p) { return mesh_volume(p.mesh); }
+
+// The holder's two pieces are joined by a square peg on its axle's end (the lower piece's
+// cut face is up as printed) in a socket in the upper plate: the widest peg whose corner,
+// fit and wall fit in the axle (r 2.5 mm: 2.0 mm), as deep as the 2 mm plate leaves a
+// 0.8 mm wall beyond (1.0 mm).
+TEST(KitPlan, PiecesOfOnePartArePeggedTogether) {
+  const Vec2 axis{10, 10};
+  const KitSolid holder{1, "P1",
+                        {prism(0, 2, {square_at(0, 0, 20)}), prism(2, 4.4, {disc(axis, 2.5)}),
+                         prism(4.4, 6.4, {square_at(0, 0, 20)})},
+                        Pose2{}};
+  const KitOptions o;
+  auto plan = plan_kit({holder}, o);
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  EXPECT_TRUE(plan->problems.empty());
+  ASSERT_EQ(plan->joints.size(), 1u);
+  const KitJoint& j = plan->joints.front();
+  EXPECT_EQ(j.kind, PegKind::OnLower);
+  EXPECT_NEAR(j.z_mm, 4.4, 1e-12);
+  EXPECT_NEAR(j.side_mm, 2.0, 1e-9);
+  EXPECT_NEAR(j.depth_mm, 1.0, 1e-9);
+  ASSERT_EQ(j.pegs_mm.size(), 1u);
+  EXPECT_NEAR(j.pegs_mm[0].x, axis.x, 0.2);
+  EXPECT_NEAR(j.pegs_mm[0].y, axis.y, 0.2);
+  // The peg adds its volume to the lower piece and the socket takes its own from the upper.
+  const double axle = region_area({disc(axis, 2.5)}) * 2.4;
+  const double peg = 2.0 * 2.0 * (1.0 - o.peg_fit_mm), socket = 2.2 * 2.2 * 1.0;
+  EXPECT_NEAR(volume_of(plan->pieces[j.lower]), 800.0 + axle + peg, 1e-3);
+  EXPECT_NEAR(volume_of(plan->pieces[j.upper]), 800.0 - socket, 1e-3);
+  for (const KitPiece& p : plan->pieces) EXPECT_FALSE(p.support.needs_support()) << p.name;
+}
+
+// A spool on its side: a stem under a wide flange prints only flipped, a narrower flange
+// under a stem only upright. Neither cut face is up as printed, so a separate dowel joins
+// them, with a socket in each; it stands on the bed and goes in after the lower piece.
+TEST(KitPlan, CutFacesBothOnTheBedGetADowel) {
+  const KitSolid spool{3, "P3",
+                       {prism(0, 2, {square_at(8, 8, 4)}), prism(2, 4, {square_at(0, 0, 20)}),
+                        prism(4, 6, {square_at(1, 1, 18)}), prism(6, 8, {square_at(8, 8, 4)})},
+                       Pose2{}};
+  auto plan = plan_kit({spool});
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  EXPECT_TRUE(plan->problems.empty()) << plan->problems.front();
+  ASSERT_EQ(plan->joints.size(), 1u);
+  const KitJoint& j = plan->joints.front();
+  EXPECT_EQ(j.kind, PegKind::Dowel);
+  EXPECT_NEAR(j.side_mm, 2.4, 1e-9);
+  ASSERT_EQ(j.dowels.size(), j.pegs_mm.size());
+  ASSERT_EQ(plan->pieces.size(), 3u);
+  const KitPiece& dowel = plan->pieces[j.dowels.front()];
+  EXPECT_EQ(dowel.name, "P3.peg1");
+  EXPECT_FALSE(dowel.support.needs_support());
+  std::vector<std::string> order;
+  for (const std::size_t i : plan->assembly.order) order.push_back(plan->pieces[i].name);
+  EXPECT_EQ(order, (std::vector<std::string>{"P3.1", "P3.peg1", "P3.2"}));
 }
 
 }  // namespace
