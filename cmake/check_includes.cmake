@@ -23,7 +23,7 @@ set(rules
   "zlib|^zlib\\.h$|src/io/png_io.cpp"
   "cpp-httplib|^httplib\\.h$|src/serve/http_server.cpp"
   "CLI11|^CLI/|app/main.cpp"
-  "nlohmann-json|^nlohmann/|src/io/,src/scene/scene_json.cpp,src/sim/trajectory_json.cpp,src/analysis/observations_io.cpp,src/layout/layout_io.cpp,src/geometry/geometry_io.cpp,src/report/report_html.cpp,src/serve/http_server.cpp")
+  "nlohmann-json|^nlohmann/|src/io/,src/scene/scene_json.cpp,src/sim/trajectory_json.cpp,src/analysis/observations_io.cpp,src/layout/layout_io.cpp,src/geometry/geometry_io.cpp,src/kit/kit_pack.cpp,src/report/report_html.cpp,src/serve/http_server.cpp")
 
 file(GLOB_RECURSE sources RELATIVE "${ROOT}"
   "${ROOT}/src/*.cpp" "${ROOT}/src/*.hpp" "${ROOT}/include/*.hpp" "${ROOT}/app/*.cpp")

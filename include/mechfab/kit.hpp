@@ -176,4 +176,47 @@ struct KitPlan {
 /// a piece that needs support once joined, is a problem.
 [[nodiscard]] Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& options = {});
 
+/// `--print`: the mechanism printed assembled, with supports (the paper's way), or as a kit
+/// of pieces that print flat without support and go together by hand.
+enum class PrintMode { InPlace, Kit };
+
+/// Where a piece goes on the printer: its plate, and where on it its printed pose (centred
+/// on x = y = 0) is moved to, after a quarter turn about z when `turned`.
+struct KitPlacement {
+  int plate = 0;
+  Vec2 at_mm;
+  bool turned = false;
+};
+
+/// A kit ready to print: the plan and every piece's place on the plates.
+struct Kit {
+  KitPlan plan;
+  std::vector<KitPlacement> placements;  ///< per piece
+  int plates = 0;
+  Vec2 bed_mm;
+  double gap_mm = 0.0;
+  std::vector<std::string> problems;     ///< a piece larger than the bed, in the maker's words
+  double plan_ms = 0.0;
+};
+
+/// Packs the pieces onto plates of `bed_mm`, `gap_mm` apart and from the edges: shelves
+/// filled first fit, the tallest pieces first, each laid with its longer side along x
+/// when that fits (else turned); a new plate when no plate has room.
+[[nodiscard]] Kit pack_kit(KitPlan plan, Vec2 bed_mm, double gap_mm);
+
+/// The piece's part frame (as assembled) -> its place on its plate (the plate's corner at
+/// the origin).
+[[nodiscard]] Pose3 plate_pose(const KitPiece& piece, const KitPlacement& placement);
+/// The plate -> the world as assembled: where `plate_pose` put the piece, back into the
+/// mechanism.
+[[nodiscard]] Pose3 assembly_pose(const KitPiece& piece, const KitPlacement& placement);
+
+/// The assembly steps: runs of pieces in the assembly order that start at one height and
+/// none of which rests on another of the run; each step lists piece indices.
+[[nodiscard]] std::vector<std::vector<std::size_t>> assembly_steps(const KitPlan& plan);
+
+/// `kit.json` (`mechfab.kit/1`): the plates, every piece (its part, plate, poses, support
+/// check, file), the joints with their pegs, and the assembly steps.
+[[nodiscard]] std::string kit_to_json(const Kit& kit, const KitOptions& options);
+
 }  // namespace mechfab

@@ -56,6 +56,12 @@ struct MeshObject {
 [[nodiscard]] Result<std::string> threemf_bytes(const std::vector<MeshObject>& objects,
                                                 std::string_view assembly_name = "mechanism");
 
+/// A .3mf package that prints each object by itself, where it lies (a kit's plate): unit
+/// millimetre, one mesh object per object, named, with its colour as its base material,
+/// and one build item each with the identity transform (the meshes are placed already).
+/// UUIDs from the content, as `threemf_bytes`; the same errors.
+[[nodiscard]] Result<std::string> threemf_objects_bytes(const std::vector<MeshObject>& objects);
+
 /// One part of a mesh object, from PrusaSlicer's part table.
 struct ThreeMfPartInfo {
   std::string name;

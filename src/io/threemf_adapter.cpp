@@ -683,47 +683,8 @@ Result<ThreeMfObjectInfo> object_info(NMR::PLib3MFBase* model, NMR::PLib3MFBase*
 
 }  // namespace
 
-Result<std::string> threemf_bytes(const std::vector<MeshObject>& objects, std::string_view assembly_name) {
-  // Every mesh is checked before lib3mf sees any of them.
-  if (auto r = check_name(assembly_name, "assembly"); !r) return std::unexpected(r.error());
-  Geometry3mf geometry;
-  for (const MeshObject& o : objects) {
-    if (auto r = check_name(o.name, "object"); !r) return std::unexpected(r.error());
-    if (auto r = append(geometry, o); !r) return std::unexpected(r.error());
-  }
-  const std::uint64_t content = content_hash(objects, assembly_name);
-  const std::string name(assembly_name);
-
-  auto model = make_handle("lib3mf_createmodel", nullptr, {},
-                           [](NMR::PLib3MFBase** out) { return NMR::lib3mf_createmodel(out); });
-  if (!model) return std::unexpected(model.error());
-  NMR::PLib3MFBase* m = model->get();
-  if (auto r = check(NMR::lib3mf_model_setunit(m, NMR::MODELUNIT_MILLIMETER), "lib3mf_model_setunit", m); !r)
-    return std::unexpected(r.error());
-  if (auto r = check(NMR::lib3mf_model_setbuilduuidutf8(m, uuid(content, UuidRole::Build, 0).c_str()),
-                     "lib3mf_model_setbuilduuidutf8", m);
-      !r)
-    return std::unexpected(r.error());
-  if (!objects.empty()) {  // a base material group must not be empty, a mesh object neither
-    auto group = make_handle("lib3mf_model_addbasematerialgroup", m, {}, [&](NMR::PLib3MFBase** out) {
-      return NMR::lib3mf_model_addbasematerialgroup(m, out);
-    });
-    if (!group) return std::unexpected(group.error());
-    DWORD group_id = 0;
-    if (auto r = check(NMR::lib3mf_basematerial_getresourceid(group->get(), &group_id),
-                       "lib3mf_basematerial_getresourceid", group->get());
-        !r)
-      return std::unexpected(r.error());
-    auto materials = add_materials(group->get(), objects);
-    if (!materials) return std::unexpected(materials.error());
-    auto id = add_mechanism(m, group_id, *materials, geometry, name, content);
-    if (!id) return std::unexpected(id.error());
-    if (auto r = add_attachment(m, kPrusaModelConfig, kPrusaModelConfigRelationship,
-                                prusa_model_config(*id, assembly_name, objects, geometry));
-        !r)
-      return std::unexpected(r.error());
-  }
-
+// The package's bytes, as lib3mf writes them.
+Result<std::string> package_bytes(NMR::PLib3MFBase* m) {
   auto writer = make_handle("lib3mf_model_querywriter", m, {},
                             [&](NMR::PLib3MFBase** out) { return NMR::lib3mf_model_querywriter(m, "3mf", out); });
   if (!writer) return std::unexpected(writer.error());
@@ -737,6 +698,118 @@ Result<std::string> threemf_bytes(const std::vector<MeshObject>& objects, std::s
       !r)
     return std::unexpected(r.error());
   return bytes;
+}
+
+// A model in millimetres with its build's UUID.
+Result<Handle> new_model(std::uint64_t content) {
+  auto model = make_handle("lib3mf_createmodel", nullptr, {},
+                           [](NMR::PLib3MFBase** out) { return NMR::lib3mf_createmodel(out); });
+  if (!model) return std::unexpected(model.error());
+  NMR::PLib3MFBase* m = model->get();
+  if (auto r = check(NMR::lib3mf_model_setunit(m, NMR::MODELUNIT_MILLIMETER), "lib3mf_model_setunit", m); !r)
+    return std::unexpected(r.error());
+  if (auto r = check(NMR::lib3mf_model_setbuilduuidutf8(m, uuid(content, UuidRole::Build, 0).c_str()),
+                     "lib3mf_model_setbuilduuidutf8", m);
+      !r)
+    return std::unexpected(r.error());
+  return model;
+}
+
+// A base material group with one material per object; its resource id and the materials.
+Result<std::pair<Handle, std::pair<DWORD, std::vector<DWORD>>>> new_materials(NMR::PLib3MFBase* m,
+                                                                             const std::vector<MeshObject>& objects) {
+  auto group = make_handle("lib3mf_model_addbasematerialgroup", m, {}, [&](NMR::PLib3MFBase** out) {
+    return NMR::lib3mf_model_addbasematerialgroup(m, out);
+  });
+  if (!group) return std::unexpected(group.error());
+  DWORD group_id = 0;
+  if (auto r = check(NMR::lib3mf_basematerial_getresourceid(group->get(), &group_id),
+                     "lib3mf_basematerial_getresourceid", group->get());
+      !r)
+    return std::unexpected(r.error());
+  auto materials = add_materials(group->get(), objects);
+  if (!materials) return std::unexpected(materials.error());
+  return std::pair{std::move(*group), std::pair{group_id, std::move(*materials)}};
+}
+
+Result<std::string> threemf_bytes(const std::vector<MeshObject>& objects, std::string_view assembly_name) {
+  // Every mesh is checked before lib3mf sees any of them.
+  if (auto r = check_name(assembly_name, "assembly"); !r) return std::unexpected(r.error());
+  Geometry3mf geometry;
+  for (const MeshObject& o : objects) {
+    if (auto r = check_name(o.name, "object"); !r) return std::unexpected(r.error());
+    if (auto r = append(geometry, o); !r) return std::unexpected(r.error());
+  }
+  const std::uint64_t content = content_hash(objects, assembly_name);
+  const std::string name(assembly_name);
+  auto model = new_model(content);
+  if (!model) return std::unexpected(model.error());
+  NMR::PLib3MFBase* m = model->get();
+  if (!objects.empty()) {  // a base material group must not be empty, a mesh object neither
+    auto group = new_materials(m, objects);
+    if (!group) return std::unexpected(group.error());
+    const auto& [group_id, materials] = group->second;
+    auto id = add_mechanism(m, group_id, materials, geometry, name, content);
+    if (!id) return std::unexpected(id.error());
+    if (auto r = add_attachment(m, kPrusaModelConfig, kPrusaModelConfigRelationship,
+                                prusa_model_config(*id, assembly_name, objects, geometry));
+        !r)
+      return std::unexpected(r.error());
+  }
+  return package_bytes(m);
+}
+
+Result<std::string> threemf_objects_bytes(const std::vector<MeshObject>& objects) {
+  std::vector<Geometry3mf> geometry(objects.size());
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (auto r = check_name(objects[i].name, "object"); !r) return std::unexpected(r.error());
+    if (auto r = append(geometry[i], objects[i]); !r) return std::unexpected(r.error());
+  }
+  const std::uint64_t content = content_hash(objects, "kit");
+  auto model = new_model(content);
+  if (!model) return std::unexpected(model.error());
+  NMR::PLib3MFBase* m = model->get();
+  if (!objects.empty()) {
+    auto group = new_materials(m, objects);
+    if (!group) return std::unexpected(group.error());
+    const auto& [group_id, materials] = group->second;
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      const std::string& name = objects[i].name;
+      auto mesh = make_handle("lib3mf_model_addmeshobject", m, name,
+                              [&](NMR::PLib3MFBase** out) { return NMR::lib3mf_model_addmeshobject(m, out); });
+      if (!mesh) return std::unexpected(mesh.error());
+      NMR::PLib3MFBase* o = mesh->get();
+      Geometry3mf& g = geometry[i];
+      if (auto r = check(NMR::lib3mf_object_setuuidutf8(o, uuid(content, UuidRole::Object, i).c_str()),
+                         "lib3mf_object_setuuidutf8", o, name);
+          !r)
+        return std::unexpected(r.error());
+      if (auto r = check(NMR::lib3mf_object_setnameutf8(o, name.c_str()), "lib3mf_object_setnameutf8", o, name); !r)
+        return std::unexpected(r.error());
+      if (auto r = check(NMR::lib3mf_meshobject_setgeometry(o, g.vertices.data(), static_cast<DWORD>(g.vertices.size()),
+                                                            g.triangles.data(), static_cast<DWORD>(g.triangles.size())),
+                         "lib3mf_meshobject_setgeometry", o, name);
+          !r)
+        return std::unexpected(r.error());
+      auto fallback = make_handle("lib3mf_object_createdefaultpropertyhandler", o, name, [&](NMR::PLib3MFBase** out) {
+        return NMR::lib3mf_object_createdefaultpropertyhandler(o, out);
+      });
+      if (!fallback) return std::unexpected(fallback.error());
+      if (auto r = check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(fallback->get(), group_id, materials[i]),
+                         "lib3mf_defaultpropertyhandler_setbasematerial", fallback->get(), name);
+          !r)
+        return std::unexpected(r.error());
+      auto item = make_handle("lib3mf_model_addbuilditem", m, name, [&](NMR::PLib3MFBase** out) {
+        return NMR::lib3mf_model_addbuilditem(m, o, nullptr, out);
+      });
+      if (!item) return std::unexpected(item.error());
+      if (auto r = check(NMR::lib3mf_builditem_setuuidutf8(item->get(), uuid(content, UuidRole::Item, i).c_str()),
+                         "lib3mf_builditem_setuuidutf8", item->get(), name);
+          !r)
+        return std::unexpected(r.error());
+    }
+  }
+  return package_bytes(m);
 }
 
 Result<std::vector<ThreeMfObjectInfo>> read_threemf_info(std::string_view bytes) {

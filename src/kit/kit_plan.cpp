@@ -291,11 +291,12 @@ std::optional<Region> room_from(const KitPiece& p, bool from_bottom, double reac
 // The centre of a region's largest piece when it lies inside it, else a point of its rim.
 Vec2 inner_point(const Region& region) {
   const std::vector<Region> pieces = region_pieces(region);
-  const Region* best = nullptr;
-  for (const Region& r : pieces)
-    if (!best || region_area(r) > region_area(*best)) best = &r;
+  if (pieces.empty() || pieces.front().empty()) return {};
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < pieces.size(); ++k)
+    if (region_area(pieces[k]) > region_area(pieces[best])) best = k;
   double a = 0.0, cx = 0.0, cy = 0.0;
-  const Loop& outer = best->front();
+  const Loop& outer = pieces[best].front();
   for (std::size_t i = 0; i < outer.size(); ++i) {
     const Vec2 p = outer[i], q = outer[(i + 1) % outer.size()];
     const double w = p.x * q.y - q.x * p.y;
@@ -304,7 +305,7 @@ Vec2 inner_point(const Region& region) {
     cy += (p.y + q.y) * w;
   }
   const Vec2 c{cx / (3.0 * a), cy / (3.0 * a)};
-  return a != 0.0 && inside_region(c, *best) ? c : outer.front();
+  return a != 0.0 && inside_region(c, pieces[best]) ? c : outer.front();
 }
 
 // Cuts the sockets (each peg's square grown by the fit) into `p` from its cut face to `depth`.
@@ -452,7 +453,6 @@ Result<void> join_pieces(KitPlan& plan, const KitOptions& o) {
 }  // namespace
 
 Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& options) {
-  const SupportRules& rules = options.rules;
   std::vector<std::vector<std::size_t>> cuts(solids.size());
   for (;;) {
     KitPlan plan;

@@ -280,3 +280,87 @@ TEST(KitPlan, CutFacesBothOnTheBedGetADowel) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+Mesh block_mesh(double w, double h, double t) {
+  auto m = mesh_stack({Slab{0, t, {rect(0, 0, w, h)}, {rect(0, 0, w, h)}}});
+  EXPECT_TRUE(m.has_value());
+  return m ? *m : Mesh{};
+}
+
+KitPiece laid_piece(std::string name, Mesh part_mesh, Pose2 rest) {
+  KitPiece p;
+  p.name = std::move(name);
+  p.rest_mm = rest;
+  const LaidFlat laid = lay_flat(part_mesh);
+  p.print_pose = laid.pose;
+  p.mesh = laid.mesh;
+  p.support = laid.support;
+  p.slabs = {};
+  return p;
+}
+
+// Pieces go onto plates inside the bed's margins without touching, a new plate when one is
+// full; a piece longer than the bed's width one way is turned; the poses take every piece
+// from its plate back to where it is assembled.
+TEST(KitPack, PiecesArePackedOnPlatesAndGoBackWhereTheyBelong) {
+  KitPlan plan;
+  const Pose2 rest{30.0, -12.0, 0.4};
+  plan.pieces.push_back(laid_piece("P1", block_mesh(150, 60, 2), rest));   // fills most of a plate
+  plan.pieces.push_back(laid_piece("P2", block_mesh(150, 60, 2), Pose2{}));
+  plan.pieces.push_back(laid_piece("P3", block_mesh(30, 170, 2), Pose2{}));  // turned to lie along x
+  plan.pieces.push_back(laid_piece("P4", block_mesh(20, 20, 3), Pose2{}));
+  const Kit kit = pack_kit(plan, {200.0, 120.0}, 5.0);
+  EXPECT_TRUE(kit.problems.empty());
+  ASSERT_EQ(kit.placements.size(), 4u);
+  EXPECT_TRUE(kit.placements[2].turned);
+  EXPECT_GE(kit.plates, 2);
+  struct Box {
+    int plate;
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> boxes;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const KitPiece& p = kit.plan.pieces[i];
+    const Mesh on_plate = posed(posed(p.mesh, inverse(p.print_pose)), plate_pose(p, kit.placements[i]));
+    Box b{kit.placements[i].plate, 1e300, 1e300, -1e300, -1e300};
+    for (const Vec3& v : on_plate.vertices) {
+      b = {b.plate, std::min(b.x0, v.x), std::min(b.y0, v.y), std::max(b.x1, v.x), std::max(b.y1, v.y)};
+      EXPECT_GE(v.z, -1e-9);
+    }
+    EXPECT_GE(b.x0, 5.0 - 1e-9) << p.name;
+    EXPECT_GE(b.y0, 5.0 - 1e-9) << p.name;
+    EXPECT_LE(b.x1, 195.0 + 1e-9) << p.name;
+    EXPECT_LE(b.y1, 115.0 + 1e-9) << p.name;
+    boxes.push_back(b);
+    // Back from the plate: the part's mesh where the rest pose puts it.
+    const Mesh back = posed(on_plate, assembly_pose(p, kit.placements[i]));
+    const Mesh part = posed(p.mesh, inverse(p.print_pose));
+    ASSERT_EQ(back.vertices.size(), part.vertices.size());
+    const double c = std::cos(p.rest_mm.angle_rad), s = std::sin(p.rest_mm.angle_rad);
+    for (std::size_t k = 0; k < part.vertices.size(); ++k) {
+      const Vec3 v = part.vertices[k];
+      EXPECT_NEAR(back.vertices[k].x, c * v.x - s * v.y + p.rest_mm.x_m, 1e-9);
+      EXPECT_NEAR(back.vertices[k].y, s * v.x + c * v.y + p.rest_mm.y_m, 1e-9);
+      EXPECT_NEAR(back.vertices[k].z, v.z, 1e-9);
+    }
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      if (boxes[i].plate != boxes[j].plate) continue;
+      const bool apart = boxes[i].x1 + 5.0 <= boxes[j].x0 + 1e-9 || boxes[j].x1 + 5.0 <= boxes[i].x0 + 1e-9 ||
+                         boxes[i].y1 + 5.0 <= boxes[j].y0 + 1e-9 || boxes[j].y1 + 5.0 <= boxes[i].y0 + 1e-9;
+      EXPECT_TRUE(apart) << i << " and " << j << " on plate " << boxes[i].plate;
+    }
+  // Larger than the bed either way: a problem, in the maker's words.
+  KitPlan big;
+  big.pieces.push_back(laid_piece("P9", block_mesh(250, 250, 2), Pose2{}));
+  const Kit none = pack_kit(big, {200.0, 200.0}, 5.0);
+  ASSERT_EQ(none.problems.size(), 1u);
+  EXPECT_NE(none.problems.front().find("P9 is 250 × 250 mm"), std::string::npos) << none.problems.front();
+}
+
+}  // namespace
+}  // namespace mechfab
