@@ -91,6 +91,7 @@ add_library(mechfab_core STATIC
   src/geometry/stack_mesher.cpp
   src/kit/print_flat.cpp
   src/kit/kit_plan.cpp
+  src/kit/kit_body.cpp
   src/kit/kit_pack.cpp
   src/chassis/topopt.cpp
   src/report/report_html.cpp src/report/preview.cpp ${MECHFAB_REPORT_JS_CPP}

@@ -305,6 +305,23 @@ int run(int argc, char** argv) {
                     "comes out through the top wall with a knob and crank pin), socket (a socket for an N20 gear "
                     "motor's 3 mm D-shaft, with its mount), none")
       ->check(CLI::IsMember({"handle", "socket", "none"}));
+  std::string print_mode = "in-place";
+  build->add_option("--print", print_mode,
+                    "in-place (default: mechanism.3mf, printed assembled, with supports) or kit (besides: kit.3mf, "
+                    "kit/, kit.json: pieces that print flat without support, pegged together by hand in the order "
+                    "the report shows)")
+      ->check(CLI::IsMember({"in-place", "kit"}));
+  double kit_fit_mm = KitOptions{}.peg_fit_mm, kit_peg_mm = KitOptions{}.peg_mm, kit_gap_mm = 5.0;
+  build->add_option("--kit-fit-mm", kit_fit_mm,
+                    "Kit: the gap on each side of a peg in its socket, and at its end (mm, default 0.1: a push fit "
+                    "for a 0.4 mm nozzle)")
+      ->check(CLI::Range(0.0, 1.0));
+  build->add_option("--kit-peg-mm", kit_peg_mm,
+                    "Kit: a square peg's side where it finds room (mm, default 2.4; where not, thinner, down to 1.2 mm or this "
+                    "side when less)")
+      ->check(CLI::Range(1.0, 10.0));
+  build->add_option("--kit-gap-mm", kit_gap_mm, "Kit: the gap between pieces on a plate and from its edges (mm, default 5)")
+      ->check(CLI::Range(0.5, 50.0));
   std::string bed_mm = "200";
   build->add_option("--bed-mm", bed_mm, "Printer bed: X or XxY in mm (default 200)");
 
@@ -377,6 +394,11 @@ int run(int argc, char** argv) {
     extra.clearance_mm = clearance_mm;
     extra.min_wall_mm = min_wall_mm;
     extra.chassis_res_mm = chassis_res_mm;
+    extra.print = print_mode == "kit" ? PrintMode::Kit : PrintMode::InPlace;
+    extra.kit.peg_fit_mm = kit_fit_mm;
+    extra.kit.peg_mm = kit_peg_mm;
+    extra.kit.min_peg_mm = std::min(extra.kit.min_peg_mm, kit_peg_mm);
+    extra.kit_gap_mm = kit_gap_mm;
     extra.drive = drive == "socket" ? DriveKind::Socket : drive == "none" ? DriveKind::None : DriveKind::Handle;
     {
       // "200" or "250x210"

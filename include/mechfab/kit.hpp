@@ -36,9 +36,10 @@ struct SupportRules {
   double bed_tolerance_mm = 0.01;  ///< faces this close to the bed lie on it
 };
 
-/// The area below which what needs support is float noise of the mesh, not a feature
-/// (a millionth of a 1 mm² square).
-inline constexpr double kSupportAreaNoiseMm2 = 1e-6;
+/// The area below which what needs support is noise of the mesh, not a feature: a 0.1 mm
+/// square, a quarter of a 0.4 mm line each way, below what a slicer prints at all (the
+/// sliver facets of a cone whose rings the region kernel rounded: 5e-4 mm² on jansen-leg).
+inline constexpr double kSupportAreaNoiseMm2 = 0.01;
 /// A ceiling narrower than this on average (twice its area over its rim's length) is a
 /// sliver that the region kernel's rounding leaves between two slabs meant to be equal
 /// (1e-3 mm² along a 3500 mm² chassis wall): an eighth of a 0.4 mm line, nothing a slicer
@@ -86,6 +87,9 @@ struct KitOptions {
   double peg_depth_mm = 2.0;      ///< how far a peg goes into its socket
   double min_peg_depth_mm = 1.0;  ///< the shallowest socket that still holds
   double wall_mm = 0.8;           ///< material kept round a socket and beyond its end
+  /// Where no peg finds room the faces are glued; less common area than this (a 2 × 2 mm
+  /// patch) does not hold.
+  double min_glue_area_mm2 = 4.0;
 };
 
 /// One printed piece of a kit: consecutive slabs of a part's solid (or of the chassis'),
@@ -106,10 +110,12 @@ struct KitPiece {
   SupportCheck support;      ///< as printed
 };
 
-/// Cuts a solid between its slabs into the fewest pieces that each print upright or flipped
-/// without support (`check_support` on each piece's mesh), never across `cuts` (slab
-/// indices a piece must start at); of those, the cuts where the smallest peg finds room
-/// first. Each piece the way up with more area on the bed. A piece of one slab always
+/// Cuts a solid between its slabs into pieces that each print upright or flipped without
+/// support (`check_support` on each piece's mesh), never across `cuts` (slab indices a
+/// piece must start at): the fewest joints no peg can make (a cut where the smallest peg
+/// finds no room; a thin piece, too thin for the shallowest socket at either cut face, cut
+/// at both or unable to lie with its cut face up), and of those the fewest pieces. Each
+/// piece the way up with more area on the bed. A piece of one slab always
 /// prints (a prism stands on its face; a tapered slab on its wider face). Internal when a
 /// piece does not mesh.
 [[nodiscard]] Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string& name,
@@ -135,6 +141,7 @@ enum class PegKind {
   OnLower,  ///< pegs stand on the lower piece (its cut face is its top as printed)
   OnUpper,  ///< pegs hang from the upper piece (printed flipped, its cut face up)
   Dowel,    ///< both cut faces lie on the bed as printed: separate pegs (dowels), a socket in each piece
+  Glue,     ///< no peg finds room (a bar narrower than a peg, its socket and their walls): glued face to face
 };
 
 /// The pieces of one part that meet at a cut, and the pegs that join them there.
@@ -147,6 +154,7 @@ struct KitJoint {
   double depth_mm = 0.0;             ///< how deep each socket is
   std::vector<Vec2> pegs_mm;         ///< peg centres, the part's frame; one per patch the two pieces meet on
   std::vector<std::size_t> dowels;   ///< Dowel: the pieces that are the pegs
+  double glue_area_mm2 = 0.0;        ///< Glue: the area the two faces meet on
 };
 
 /// A solid to make a kit of: a part's (or the chassis') slabs and rest pose.
@@ -156,6 +164,17 @@ struct KitSolid {
   std::vector<Slab> slabs;
   Pose2 rest_mm;
 };
+
+/// Parts of one rigid body that touch face to face (the verification's `kTouch`, float32
+/// meshes) are closed across this gap when fused.
+inline constexpr double kFuseMm = 5e-3;
+
+/// The parts of one rigid body (fused in the design) as one solid: their slabs placed as
+/// assembled (`rest_mm` identity: the world), united at every height, parts that touch face
+/// to face closed across `kFuseMm`; named "P5+P8". A tapered slab (a knob's cone) that
+/// another part's slab shares a height with cannot be united: NotFabricable, in the
+/// maker's words. One part: itself.
+[[nodiscard]] Result<KitSolid> fuse_solids(const std::vector<KitSolid>& parts);
 
 struct KitPlan {
   std::vector<KitPiece> pieces;  ///< solid by solid, each bottom up; then the dowels
@@ -172,8 +191,9 @@ struct KitPlan {
 /// meet on, a square peg of `peg_mm` (or thinner, down to `min_peg_mm`) with a socket
 /// `peg_depth_mm` deep (or shallower, down to `min_peg_depth_mm`) in prism slabs, a wall
 /// round it and beyond its end. The peg stands on the piece whose cut face is up as
-/// printed; when neither's is, it is a separate dowel. A cut that no peg finds room on, or
-/// a piece that needs support once joined, is a problem.
+/// printed; when neither's is, it is a separate dowel. A cut that no peg finds room on is
+/// glued (`PegKind::Glue`); one that meets on less than `min_glue_area_mm2`, or a piece
+/// that needs support once joined, is a problem.
 [[nodiscard]] Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& options = {});
 
 /// `--print`: the mechanism printed assembled, with supports (the paper's way), or as a kit

@@ -12,6 +12,7 @@
 #include "mechfab/chassis.hpp"
 #include "mechfab/error.hpp"
 #include "mechfab/geometry.hpp"
+#include "mechfab/kit.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/read_scene.hpp"
@@ -112,6 +113,12 @@ struct BuildOptions {
   /// `--estimate-print`: slice mechanism.3mf with PrusaSlicer, when it is installed, for its
   /// print time and filament (at most 120 s, and never past `time_limit_s`).
   bool estimate_print = false;
+  /// `--print in-place|kit`: the mechanism printed assembled (mechanism.3mf, with supports),
+  /// or, besides, as a kit of pieces that print flat without support (kit.json, kit.3mf,
+  /// kit/), made from the same verified solids.
+  PrintMode print = PrintMode::InPlace;
+  KitOptions kit;            ///< `--kit-fit-mm`, `--kit-peg-mm`: the kit's fits
+  double kit_gap_mm = 5.0;   ///< `--kit-gap-mm`: between the pieces on a plate, and from its edges
 };
 
 /// The options of every stage of a build, converted from print millimetres to scene metres
@@ -160,6 +167,9 @@ struct BuildReport {
   /// `--estimate-print`: PrusaSlicer's estimate for mechanism.3mf, or why there is none.
   std::optional<PrintEstimate> print_estimate;
   std::string print_estimate_skipped;
+  /// `--print kit`: the kit made from the verified solids (its `problems`, when any, are the
+  /// refusal's).
+  std::optional<Kit> kit;
   double orient_ms = 0.0;
   int layout_retries = 0;
   LayoutMode layout_mode = LayoutMode::Inclusion;

@@ -5,6 +5,7 @@
 /// embedded into the binary at build time), the stages with their statuses and timings, and
 /// every warning and verification line. Plain data in, HTML text out
 /// (`src/report/report_html.cpp`).
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,15 @@ struct ReportPart {
   /// identity.
   std::vector<Pose2> poses;
   bool fixed = false;                ///< the chassis: does not move, `poses` may be empty
+};
+
+/// One step of putting a kit together (`--print kit`): the pieces added in it, those they
+/// rest on, those they are glued to, and a picture of the kit so far (PNG bytes) with these pieces in colour.
+struct ReportKitStep {
+  std::vector<std::string> pieces;
+  std::vector<std::string> rests_on;
+  std::string png;
+  std::vector<std::string> glued_to;  ///< earlier pieces these are glued to (no room for a peg)
 };
 
 /// Everything the report shows. Every field may be empty: a missing picture is shown as
@@ -47,6 +57,7 @@ struct ReportData {
   bool outlines_only = false;
   std::vector<std::string> warnings;      ///< plain words (merged with summary.json's, without repeats)
   std::vector<std::string> verification;  ///< plain-words lines of the verification results
+  std::vector<ReportKitStep> kit_steps;   ///< `--print kit`: the assembly, step by step
 };
 
 /// The report as one HTML5 document (UTF-8). Everything embedded is escaped: text as HTML
@@ -60,7 +71,9 @@ struct ReportData {
 /// The assembled mechanism at its first pose, from the viewer's ¾ view, drawn in software
 /// (orthographic, z-buffered, flat shaded; fixed parts see-through): the "what to print"
 /// card's preview. `colours[k]` is part k's (its own colour where missing).
+/// With `framing`, the view is framed on those parts instead (the steps of a kit, all at
+/// the scale of the whole).
 [[nodiscard]] Image render_preview(const std::vector<ReportPart>& parts, const std::vector<Color>& colours, int width,
-                                   int height);
+                                   int height, std::span<const ReportPart> framing = {});
 
 }  // namespace mechfab

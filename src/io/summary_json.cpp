@@ -308,6 +308,40 @@ std::string summary_to_json(const BuildReport& report) {
   } else if (!report.print_estimate_skipped.empty()) {
     doc["print_estimate"] = ordered{{"skipped", report.print_estimate_skipped}};
   }
+  if (const auto& kit = report.kit) {
+    // `--print kit`: the pieces as printed, each one's support check, the steps to put them
+    // together (kit.json has the poses and the pegs).
+    ordered pieces = ordered::array();
+    for (std::size_t i = 0; i < kit->plan.pieces.size(); ++i) {
+      const KitPiece& p = kit->plan.pieces[i];
+      pieces.push_back(ordered{{"name", p.name},
+                               {"plate", kit->placements[i].plate + 1},
+                               {"flipped", p.flipped},
+                               {"overhang_area_mm2", p.support.overhang_area_mm2},
+                               {"bridges", p.support.bridges},
+                               {"longest_bridge_mm", p.support.longest_bridge_mm}});
+    }
+    ordered steps = ordered::array();
+    for (const auto& step : assembly_steps(kit->plan)) {
+      std::vector<std::string> names;
+      for (const std::size_t i : step) names.push_back(kit->plan.pieces[i].name);
+      steps.push_back(names);
+    }
+    std::vector<std::string> problems = kit->plan.problems;
+    problems.insert(problems.end(), kit->problems.begin(), kit->problems.end());
+    int pegs = 0, glued = 0;
+    for (const KitJoint& j : kit->plan.joints) {
+      pegs += static_cast<int>(j.pegs_mm.size());
+      glued += j.kind == PegKind::Glue ? 1 : 0;
+    }
+    doc["kit"] = ordered{{"plates", kit->plates},
+                         {"bed_mm", {kit->bed_mm.x, kit->bed_mm.y}},
+                         {"pieces", std::move(pieces)},
+                         {"pegs", pegs},
+                         {"glued_joints", glued},
+                         {"steps", std::move(steps)},
+                         {"problems", problems}};
+  }
   ordered timings;
   for (const StageReport& s : report.stages)
     timings[std::string(to_string(s.stage))] = s.time_ms;
@@ -315,6 +349,7 @@ std::string summary_to_json(const BuildReport& report) {
     timings["orient"] = report.orient_ms;
     timings["solve"] = report.layout->solve_ms;
   }
+  if (report.kit) timings["kit"] = report.kit->plan_ms;
   timings["export"] = report.export_ms;
   timings["total"] = report.total_ms;
   doc["timings_ms"] = std::move(timings);

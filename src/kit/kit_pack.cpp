@@ -142,6 +142,7 @@ std::string_view kind_name(PegKind k) {
     case PegKind::OnLower: return "on_lower";
     case PegKind::OnUpper: return "on_upper";
     case PegKind::Dowel: return "dowel";
+    case PegKind::Glue: return "glue";
   }
   return "?";
 }
@@ -155,7 +156,7 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
   doc["note"] =
       "millimetres; each piece's on_plate pose takes its part's frame (as assembled) onto its plate (the plate's corner "
       "at the origin); to_assembly takes it from the plate back into the mechanism as assembled; kit/<piece>.stl is the "
-      "piece as printed, centred on x = y = 0";
+      "piece as printed, centred on x = y = 0, and stl_to_assembly takes it from there into the mechanism";
   doc["bed_mm"] = {kit.bed_mm.x, kit.bed_mm.y};
   doc["gap_mm"] = kit.gap_mm;
   doc["plates"] = kit.plates;
@@ -180,6 +181,8 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
                              {"volume_mm3", mesh_volume(p.mesh)},
                              {"on_plate", pose_json(plate_pose(p, at))},
                              {"to_assembly", pose_json(assembly_pose(p, at))},
+                             {"stl_to_assembly", pose_json(compose(assembly_pose(p, at), compose(plate_pose(p, at),
+                                                                                                 inverse(p.print_pose))))},
                              {"support", ordered{{"overhang_area_mm2", p.support.overhang_area_mm2},
                                                  {"bridges", p.support.bridges},
                                                  {"longest_bridge_mm", p.support.longest_bridge_mm},
@@ -190,7 +193,13 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
   ordered joints = ordered::array();
   for (const KitJoint& j : plan.joints) {
     ordered pegs = ordered::array(), dowels = ordered::array();
-    for (const Vec2 c : j.pegs_mm) pegs.push_back({c.x, c.y});
+    ordered world = ordered::array();
+    const Pose2& rest = plan.pieces[j.lower].rest_mm;
+    for (const Vec2 c : j.pegs_mm) {
+      pegs.push_back({c.x, c.y});
+      const double cs = std::cos(rest.angle_rad), sn = std::sin(rest.angle_rad);
+      world.push_back({rest.x_m + cs * c.x - sn * c.y, rest.y_m + sn * c.x + cs * c.y});
+    }
     for (const std::size_t d : j.dowels) dowels.push_back(plan.pieces[d].name);
     joints.push_back(ordered{{"lower", plan.pieces[j.lower].name},
                              {"upper", plan.pieces[j.upper].name},
@@ -199,19 +208,28 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
                              {"side_mm", j.side_mm},
                              {"depth_mm", j.depth_mm},
                              {"pegs_mm", std::move(pegs)},
-                             {"dowels", std::move(dowels)}});
+                             {"pegs_world_mm", std::move(world)},
+                             {"dowels", std::move(dowels)},
+                             {"glue_area_mm2", j.glue_area_mm2}});
   }
   doc["joints"] = std::move(joints);
   ordered steps = ordered::array();
+  std::vector<std::size_t> placed;
   for (const auto& step : assembly_steps(plan)) {
-    std::vector<std::string> names, on;
+    std::vector<std::string> names, on, glue;
     for (const std::size_t i : step) {
       names.push_back(plan.pieces[i].name);
       for (const std::size_t r : plan.assembly.rests_on[i]) on.push_back(plan.pieces[r].name);
+      for (const KitJoint& j : plan.joints)
+        if (j.kind == PegKind::Glue && (j.lower == i || j.upper == i)) {
+          const std::size_t other = j.lower == i ? j.upper : j.lower;
+          if (std::find(placed.begin(), placed.end(), other) != placed.end()) glue.push_back(plan.pieces[other].name);
+        }
     }
+    placed.insert(placed.end(), step.begin(), step.end());
     std::sort(on.begin(), on.end());
     on.erase(std::unique(on.begin(), on.end()), on.end());
-    steps.push_back(ordered{{"pieces", names}, {"rests_on", on}});
+    steps.push_back(ordered{{"pieces", names}, {"rests_on", on}, {"glue_to", glue}});
   }
   doc["steps"] = std::move(steps);
   std::vector<std::string> problems = plan.problems;

@@ -143,15 +143,40 @@ Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string&
   std::vector<char> bad_cut(n, 0);
   for (std::size_t k = 1; k < n; ++k)
     bad_cut[k] = region_area(offset(intersection(slabs[k - 1].top, slabs[k].bottom), -keep, 0.01)) <= 0.0;
-  // The fewest pieces, and of those the fewest bad cuts (dynamic programming over the cut
-  // before each slab); of equal ones, the lower pieces longest.
+  // A piece holds a socket at a cut face when it is prisms for the shallowest socket and
+  // its wall beyond from there. A piece that holds none at either face is thin: pegs must
+  // stand on it at each cut face, and so each of them must be up as printed: it is a bad
+  // piece when it is cut at both faces (one of them lies on the bed), or at one face and
+  // cannot be printed with that face up.
+  const double socket_reach = options.min_peg_depth_mm + options.wall_mm;
+  auto holds_socket = [&](std::size_t i, std::size_t j, bool at_bottom) {
+    double depth = 0.0;
+    for (std::size_t m = 0; m <= j - i && depth < socket_reach - 1e-9; ++m) {
+      const std::size_t k = at_bottom ? i + m : j - m;
+      if (!prism_slab(k)) break;
+      depth += slabs[k].z1_mm - slabs[k].z0_mm;
+    }
+    return depth >= socket_reach - 1e-9;
+  };
+  auto bad_piece = [&](std::size_t i, std::size_t j) {
+    if (holds_socket(i, j, true) || holds_socket(i, j, false)) return false;
+    const bool cut_below = i > 0, cut_above = j + 1 < n;
+    if (cut_below && cut_above) return true;
+    if (cut_below) return !reaches(i, j, 1);  // its bottom up: flipped
+    if (cut_above) return !reaches(i, j, 0);  // its top up: upright
+    return false;
+  };
+  // The fewest bad cuts and thin pieces (each a joint with no peg: glue), and of those the
+  // fewest pieces (dynamic programming over the cut before each slab); of equal ones, the
+  // lower pieces longest.
   std::vector<std::pair<std::size_t, std::size_t>> best(n + 1, {SIZE_MAX, SIZE_MAX});
   std::vector<std::size_t> from(n + 1, 0);
   best[0] = {0, 0};
   for (std::size_t k = 1; k <= n; ++k)
     for (std::size_t i = 0; i < k; ++i) {
       if ((!reaches(i, k - 1, 0) && !reaches(i, k - 1, 1)) || best[i].first == SIZE_MAX) continue;
-      const std::pair<std::size_t, std::size_t> c{best[i].first + 1, best[i].second + (i > 0 && bad_cut[i] ? 1 : 0)};
+      const std::size_t bad = (i > 0 && bad_cut[i] ? 1 : 0) + (bad_piece(i, k - 1) ? 1 : 0);
+      const std::pair<std::size_t, std::size_t> c{best[i].first + bad, best[i].second + 1};
       if (c <= best[k]) best[k] = c, from[k] = i;
     }
   std::vector<std::pair<std::size_t, std::size_t>> spans;
@@ -389,10 +414,30 @@ Result<void> join_pieces(KitPlan& plan, const KitOptions& o) {
       if (auto p = pegging(PegKind::OnUpper); p && (!best || std::pair{p->side, p->depth} > std::pair{best->side, best->depth}))
         best = std::move(p);
     if (a.flipped && !b.flipped) best = pegging(PegKind::Dowel);
+    // No room that way: an upper piece that prints either way turned so its cut face is up
+    // (the peg on it), or a lower one (not pegged below yet) so its cut face is up.
+    if (!best && !b.flipped && b.prints_either_way)
+      if (auto p = pegging(PegKind::OnUpper)) {
+        b.flipped = true;
+        changed[upper] = true;
+        best = std::move(p);
+      }
+    if (!best && a.flipped && a.prints_either_way && !lower_joined_below)
+      if (auto p = pegging(PegKind::OnLower)) {
+        a.flipped = false;
+        changed[lower] = true;
+        best = std::move(p);
+      }
     if (!best) {
-      plan.problems.push_back(fmt::format("{} and {} have no room where they meet for a {:.1f} mm peg in a socket "
-                                          "{:.1f} mm deep with a {:.1f} mm wall round it: glue them",
-                                          a.name, b.name, o.min_peg_mm, o.min_peg_depth_mm, o.wall_mm));
+      // No peg finds room: the two faces are glued, when they meet on enough to hold.
+      j.kind = PegKind::Glue;
+      j.glue_area_mm2 = region_area(meet);
+      if (j.glue_area_mm2 < o.min_glue_area_mm2)
+        plan.problems.push_back(fmt::format("{} and {} meet on {:.1f} mm² only: too little for a {:.1f} mm peg in a "
+                                            "socket {:.1f} mm deep with a {:.1f} mm wall round it, or for glue to hold "
+                                            "(at least {:.0f} mm²)",
+                                            a.name, b.name, j.glue_area_mm2, o.min_peg_mm, o.min_peg_depth_mm, o.wall_mm,
+                                            o.min_glue_area_mm2));
       plan.joints.push_back(std::move(j));
       continue;
     }

@@ -521,6 +521,48 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
           "their axle, as the print does.",
           v->max_hinge_drift_mm));
   }
+  if (report.kit && report.kit->plan.problems.empty() && report.kit->problems.empty() && report.geometry) {
+    // The kit's steps: each piece back where it is assembled, those placed before a step
+    // greyed, its own in colour, every picture framed on the whole kit.
+    const KitPlan& plan = report.kit->plan;
+    std::map<std::string, Color> colors{{"chassis", Color{0.55, 0.36, 0.17, 1.0}}};
+    for (const PartSolid& p : report.geometry->parts) colors[p.name] = p.color;
+    std::vector<ReportPart> pieces;
+    for (const KitPiece& piece : plan.pieces) {
+      const std::string part = piece.name.substr(0, std::min(piece.name.find('.'), piece.name.find('+')));  // its first part
+      pieces.push_back({piece.name, colors.contains(part) ? colors[part] : Color{0.6, 0.6, 0.6, 1.0},
+                        posed(piece.mesh, inverse(piece.print_pose)), {piece.rest_mm}, false});
+    }
+    std::vector<std::size_t> placed;
+    for (const auto& step : assembly_steps(plan)) {
+      ReportKitStep s;
+      std::vector<ReportPart> draw;
+      std::vector<Color> colours;
+      for (const std::size_t i : placed) {
+        draw.push_back(pieces[i]);
+        const Color& c = pieces[i].color;
+        colours.push_back({0.35 * c[0] + 0.55, 0.35 * c[1] + 0.55, 0.35 * c[2] + 0.55, 1.0});
+      }
+      for (const std::size_t i : step) {
+        draw.push_back(pieces[i]);
+        colours.push_back(pieces[i].color);
+        s.pieces.push_back(plan.pieces[i].name);
+        for (const std::size_t r : plan.assembly.rests_on[i])
+          if (std::find(s.rests_on.begin(), s.rests_on.end(), plan.pieces[r].name) == s.rests_on.end())
+            s.rests_on.push_back(plan.pieces[r].name);
+      }
+      for (const KitJoint& j : plan.joints) {
+        if (j.kind != PegKind::Glue) continue;
+        for (const auto& [now, other] : {std::pair{j.lower, j.upper}, std::pair{j.upper, j.lower}})
+          if (std::find(step.begin(), step.end(), now) != step.end() &&
+              std::find(placed.begin(), placed.end(), other) != placed.end())
+            s.glued_to.push_back(plan.pieces[other].name);
+      }
+      s.png = png_bytes(render_preview(draw, colours, 360, 240, pieces));
+      d.kit_steps.push_back(std::move(s));
+      placed.insert(placed.end(), step.begin(), step.end());
+    }
+  }
   if (!report.trajectory) return d;
   const Trajectory& t = *report.trajectory;
   const std::size_t n = t.frames.size(), stride = std::max<std::size_t>(1, (n + 599) / 600);
@@ -1044,6 +1086,104 @@ class Build {
     return {};
   }
 
+  // `--print kit`: the verified solids (the parts with a mesh, and the chassis) cut into
+  // pieces that print flat, pegged, packed onto plates. A kit that cannot be made is a
+  // refusal; its files are written only when it can.
+  Result<void> kit_files() {
+    const auto t0 = Clock::now();
+    // One solid per rigid body: fused parts are one piece (or pegged pieces), never loose.
+    std::map<NodeId, std::size_t> body_of;
+    std::vector<std::vector<KitSolid>> bodies;
+    if (report.verification)
+      for (const BodyCheck& b : report.verification->bodies) {
+        if (b.parts.size() < 2) continue;
+        for (const NodeId n : b.parts) body_of[n] = bodies.size();
+        bodies.emplace_back();
+      }
+    std::vector<KitSolid> solids;
+    std::vector<std::string> unfused;  // bodies that cannot be made one solid
+    std::map<std::string, Color> colors;
+    std::map<std::size_t, Color> body_color;
+    for (const PartSolid& p : report.geometry->parts) {
+      if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner
+      if (const auto b = body_of.find(p.node); b != body_of.end()) {
+        bodies[b->second].push_back({p.node, p.name, p.slabs, p.rest_mm});
+        if (!body_color.contains(b->second)) body_color[b->second] = p.color;
+        continue;
+      }
+      solids.push_back({p.node, p.name, p.slabs, p.rest_mm});
+      colors[p.name] = p.color;
+    }
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      if (bodies[b].empty()) continue;
+      auto fused = fuse_solids(bodies[b]);
+      if (!fused) {
+        if (fused.error().code != ErrorCode::NotFabricable) return std::unexpected(fused.error());
+        unfused.push_back(fused.error().message);
+        continue;
+      }
+      colors[fused->name] = body_color[b];
+      solids.push_back(std::move(*fused));
+    }
+    const Color chassis_color{0.55, 0.36, 0.17, 1.0};
+    if (report.chassis && report.chassis->present) {
+      solids.push_back({kChassisNode, "chassis", report.chassis->slabs, Pose2{}});
+      colors["chassis"] = chassis_color;
+    }
+    auto plan = plan_kit(solids, options.kit);
+    if (!plan) return std::unexpected(plan.error());
+    Kit kit = pack_kit(std::move(*plan), {options.bed_x_mm, options.bed_y_mm}, options.kit_gap_mm);
+    kit.plan_ms = ms_since(t0);
+    kit.problems.insert(kit.problems.begin(), unfused.begin(), unfused.end());
+    std::vector<std::string> problems = kit.plan.problems;
+    problems.insert(problems.end(), kit.problems.begin(), kit.problems.end());
+    if (!problems.empty()) {
+      std::string why = "the mechanism cannot be made as a kit that prints flat:";
+      for (const std::string& p : problems) why += "\n  - " + p;
+      report.what_to_change.push_back(
+          "print it assembled instead (--print in-place), or change the parts named above as each line says");
+      report.not_fabricable = Error{ErrorCode::NotFabricable, why, SourceLocation{options.load.input.string(), 0, 0}};
+      report.kit = std::move(kit);
+      return {};
+    }
+    for (const KitJoint& j : kit.plan.joints)
+      if (j.kind == PegKind::Glue)
+        diagnostics.warn("kit", fmt::format("{} and {} meet on {:.1f} mm², too narrow for a peg: glue them (the report's "
+                                            "assembly steps say when)",
+                                            kit.plan.pieces[j.lower].name, kit.plan.pieces[j.upper].name,
+                                            j.glue_area_mm2));
+    if (auto r = out.add("kit.json", kit_to_json(kit, options.kit)); !r) return std::unexpected(r.error());
+    // Per plate, and all plates side by side along x (20 mm apart) in kit.3mf.
+    std::vector<std::vector<MeshObject>> plates(static_cast<std::size_t>(kit.plates));
+    std::vector<MeshObject> all;
+    for (std::size_t i = 0; i < kit.plan.pieces.size(); ++i) {
+      const KitPiece& piece = kit.plan.pieces[i];
+      const KitPlacement& at = kit.placements[i];
+      const std::string part = piece.name.substr(0, piece.name.find('.'));
+      const Color color = colors.contains(part) ? colors[part] : chassis_color;
+      const Pose3 onto = compose(plate_pose(piece, at), inverse(piece.print_pose));
+      Mesh on_plate = welded_as_float32(posed(piece.mesh, onto));
+      Pose3 along;
+      along.translation = {at.plate * (options.bed_x_mm + 20.0), 0.0, 0.0};
+      all.push_back({piece.name, color, welded_as_float32(posed(on_plate, along))});
+      plates[static_cast<std::size_t>(at.plate)].push_back({piece.name, color, std::move(on_plate)});
+      if (auto r = out.add("kit/" + piece.name + ".stl",
+                           stl_binary(welded_as_float32(piece.mesh), "mechfab kit piece " + piece.name));
+          !r)
+        return std::unexpected(r.error());
+    }
+    for (std::size_t k = 0; k < plates.size(); ++k) {
+      auto bytes = threemf_objects_bytes(plates[k]);
+      if (!bytes) return std::unexpected(bytes.error());
+      if (auto r = out.add(fmt::format("kit/plate-{}.3mf", k + 1), *bytes); !r) return std::unexpected(r.error());
+    }
+    auto bytes = threemf_objects_bytes(all);
+    if (!bytes) return std::unexpected(bytes.error());
+    if (auto r = out.add("kit.3mf", *bytes); !r) return std::unexpected(r.error());
+    report.kit = std::move(kit);
+    return {};
+  }
+
   // The dumps, the meshes (once every solid is known and printable), the scene, the report
   // and the summary, then every file at once.
   Result<void> finish() {
@@ -1083,6 +1223,8 @@ class Build {
       }
       if (auto r = out.add("mechanism.stl", stl_binary(objects, "mechfab mechanism")); !r)
         return std::unexpected(r.error());
+      if (options.print == PrintMode::Kit && !report.not_fabricable)
+        if (auto r = kit_files(); !r) return std::unexpected(r.error());
     }
     if (auto e = over("export")) return std::unexpected(*e);
     report.warnings = warning_lines(diagnostics);

@@ -31,14 +31,15 @@ V3 placed(const ReportPart& p, const Vec3& v) {
 
 }  // namespace
 
-Image render_preview(const std::vector<ReportPart>& parts, const std::vector<Color>& colours, int width, int height) {
+Image render_preview(const std::vector<ReportPart>& parts, const std::vector<Color>& colours, int width, int height,
+                     std::span<const ReportPart> framing) {
   Image img{width, height, std::vector<std::uint8_t>(static_cast<std::size_t>(3 * width * height))};
   for (std::size_t i = 0; i < img.rgb.size(); i += 3) img.rgb[i] = 0xf3, img.rgb[i + 1] = 0xf4, img.rgb[i + 2] = 0xf6;
   // The viewer's ¾ view: looking along -eye, z up.
   const V3 eye = unit({0.55, -1.0, 0.75}), right = unit(cross({0, 0, 1}, eye)), up = cross(eye, right);
   const V3 light = unit({0.4, -0.5, 1.0});
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (const ReportPart& p : parts)
+  for (const ReportPart& p : framing.empty() ? std::span<const ReportPart>(parts) : framing)
     for (const Vec3& v : p.mesh.vertices) {
       const V3 w = placed(p, v);
       x0 = std::min(x0, dot(w, right)), x1 = std::max(x1, dot(w, right));

@@ -474,6 +474,10 @@ fieldset.parts { flex: 0 1 260px; border: 1px solid var(--line); border-radius: 
 fieldset.parts label { display: flex; align-items: center; gap: 6px; overflow-wrap: anywhere; }
 .swatch { flex: none; width: 14px; height: 14px; border-radius: 3px; border: 1px solid rgba(0,0,0,.35); }
 pre { white-space: pre-wrap; overflow-wrap: anywhere; font-size: 12px; background: #f6f8fa; padding: 8px; border-radius: 6px; max-height: 480px; overflow: auto; }
+ol.steps { display: flex; flex-wrap: wrap; gap: 12px; padding-left: 0; list-style-position: inside; }
+ol.steps li { flex: 0 1 360px; }
+ol.steps img.step { display: block; max-width: 100%; height: auto; border: 1px solid var(--line); border-radius: 6px; }
+ol.steps p { margin: 4px 0 0; }
 footer { max-width: 1240px; margin: 0 auto; padding: 0 16px 24px; color: var(--muted); font-size: 13px; }
 )css";
 
@@ -825,6 +829,7 @@ std::string report_html(const ReportData& data) {
   const bool printable =
       std::find(summary.outputs.begin(), summary.outputs.end(), "mechanism.3mf") != summary.outputs.end();
   out += printable ? "<nav><a href=\"#print\">Print</a>" : "<nav>";
+  if (!data.kit_steps.empty()) out += "<a href=\"#kit\">Kit</a>";
   out += "<a href=\"#warnings\">Warnings</a><a href=\"#view3d\">3D view</a><a href=\"#stages\">Stages</a>"
          "<a href=\"#scene\">Scene</a><a href=\"#graph\">Graph</a><a href=\"#depth\">Depth</a>"
          "<a href=\"#chassis\">Chassis</a><a href=\"#verification\">Verification</a>"
@@ -895,6 +900,43 @@ std::string report_html(const ReportData& data) {
     fmt::format_to(it, "{}</p>\n</section>\n",
                    warnings.empty() ? std::string("No warnings.")
                                     : fmt::format("{} warning{}: see below.", warnings.size(), warnings.size() == 1 ? "" : "s"));
+  }
+
+  // `--print kit`: the files and the steps to put the pieces together, a picture each.
+  if (!data.kit_steps.empty()) {
+    std::vector<std::string> plates, pieces;
+    for (const std::string& o : summary.outputs)
+      if (o.rfind("kit/plate-", 0) == 0)
+        plates.push_back(o);
+      else if (o.rfind("kit/", 0) == 0)
+        pieces.push_back(o);
+    out += "<section id=\"kit\">\n<h2>Print it as a kit</h2>\n<ul>\n";
+    fmt::format_to(it,
+                   "<li><a href=\"kit.3mf\" download>kit.3mf</a>: the {} pieces, each lying on the face it prints on "
+                   "without support (nothing steeper than 45°, no bridge longer than 10 mm), the plates side by side. "
+                   "Print a plate at a time:",
+                   pieces.size());
+    for (const std::string& o : plates) fmt::format_to(it, " <a href=\"{}\" download>{}</a>", esc(o), esc(o.substr(4)));
+    out += ".</li>\n<li>Each piece on its own:";
+    for (const std::string& o : pieces) fmt::format_to(it, " <a href=\"{}\" download>{}</a>", esc(o), esc(o.substr(4)));
+    out += ".</li>\n<li><a href=\"kit.json\" download>kit.json</a>: where each piece goes, its pegs and "
+           "sockets.</li>\n</ul>\n<p>Put it together in this order, each piece lowered straight down onto the ones "
+           "before it, its pegs pressed into their sockets (a drop of glue keeps a loose one):</p>\n"
+           "<ol class=\"steps\">\n";
+    for (const ReportKitStep& step : data.kit_steps) {
+      std::string words;
+      for (const std::string& p : step.pieces) words += (words.empty() ? "" : ", ") + esc(p);
+      std::string on;
+      for (const std::string& p : step.rests_on) on += (on.empty() ? "" : ", ") + esc(p);
+      std::string glue;
+      for (const std::string& p : step.glued_to) glue += (glue.empty() ? "" : ", ") + esc(p);
+      fmt::format_to(it,
+                     "<li><img class=\"step\" width=\"360\" height=\"240\" alt=\"The kit after adding {}\" "
+                     "src=\"data:image/png;base64,{}\"><p>{}{}{}</p></li>\n",
+                     words, base64(step.png), words, on.empty() ? std::string(" (on the bed)") : " onto " + on,
+                     glue.empty() ? std::string() : "; glue it to " + glue + " (no room for a peg there)");
+    }
+    out += "</ol>\n</section>\n";
   }
 
   // Warnings and problems first: they are what a user must read.

@@ -17,10 +17,17 @@
 // rewrites the entries of the tests that ran (one at a time: they share the file).
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
+#include <random>
 #include <string>
 
 #include <fmt/format.h>
@@ -28,6 +35,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../unit/test_support.hpp"
+#include "mechfab/kit.hpp"
 
 namespace mechfab {
 namespace {
@@ -44,7 +52,8 @@ struct BuildRun {
 };
 
 // `mechfab build SCENE -o OUT ARGS` under timeout(1).
-BuildRun build(const fs::path& scene, const std::string& args, double hang_s) {
+BuildRun build(const fs::path& scene, const std::string& args, double hang_s,
+               const std::function<void(const fs::path&, const BuildRun&)>& inspect = {}) {
   const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-outcome-{}-{}", ::getpid(), scene.stem().string());
   fs::remove_all(out);
   const fs::path err = out.string() + ".err";
@@ -56,9 +65,229 @@ BuildRun build(const fs::path& scene, const std::string& args, double hang_s) {
   r.err = test::read_text(err);
   if (fs::exists(out / "summary.json")) r.summary = json::parse(test::read_text(out / "summary.json"));
   if (fs::exists(out / "report.html")) r.report = test::read_text(out / "report.html");
+  if (inspect) inspect(out, r);
   fs::remove_all(out);
   fs::remove(err);
   return r;
+}
+
+// ---- the kit (`--print kit`, issue 19) ------------------------------------------------------
+
+struct Tri {
+  std::array<std::array<double, 3>, 3> v;
+};
+
+std::vector<Tri> read_stl(const fs::path& p) {
+  const std::string b = test::read_text(p);
+  std::vector<Tri> out;
+  if (b.size() < 84) return out;
+  std::uint32_t n = 0;
+  std::memcpy(&n, b.data() + 80, 4);
+  if (b.size() < 84 + 50ull * n) return out;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    float f[12];
+    std::memcpy(f, b.data() + 84 + 50ull * i, sizeof f);
+    Tri t;
+    for (int k = 0; k < 3; ++k) t.v[k] = {f[3 + 3 * k], f[4 + 3 * k], f[5 + 3 * k]};
+    out.push_back(t);
+  }
+  return out;
+}
+
+// x' = R x + t, R row-major, as kit.json writes a pose.
+std::vector<Tri> posed(std::vector<Tri> m, const json& pose) {
+  const std::vector<double> r = pose["rotation"].get<std::vector<double>>();
+  const std::vector<double> t = pose["translation_mm"].get<std::vector<double>>();
+  for (Tri& tri : m)
+    for (auto& v : tri.v) {
+      const std::array<double, 3> a = v;
+      for (int i = 0; i < 3; ++i) v[i] = r[3 * i] * a[0] + r[3 * i + 1] * a[1] + r[3 * i + 2] * a[2] + t[i];
+    }
+  return m;
+}
+
+double volume(const std::vector<Tri>& m) {
+  double v = 0.0;
+  for (const Tri& t : m) {
+    const auto& [a, b, c] = t.v;
+    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  }
+  return v / 6.0;
+}
+
+std::array<double, 6> bounds(const std::vector<Tri>& m) {
+  std::array<double, 6> b{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+  for (const Tri& t : m)
+    for (const auto& v : t.v)
+      for (int i = 0; i < 3; ++i) b[i] = std::min(b[i], v[i]), b[3 + i] = std::max(b[3 + i], v[i]);
+  return b;
+}
+
+// Whether `p` lies inside the closed triangle soup: the crossings of a ray in a direction
+// no mesh edge or face of ours runs along.
+bool inside(const std::vector<Tri>& m, std::array<double, 3> p) {
+  const std::array<double, 3> d{0.8017, 0.5347, 0.2671};
+  int crossings = 0;
+  for (const Tri& t : m) {
+    const auto& [a, b, c] = t.v;
+    const std::array<double, 3> e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const std::array<double, 3> h{d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
+    const double det = e1[0] * h[0] + e1[1] * h[1] + e1[2] * h[2];
+    if (std::fabs(det) < 1e-14) continue;
+    const std::array<double, 3> s{p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    const double u = (s[0] * h[0] + s[1] * h[1] + s[2] * h[2]) / det;
+    if (u < 0.0 || u > 1.0) continue;
+    const std::array<double, 3> q{s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0]};
+    const double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
+    if (v < 0.0 || u + v > 1.0) continue;
+    if ((e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det > 0.0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+// The kit in `out` against the verified mechanism beside it: every piece prints without
+// support, and the pieces placed back by kit.json's transforms (dowels with their part) are
+// the verified solids (each part's bounds, and its volume with the pegs and dowels added
+// and the sockets taken out), and every point along each axle is held by a part's pieces
+// once where its verified solid holds it, else by none. PrusaSlicer (when installed)
+// slices each plate with support off.
+void check_kit(const fs::path& out, const json& summary) {
+  ASSERT_TRUE(fs::exists(out / "kit.json")) << "a build with --print kit that exits 0 writes kit.json";
+  const json kit = json::parse(test::read_text(out / "kit.json"));
+  EXPECT_TRUE(kit["problems"].empty()) << kit["problems"].dump();
+  EXPECT_EQ(summary["kit"]["plates"], kit["plates"]);
+  const double fit = kit["fits"]["peg_fit_mm"].get<double>();
+  std::map<std::string, std::vector<std::vector<Tri>>> assembled;  // by part
+  std::map<std::string, double> want_extra_mm3;                    // pegs less sockets, by part
+  for (const json& piece : kit["pieces"]) {
+    const std::string name = piece["name"];
+    EXPECT_LE(piece["support"]["overhang_area_mm2"].get<double>(), kSupportAreaNoiseMm2) << name << " needs support";
+    EXPECT_LE(piece["support"]["longest_bridge_mm"].get<double>(), kit["fits"]["max_bridge_mm"].get<double>()) << name;
+    const std::vector<Tri> printed = read_stl(out / piece["file"].get<std::string>());
+    ASSERT_FALSE(printed.empty()) << name;
+    EXPECT_NEAR(bounds(printed)[2], 0.0, 1e-4) << name << " stands on the bed";
+    assembled[piece["part"]].push_back(posed(printed, piece["stl_to_assembly"]));
+  }
+  for (const json& j : kit["joints"]) {
+    const std::string part = j["lower"].get<std::string>().substr(0, j["lower"].get<std::string>().rfind('.'));
+    const double side = j["side_mm"], depth = j["depth_mm"];
+    const double pegs = static_cast<double>(j["pegs_mm"].size());
+    const double socket = (side + 2.0 * fit) * (side + 2.0 * fit) * depth, peg = side * side * (depth - fit);
+    // A dowel is as long as two sockets less their end gaps.
+    const double dowel = side * side * (2.0 * depth - 2.0 * fit);
+    want_extra_mm3[part] += j["kind"] == "dowel" ? pegs * (dowel - 2.0 * socket) : pegs * (peg - socket);
+  }
+  const json geometry = json::parse(test::read_text(out / "geometry.json"));
+  // The verified solids as assembled: each part's mesh at its rest pose, the chassis as is;
+  // the parts of one rigid body together, under the kit's name for it ("P5+P8").
+  std::map<std::string, std::string> solid_of;  // part -> kit solid
+  for (const json& b : summary["verification"]["bodies"]) {
+    std::string name;
+    for (const json& p : b["parts"]) {
+      if (!name.empty()) name += '+';
+      name += p.get<std::string>();
+    }
+    for (const json& p : b["parts"]) solid_of[p.get<std::string>()] = name;
+  }
+  std::map<std::string, std::vector<std::vector<Tri>>> verified;
+  for (const json& p : geometry["parts"]) {
+    const std::string name = p["name"];
+    if (!fs::exists(out / "parts" / (name + ".stl"))) continue;  // absorbed
+    const double c = std::cos(p["rest_mm"][2].get<double>()), s = std::sin(p["rest_mm"][2].get<double>());
+    const json rest{{"rotation", {c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0}},
+                    {"translation_mm", {p["rest_mm"][0].get<double>(), p["rest_mm"][1].get<double>(), 0.0}}};
+    verified[solid_of.contains(name) ? solid_of[name] : name].push_back(posed(read_stl(out / "parts" / (name + ".stl")), rest));
+  }
+  if (fs::exists(out / "parts" / "chassis.stl")) verified["chassis"] = {read_stl(out / "parts" / "chassis.stl")};
+  auto in_verified = [&](const std::string& solid, std::array<double, 3> at) {
+    return std::any_of(verified[solid].begin(), verified[solid].end(), [&](const auto& m) { return inside(m, at); });
+  };
+  // Where a peg, its socket and their fit are: left out of the comparisons point by point.
+  struct PegSpot {
+    double x, y, z0, z1, reach;
+  };
+  std::vector<PegSpot> pegs;
+  for (const json& j : kit["joints"]) {
+    const double side = j["side_mm"], depth = j["depth_mm"], z = j["z_mm"];
+    for (const json& c : j["pegs_world_mm"])
+      pegs.push_back({c[0], c[1], z - depth - 0.05, z + depth + 0.05, (0.5 * side + fit) * std::sqrt(2.0) + 0.05});
+  }
+  auto near_peg = [&](std::array<double, 3> at) {
+    return std::any_of(pegs.begin(), pegs.end(), [&](const PegSpot& p) {
+      return at[2] > p.z0 && at[2] < p.z1 && std::hypot(at[0] - p.x, at[1] - p.y) < p.reach;
+    });
+  };
+  constexpr double kPlacedBackMm = 1e-3;     // float32 vertices of two files, through two poses
+  constexpr double kVolumeRelative = 1e-5;   // float32 vertices: a few digits of the 7
+  std::mt19937 random(19);
+  for (const auto& [name, meshes] : verified) {
+    ASSERT_TRUE(assembled.contains(name)) << name << " has no piece in the kit";
+    std::vector<Tri> all, want_all;
+    double v = 0.0;
+    for (const auto& piece : assembled[name]) {
+      all.insert(all.end(), piece.begin(), piece.end());
+      v += volume(piece);
+    }
+    for (const auto& m : meshes) want_all.insert(want_all.end(), m.begin(), m.end());
+    const auto want = bounds(want_all), got = bounds(all);
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(got[i], want[i], kPlacedBackMm) << name << " bound " << i;
+    if (meshes.size() == 1) {  // fused parts may overlap: their volumes do not add
+      const double want_v = volume(meshes.front()) + want_extra_mm3[name];
+      EXPECT_NEAR(v, want_v, kVolumeRelative * volume(meshes.front()) + 1e-3) << name;
+    }
+    // Point by point: 200 points in its bounds, in the kit's pieces once where the verified
+    // solid is, else in none.
+    int disagree = 0;
+    for (int k = 0; k < 200; ++k) {
+      std::array<double, 3> at;
+      for (int i = 0; i < 3; ++i) at[i] = std::uniform_real_distribution<double>(want[i], want[3 + i])(random);
+      if (near_peg(at)) continue;
+      int in = 0;
+      for (const auto& piece : assembled[name]) in += inside(piece, at) ? 1 : 0;
+      if (in != (in_verified(name, at) ? 1 : 0)) ++disagree;
+    }
+    EXPECT_EQ(disagree, 0) << name << ": points where the kit's pieces and the verified solid differ";
+  }
+  EXPECT_EQ(assembled.size(), verified.size()) << "every kit solid is a verified solid";
+  // Pin for pin: along each axle (eight heights over its extent), each part's pieces hold
+  // the point once where its verified solid does and nowhere else; heights within 0.2 mm of
+  // a cut of the owner, or of a peg's end, are left out (the fit's gap).
+  std::map<std::string, std::vector<double>> cut_heights;
+  for (const json& j : kit["joints"]) {
+    const std::string part = j["lower"].get<std::string>().substr(0, j["lower"].get<std::string>().rfind('.'));
+    const double z = j["z_mm"], depth = j["depth_mm"];
+    cut_heights[part].insert(cut_heights[part].end(), {z, z - depth, z + depth});
+  }
+  int axle_points = 0;
+  for (const json& j : geometry["joints"]) {
+    if (j["kind"] == "fixed") continue;
+    const std::string owner = j["owner"];
+    const double z0 = j["z_mm"][0], z1 = j["z_mm"][1];
+    for (int k = 0; k < 8; ++k) {
+      const std::array<double, 3> at{j["world_mm"][0].get<double>(), j["world_mm"][1].get<double>(),
+                                     z0 + 0.0123 + (z1 - z0) * k / 8.0};
+      const auto& cuts = cut_heights[solid_of.contains(owner) ? solid_of[owner] : owner];
+      if (std::any_of(cuts.begin(), cuts.end(), [&](double c) { return std::fabs(c - at[2]) < 0.2; })) continue;
+      ++axle_points;
+      for (const auto& [name, meshes] : verified) {
+        int in = 0;
+        for (const auto& piece : assembled[name]) in += inside(piece, at) ? 1 : 0;
+        EXPECT_EQ(in, in_verified(name, at) ? 1 : 0) << "the " << j["kind"].get<std::string>() << " axle of " << owner
+                                                 << " at z " << at[2] << ": in " << in << " pieces of " << name;
+      }
+    }
+  }
+  if (!geometry["joints"].empty()) {
+    EXPECT_GT(axle_points, 0);
+  }
+  if (std::system("command -v prusa-slicer >/dev/null 2>&1") != 0) return;
+  for (int k = 1; k <= kit["plates"].get<int>(); ++k) {
+    const fs::path plate = out / "kit" / fmt::format("plate-{}.3mf", k);
+    const std::string cmd = fmt::format("prusa-slicer --datadir '{0}/slicer' --export-gcode '{1}' --output '{0}/plate.gcode' "
+                                        "> '{0}/slice.txt' 2>&1",
+                                        out.string(), plate.string());
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << plate << "\n" << test::read_text(out / "slice.txt");
+  }
 }
 
 bool updating() { return std::getenv("MECHFAB_UPDATE_GOLDEN") != nullptr; }
@@ -163,7 +392,11 @@ class Golden : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Golden, Example) {
   const fs::path scene = test::source_dir() / "examples" / GetParam();
-  const BuildRun r = build(scene, "", 600);
+  // With the kit besides (issue 19): the in-place outcome is the same, and the kit is the
+  // verified mechanism in pieces.
+  const BuildRun r = build(scene, "--print kit", 600, [](const fs::path& out, const BuildRun& run) {
+    if (run.code == 0) check_kit(out, run.summary);
+  });
   pin_or_compare(examples_golden(), "examples", GetParam(), record(r));
 }
 
@@ -429,7 +662,8 @@ TEST_P(Zoo, Mechanism) {
   const fs::path scene = test::source_dir() / "examples" / "zoo" / (GetParam() + ".phn");
   const fs::path out = fs::temp_directory_path() / fmt::format("mechfab-zoo-{}-{}", ::getpid(), GetParam());
   fs::remove_all(out);
-  const std::string cmd = fmt::format("timeout -k 10 400 '{}' build '{}' -o '{}' --time-limit-s 240 >/dev/null 2>'{}.err'",
+  const std::string cmd = fmt::format("timeout -k 10 400 '{}' build '{}' -o '{}' --time-limit-s 240 --print kit "
+                                      ">/dev/null 2>'{}.err'",
                                       MECHFAB_CLI, scene.string(), out.string(), out.string());
   const int status = std::system(cmd.c_str());
   BuildRun r;
@@ -466,6 +700,7 @@ TEST_P(Zoo, Mechanism) {
       EXPECT_NE(text.find("manifold = yes"), std::string::npos) << text;
       EXPECT_EQ(text.find("manifold = no"), std::string::npos) << text;
     }
+    check_kit(out, r.summary);
   }
   fs::remove_all(out);
   fs::remove(out.string() + ".err");

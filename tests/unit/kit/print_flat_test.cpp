@@ -364,3 +364,43 @@ TEST(KitPack, PiecesArePackedOnPlatesAndGoBackWhereTheyBelong) {
 
 }  // namespace
 }  // namespace mechfab
+
+namespace mechfab {
+namespace {
+
+// Two parts welded side by side (a gear and the arm fused to it, at one level, touching face
+// to face) and a third on top: one solid, in the world, united level by level; a knob's cone
+// that another part shares a height with cannot be, and says so.
+TEST(KitBody, FusedPartsAreOneSolid) {
+  const KitSolid left{1, "P1", {prism(0, 2, {rect(0, 0, 10, 10)})}, Pose2{100.0, 0.0, 0.0}};
+  const KitSolid right{2, "P2", {prism(0, 2, {rect(0, 0, 10, 10)})}, Pose2{110.0, 0.0, 0.0}};
+  const KitSolid cap{3, "P3", {prism(2, 3, {rect(-5, -5, 5, 5)})}, Pose2{110.0, 5.0, 0.0}};
+  auto fused = fuse_solids({left, right, cap});
+  ASSERT_TRUE(fused.has_value()) << fused.error().message;
+  EXPECT_EQ(fused->name, "P1+P2+P3");
+  EXPECT_EQ(fused->part, 1u);
+  ASSERT_EQ(fused->slabs.size(), 2u);
+  EXPECT_NEAR(fused->slabs[0].z1_mm, 2.0, 1e-12);
+  EXPECT_EQ(region_pieces(fused->slabs[0].bottom).size(), 1u) << "the two halves are one";
+  EXPECT_NEAR(region_area(fused->slabs[0].bottom), 200.0, 1e-3);
+  const Box2 b = bounds(fused->slabs[0].bottom);
+  EXPECT_NEAR(b.min.x, 100.0, 1e-6);
+  EXPECT_NEAR(b.max.x, 120.0, 1e-6);
+  EXPECT_NEAR(region_area(fused->slabs[1].bottom), 100.0, 1e-9);
+  // A part sharing a height with another part's tapered slab.
+  Slab cone{0, 2, {rect(2, 2, 8, 8)}, {rect(0, 0, 10, 10)}};
+  const KitSolid knob{4, "P4", {cone}, Pose2{}};
+  const KitSolid arm{5, "P5", {prism(1, 2, {rect(9, 0, 30, 5)})}, Pose2{}};
+  auto no = fuse_solids({knob, arm});
+  ASSERT_FALSE(no.has_value());
+  EXPECT_EQ(no.error().code, ErrorCode::NotFabricable);
+  EXPECT_NE(no.error().message.find("P4 is fused to P5 where it tapers"), std::string::npos) << no.error().message;
+  // One part: itself.
+  auto one = fuse_solids({left});
+  ASSERT_TRUE(one.has_value());
+  EXPECT_EQ(one->slabs.size(), 1u);
+  EXPECT_EQ(one->name, "P1");
+}
+
+}  // namespace
+}  // namespace mechfab

@@ -171,6 +171,37 @@ TEST(ReportHtml, ThePreviewDrawsThePartsInTheirColours) {
   EXPECT_TRUE(std::all_of(none.rgb.begin(), none.rgb.end(), [](std::uint8_t v) { return v >= 0xf3; }));
 }
 
+// `--print kit`: a card with the kit's files and every assembly step, its picture and the
+// pieces it adds; framed on the whole kit, a step showing less draws less.
+TEST(ReportHtml, AKitGetsItsStepsWithAPictureEach) {
+  ReportData d = test::moving_boxes_report();
+  d.summary_json = R"({"status": "done", "outputs": ["mechanism.3mf", "kit.json", "kit/P1.1.stl", "kit/P1.2.stl",
+    "kit/chassis.stl", "kit/plate-1.3mf", "kit/plate-2.3mf", "kit.3mf", "summary.json"]})";
+  std::vector<Color> colours;
+  for (const ReportPart& p : d.parts) colours.push_back(p.color);
+  const Image all = render_preview(d.parts, colours, 120, 80);
+  const Image first = render_preview({d.parts.front()}, {colours.front()}, 120, 80, d.parts);
+  auto drawn = [](const Image& img) {
+    int n = 0;
+    for (std::size_t i = 0; i < img.rgb.size(); i += 3) n += !(img.rgb[i] == 0xf3 && img.rgb[i + 1] == 0xf4 && img.rgb[i + 2] == 0xf6);
+    return n;
+  };
+  EXPECT_GT(drawn(first), 0);
+  EXPECT_LT(drawn(first), drawn(all)) << "framed on the whole kit, one piece covers less of the picture";
+  d.kit_steps = {{{"chassis"}, {}, png_bytes(all), {}}, {{"P1.1", "P1.2"}, {"chassis"}, png_bytes(first), {"chassis"}}};
+  const std::string html = report_html(d);
+  EXPECT_EQ(count(html, "<section id=\"kit\">"), 1u);
+  EXPECT_NE(html.find("<a href=\"#kit\">Kit</a>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"kit.3mf\" download>kit.3mf</a>: the 3 pieces"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"kit/plate-2.3mf\" download>plate-2.3mf</a>"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"kit/P1.2.stl\" download>P1.2.stl</a>"), std::string::npos);
+  EXPECT_EQ(count(html, "<img class=\"step\""), 2u);
+  EXPECT_NE(html.find("<p>chassis (on the bed)</p>"), std::string::npos);
+  EXPECT_NE(html.find("<p>P1.1, P1.2 onto chassis; glue it to chassis (no room for a peg there)</p>"), std::string::npos);
+  // No kit: no card.
+  EXPECT_EQ(report_html(test::moving_boxes_report()).find("id=\"kit\""), std::string::npos);
+}
+
 TEST(ReportHtml, EmptyDataSaysNotProduced) {
   const std::string html = report_html({});
   for (const char* what : {"The 2D scene: not produced.", "The mechanism graph: not produced.",
