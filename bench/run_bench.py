@@ -142,7 +142,7 @@ class Bench:
         first = runs[0]
         rec = {"case": name, "parts": first.get("parts"), "runs": len(runs),
                "wall_s": [round(r["_wall"], 2) for r in runs],
-               "stages": aggregate(runs, STAGES)}
+               "stages": aggregate(runs, STAGES + ["kit"])}
         if first.get("stopped"):
             rec["stopped"] = first["stopped"]
         if errors:
@@ -159,7 +159,7 @@ class Bench:
         for i, f in enumerate(ex):
             # share what is left evenly over the examples still to do
             share = budget.phase_left() / max(1, len(ex) - i)
-            rec = self.measure(f, os.path.join(self.a.examples, f), "verify", 0.0, budget)
+            rec = self.measure(f, os.path.join(self.a.examples, f), "verify", 0.0, budget, extra=("--kit",))
             if rec:
                 rec["share_s"] = round(share, 1)
                 self.results["examples"].append(rec)
@@ -306,11 +306,13 @@ def tables(res):
     w = lines.append
     w("### Examples (medians of %s runs; peak RSS of the process after verify)" % res["options"]["runs"])
     w("")
-    w("| example | parts | " + " | ".join(STAGES) + " | peak RSS | note |")
-    w("|---|---|" + "---|" * len(STAGES) + "---|---|")
+    w("| example | parts | " + " | ".join(STAGES) + " | kit | peak RSS | note |")
+    w("|---|---|" + "---|" * len(STAGES) + "---|---|---|")
     for r in res["examples"]:
         st = r.get("stages", {})
-        cells = stage_cells(st)
+        kit = st.get("kit")  # `--print kit` after the verification (when it passed)
+        cells = stage_cells(st) + [fmt_ms(kit["median_ms"]) + ("" if kit["status"] == "done" else " (%s)" % kit["status"])
+                                   if kit else "–"]
         peak = max((v["peak_rss_mb"] for v in st.values()), default=None)
         note = r.get("stopped", "") or r.get("error", "")
         if r.get("runs", 0) < res["options"]["runs"] and "stages" in r:

@@ -3,13 +3,14 @@
 //
 //   mechfab_stagebench gen FAMILY PARTS OUT.phn
 //       writes a synthetic mechanism (bench/synthetic_scene.hpp) as an Algodoo .phn file
-//   mechfab_stagebench run SCENE [--size-mm MM] [--last STAGE] [--solver-time-s S]
+//   mechfab_stagebench run SCENE [--size-mm MM] [--last STAGE] [--solver-time-s S] [--kit]
 //                          [--compare DIR] [--mzn-time-s S] [--max-time-s S]
 //       read → simulate → analyze → layout → geometry → chassis → verify on SCENE with the
 //       options of `mechfab build` (the model fits --size-mm, 150 mm), each stage timed, with
 //       the process's peak RSS after it. --compare DIR: also the layering baseline and the
 //       depth model solved by MiniZinc/Gecode (files in DIR; its limit --mzn-time-s, by
-//       default the same as --solver-time-s).
+//       default the same as --solver-time-s). --kit: after a verification that passes, the
+//       kit of `--print kit` (fused bodies, cuts, pegs, plates) timed as the stage "kit".
 //   mechfab_stagebench chassis GRID FRAMES
 //       the topology optimisation's area search on a GRID × GRID design domain with FRAMES
 //       load frames (a crank, a rocker pivot and an idler)
@@ -32,6 +33,7 @@
 #include "mechfab/pipeline.hpp"
 #include "mechfab/read_scene.hpp"
 #include "mechfab/topopt.hpp"
+#include "mechfab/kit.hpp"
 #include "mechfab/verify.hpp"
 #include "crank_chassis.hpp"
 #include "minizinc_export.hpp"
@@ -98,6 +100,7 @@ int run(int argc, char** argv) {
   double size_mm = 150.0;
   Stage last = Stage::Verify;
   double solver_time_s = 10.0, max_time_s = 30.0, mzn_time_s = -1.0;
+  bool kit = false;  // --kit: after a verification that passed, the kit (`--print kit`) too
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -110,6 +113,7 @@ int run(int argc, char** argv) {
     else if (a == "--max-time-s") max_time_s = std::atof(value().c_str());
     else if (a == "--mzn-time-s") mzn_time_s = std::atof(value().c_str());
     else if (a == "--compare") compare_dir = value();
+    else if (a == "--kit") kit = true;
     else return usage();
   }
   auto wanted = [&](Stage s) { return static_cast<int>(s) <= static_cast<int>(last); };
@@ -307,6 +311,24 @@ int run(int argc, char** argv) {
       auto j = stage_json("verify", ms, v->ok() ? "done, ok" : fmt::format("done, {} failures", v->failures.size()));
       j["pairs"] = v->pairs.size();
       stages.push_back(j);
+      if (kit && v->ok()) {
+        std::vector<std::vector<NodeId>> bodies;
+        for (const BodyCheck& b : v->bodies) bodies.push_back(b.parts);
+        t0 = Clock::now();
+        const BuildOptions defaults;
+        auto k = make_kit(*geometry, chassis && chassis->present ? &chassis->slabs : nullptr, bodies, defaults.kit,
+                          {defaults.bed_x_mm, defaults.bed_y_mm}, defaults.kit_gap_mm);
+        const double kit_ms = ms_since(t0);
+        if (!k) {
+          stages.push_back(stage_json("kit", kit_ms, "failed: " + k.error().message));
+        } else {
+          const bool made = k->problems.empty() && k->plan.problems.empty();
+          auto kj = stage_json("kit", kit_ms, made ? "done" : "done, refused");
+          kj["pieces"] = k->plan.pieces.size();
+          kj["plates"] = k->plates;
+          stages.push_back(kj);
+        }
+      }
     }
   }
   out["stages"] = stages;

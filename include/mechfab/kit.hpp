@@ -4,6 +4,7 @@
 /// Millimetres, z up from the bed.
 #include <array>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,7 @@ struct KitOptions {
 struct KitPiece {
   NodeId part = 0;           ///< kChassisNode for the chassis
   std::string name;          ///< the part's name; "P5.1", "P5.2", ... from the bottom up when it is cut
+  std::string solid;         ///< the solid it is cut from: "P5", a fused body "P5+P8", "chassis"
   std::size_t first_slab = 0, last_slab = 0;  ///< in the part's slabs
   /// Those slabs (the part's frame, the heights as assembled); once joined to the part's
   /// other pieces, less its sockets and with its pegs.
@@ -215,9 +217,19 @@ struct Kit {
   int plates = 0;
   Vec2 bed_mm;
   double gap_mm = 0.0;
-  std::vector<std::string> problems;     ///< a piece larger than the bed, in the maker's words
+  std::vector<std::string> problems;     ///< a piece larger than the bed, a body that cannot be fused, in the maker's words
+  std::map<std::string, Color> colors;   ///< per solid: its part's colour (a fused body's first part's), the chassis'
   double plan_ms = 0.0;
 };
+
+/// The kit of a built mechanism: every part with a mesh, each rigid body of several parts
+/// (`bodies`, NodeIds; the fused solid's name lists them in that order) fused into one
+/// solid (`fuse_solids`), and the chassis (its slabs, in
+/// the world, when there is one); planned (`plan_kit`) and packed (`pack_kit`). A body that
+/// cannot be fused is one of `problems`, and its parts are left out.
+[[nodiscard]] Result<Kit> make_kit(const Geometry& geometry, const std::vector<Slab>* chassis_slabs,
+                                   const std::vector<std::vector<NodeId>>& bodies, const KitOptions& options, Vec2 bed_mm,
+                                   double gap_mm);
 
 /// Packs the pieces onto plates of `bed_mm`, `gap_mm` apart and from the edges: shelves
 /// filled first fit, the tallest pieces first, each laid with its longer side along x

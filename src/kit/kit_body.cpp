@@ -2,10 +2,12 @@
 // assembled, united level by level.
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
 #include "mechfab/kit.hpp"
+#include "mechfab/observations.hpp"
 #include "mechfab/polygon.hpp"
 
 namespace mechfab {
@@ -81,6 +83,56 @@ Result<KitSolid> fuse_solids(const std::vector<KitSolid>& parts) {
     out.slabs.push_back({lo, hi, r, r});
   }
   return out;
+}
+
+Result<Kit> make_kit(const Geometry& geometry, const std::vector<Slab>* chassis_slabs,
+                     const std::vector<std::vector<NodeId>>& bodies, const KitOptions& options, Vec2 bed_mm,
+                     double gap_mm) {
+  std::map<NodeId, std::size_t> body_of;
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (bodies[b].size() > 1)
+      for (const NodeId n : bodies[b]) body_of[n] = b;
+  std::vector<KitSolid> solids;
+  std::vector<std::vector<KitSolid>> fused_parts(bodies.size());
+  std::map<std::string, Color> colors;
+  for (const PartSolid& p : geometry.parts) {
+    if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner
+    if (const auto b = body_of.find(p.node); b != body_of.end()) {
+      fused_parts[b->second].push_back({p.node, p.name, p.slabs, p.rest_mm});
+      continue;
+    }
+    solids.push_back({p.node, p.name, p.slabs, p.rest_mm});
+    colors[p.name] = p.color;
+  }
+  std::vector<std::string> unfused;
+  for (std::size_t b = 0; b < fused_parts.size(); ++b) {
+    if (fused_parts[b].empty()) continue;
+    // In the body's order (the verification's: by node), so that its name is the same.
+    const auto rank = [&](const KitSolid& s) { return std::find(bodies[b].begin(), bodies[b].end(), s.part) - bodies[b].begin(); };
+    std::stable_sort(fused_parts[b].begin(), fused_parts[b].end(),
+                     [&](const KitSolid& x, const KitSolid& y) { return rank(x) < rank(y); });
+    Color color{1.0, 1.0, 1.0, 1.0};  // its first part's
+    for (const PartSolid& p : geometry.parts)
+      if (p.node == fused_parts[b].front().part) color = p.color;
+    auto fused = fuse_solids(fused_parts[b]);
+    if (!fused) {
+      if (fused.error().code != ErrorCode::NotFabricable) return std::unexpected(fused.error());
+      unfused.push_back(fused.error().message);
+      continue;
+    }
+    colors[fused->name] = color;
+    solids.push_back(std::move(*fused));
+  }
+  if (chassis_slabs) {
+    solids.push_back({kChassisNode, "chassis", *chassis_slabs, Pose2{}});
+    colors["chassis"] = Color{0.55, 0.36, 0.17, 1.0};
+  }
+  auto plan = plan_kit(solids, options);
+  if (!plan) return std::unexpected(plan.error());
+  Kit kit = pack_kit(std::move(*plan), bed_mm, gap_mm);
+  kit.problems.insert(kit.problems.begin(), unfused.begin(), unfused.end());
+  kit.colors = std::move(colors);
+  return kit;
 }
 
 }  // namespace mechfab

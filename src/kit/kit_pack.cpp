@@ -173,7 +173,7 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
     const KitPiece& p = plan.pieces[i];
     const KitPlacement& at = kit.placements[i];
     pieces.push_back(ordered{{"name", p.name},
-                             {"part", p.name.substr(0, p.name.find('.'))},
+                             {"part", p.solid},
                              {"plate", at.plate + 1},
                              {"flipped", p.flipped},
                              {"turned", at.turned},

@@ -194,8 +194,10 @@ Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string&
     p->rest_mm = rest_mm;
     pieces.push_back(std::move(*p));
   }
-  for (std::size_t k = 0; k < pieces.size(); ++k)
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
     pieces[k].name = pieces.size() > 1 ? fmt::format("{}.{}", name, k + 1) : name;
+    pieces[k].solid = name;
+  }
   return pieces;
 }
 
@@ -460,10 +462,11 @@ Result<void> join_pieces(KitPlan& plan, const KitOptions& o) {
     } else {
       cut_sockets(a, false, j.depth_mm, sockets);
       cut_sockets(b, true, j.depth_mm, sockets);
-      const std::string part_name = a.name.substr(0, a.name.rfind('.'));
+      const std::string& part_name = a.solid;
       for (const Vec2 c : j.pegs_mm) {
         KitPiece d;
         d.part = a.part;
+        d.solid = a.solid;
         d.name = fmt::format("{}.peg{}", part_name,
                              std::count_if(dowels.begin(), dowels.end(), [&](const KitPiece& q) { return q.part == a.part; }) + 1);
         d.rest_mm = a.rest_mm;

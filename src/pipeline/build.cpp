@@ -525,12 +525,10 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
     // The kit's steps: each piece back where it is assembled, those placed before a step
     // greyed, its own in colour, every picture framed on the whole kit.
     const KitPlan& plan = report.kit->plan;
-    std::map<std::string, Color> colors{{"chassis", Color{0.55, 0.36, 0.17, 1.0}}};
-    for (const PartSolid& p : report.geometry->parts) colors[p.name] = p.color;
+    const std::map<std::string, Color>& colors = report.kit->colors;
     std::vector<ReportPart> pieces;
     for (const KitPiece& piece : plan.pieces) {
-      const std::string part = piece.name.substr(0, std::min(piece.name.find('.'), piece.name.find('+')));  // its first part
-      pieces.push_back({piece.name, colors.contains(part) ? colors[part] : Color{0.6, 0.6, 0.6, 1.0},
+      pieces.push_back({piece.name, colors.contains(piece.solid) ? colors.at(piece.solid) : Color{0.6, 0.6, 0.6, 1.0},
                         posed(piece.mesh, inverse(piece.print_pose)), {piece.rest_mm}, false});
     }
     std::vector<std::size_t> placed;
@@ -1091,50 +1089,16 @@ class Build {
   // refusal; its files are written only when it can.
   Result<void> kit_files() {
     const auto t0 = Clock::now();
-    // One solid per rigid body: fused parts are one piece (or pegged pieces), never loose.
-    std::map<NodeId, std::size_t> body_of;
-    std::vector<std::vector<KitSolid>> bodies;
+    std::vector<std::vector<NodeId>> bodies;
     if (report.verification)
-      for (const BodyCheck& b : report.verification->bodies) {
-        if (b.parts.size() < 2) continue;
-        for (const NodeId n : b.parts) body_of[n] = bodies.size();
-        bodies.emplace_back();
-      }
-    std::vector<KitSolid> solids;
-    std::vector<std::string> unfused;  // bodies that cannot be made one solid
-    std::map<std::string, Color> colors;
-    std::map<std::size_t, Color> body_color;
-    for (const PartSolid& p : report.geometry->parts) {
-      if (p.mesh.triangles.empty()) continue;  // absorbed by a rigid partner
-      if (const auto b = body_of.find(p.node); b != body_of.end()) {
-        bodies[b->second].push_back({p.node, p.name, p.slabs, p.rest_mm});
-        if (!body_color.contains(b->second)) body_color[b->second] = p.color;
-        continue;
-      }
-      solids.push_back({p.node, p.name, p.slabs, p.rest_mm});
-      colors[p.name] = p.color;
-    }
-    for (std::size_t b = 0; b < bodies.size(); ++b) {
-      if (bodies[b].empty()) continue;
-      auto fused = fuse_solids(bodies[b]);
-      if (!fused) {
-        if (fused.error().code != ErrorCode::NotFabricable) return std::unexpected(fused.error());
-        unfused.push_back(fused.error().message);
-        continue;
-      }
-      colors[fused->name] = body_color[b];
-      solids.push_back(std::move(*fused));
-    }
-    const Color chassis_color{0.55, 0.36, 0.17, 1.0};
-    if (report.chassis && report.chassis->present) {
-      solids.push_back({kChassisNode, "chassis", report.chassis->slabs, Pose2{}});
-      colors["chassis"] = chassis_color;
-    }
-    auto plan = plan_kit(solids, options.kit);
-    if (!plan) return std::unexpected(plan.error());
-    Kit kit = pack_kit(std::move(*plan), {options.bed_x_mm, options.bed_y_mm}, options.kit_gap_mm);
+      for (const BodyCheck& b : report.verification->bodies) bodies.push_back(b.parts);
+    const bool chassis = report.chassis && report.chassis->present;
+    auto made = make_kit(*report.geometry, chassis ? &report.chassis->slabs : nullptr, bodies, options.kit,
+                         {options.bed_x_mm, options.bed_y_mm}, options.kit_gap_mm);
+    if (!made) return std::unexpected(made.error());
+    Kit kit = std::move(*made);
     kit.plan_ms = ms_since(t0);
-    kit.problems.insert(kit.problems.begin(), unfused.begin(), unfused.end());
+    const Color chassis_color{0.55, 0.36, 0.17, 1.0};
     std::vector<std::string> problems = kit.plan.problems;
     problems.insert(problems.end(), kit.problems.begin(), kit.problems.end());
     if (!problems.empty()) {
@@ -1159,8 +1123,7 @@ class Build {
     for (std::size_t i = 0; i < kit.plan.pieces.size(); ++i) {
       const KitPiece& piece = kit.plan.pieces[i];
       const KitPlacement& at = kit.placements[i];
-      const std::string part = piece.name.substr(0, piece.name.find('.'));
-      const Color color = colors.contains(part) ? colors[part] : chassis_color;
+      const Color color = kit.colors.contains(piece.solid) ? kit.colors[piece.solid] : chassis_color;
       const Pose3 onto = compose(plate_pose(piece, at), inverse(piece.print_pose));
       Mesh on_plate = welded_as_float32(posed(piece.mesh, onto));
       Pose3 along;

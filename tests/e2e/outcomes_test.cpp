@@ -12,6 +12,9 @@
 // - `Zoo/Zoo.*` (label `zoo`): every mechanism of examples/zoo against tests/golden/zoo.json
 //   (see below).
 //
+// All three build with `--print kit` (issue 19): the in-place outcome is what is pinned, and
+// every build that exits 0 has its kit checked against its verified solids (`check_kit`).
+//
 // An intended change that moves a result updates the golden file in the same commit, and
 // the commit says why: `MECHFAB_UPDATE_GOLDEN=1 ctest --test-dir build -L 'golden|real' -j1`
 // rewrites the entries of the tests that ran (one at a time: they share the file).
@@ -182,8 +185,9 @@ void check_kit(const fs::path& out, const json& summary) {
   // the parts of one rigid body together, under the kit's name for it ("P5+P8").
   std::map<std::string, std::string> solid_of;  // part -> kit solid
   for (const json& b : summary["verification"]["bodies"]) {
-    std::string name;
+    std::string name;  // of its parts with a solid of their own (not absorbed)
     for (const json& p : b["parts"]) {
+      if (!fs::exists(out / "parts" / (p.get<std::string>() + ".stl"))) continue;
       if (!name.empty()) name += '+';
       name += p.get<std::string>();
     }
@@ -478,7 +482,11 @@ class Real : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Real, Save) {
   constexpr double kLimitS = 60.0;  // --time-limit-s: every build ends within a minute
-  const BuildRun r = build(test::shared_dir() / GetParam(), fmt::format("--time-limit-s {:.0f}", kLimitS), kLimitS + 60.0);
+  // With the kit besides (issue 19): a save that prints in place prints as a kit too.
+  const BuildRun r = build(test::shared_dir() / GetParam(), fmt::format("--time-limit-s {:.0f} --print kit", kLimitS),
+                           kLimitS + 60.0, [](const fs::path& out, const BuildRun& run) {
+                             if (run.code == 0) check_kit(out, run.summary);
+                           });
   const ordered_json got{{"exit", r.code}, {"outcome", outcome_class(r)}};
   EXPECT_TRUE(r.code != -1 && r.code != 124) << "killed by timeout(1): the build ignored --time-limit-s";
   EXPECT_NE(r.code, 4) << "internal error: " << r.err;
