@@ -428,7 +428,12 @@ def comparison(res, base):
             continue
         pairs = []
         if r.get("wall_s") and o.get("wall_s"):
-            pairs.append(("whole build", 1000.0 * statistics.median(o["wall_s"]), 1000.0 * statistics.median(r["wall_s"])))
+            # The in-place build: the kit (timed after the verification, with --kit) left out.
+            def in_place_ms(rec):
+                return 1000.0 * statistics.median(rec["wall_s"]) - rec.get("stages", {}).get("kit", {}).get("median_ms", 0.0)
+            pairs.append(("whole build", in_place_ms(o), in_place_ms(r)))
+        if "kit" in r.get("stages", {}) and "kit" in o.get("stages", {}):
+            pairs.append(("kit", o["stages"]["kit"]["median_ms"], r["stages"]["kit"]["median_ms"]))
         new_st, old_st = stage_medians(r), stage_medians(o)
         for stage in STAGES:
             if stage in new_st and stage in old_st:
@@ -479,7 +484,9 @@ each peak RSS (`getrusage` `ru_maxrss`, after each stage) is that run's own. Sta
 as `mechfab build` calls them, with its defaults (150 mm, 0.2 mm sampling), except that a stage
 after an unprintable geometry still runs (it is timed, not built); the depth solver has a 5 s
 limit (`--solver-time-s`), MiniZinc 3 s. The whole build of an example is the wall time of one
-process from reading the file to the last stage.
+process from reading the file to the last stage, less the kit: the examples also time the kit
+of `--print kit` (`--kit`: fused bodies, cuts, pegs and plates) after a verification that
+passes, in its own column.
 
 - Synthetic mechanisms (`bench/synthetic_scene.cpp`, `mechfab_stagebench gen FAMILY N` writes
   one as `.phn`): `gears` (chains of five involute gears on background hinges, the first on a
