@@ -66,15 +66,14 @@ Result<KitSolid> fuse_solids(const std::vector<KitSolid>& parts) {
       out.slabs.push_back(*tapered);
       continue;
     }
-    // Parts that touch face to face come within float precision of each other: the union is
-    // closed by kFuseMm so that they make one solid.
-    Region r = prisms.size() == 1 ? prisms.front()
-                                  : offset(union_of([&] {
-                                             std::vector<Region> grown;
-                                             for (const Region& p : prisms) grown.push_back(offset(p, kFuseMm, 1e-3));
-                                             return grown;
-                                           }()),
-                                           -kFuseMm, 1e-3);
+    // Parts that touch face to face come within float precision of each other: where their
+    // union falls apart, it is closed by kFuseMm so that they make one solid.
+    Region r = prisms.size() == 1 ? prisms.front() : union_of(prisms);
+    if (prisms.size() > 1 && region_pieces(r).size() > 1) {
+      std::vector<Region> grown;
+      for (const Region& p : prisms) grown.push_back(offset(p, kFuseMm, 1e-3));
+      r = offset(union_of(grown), -kFuseMm, 1e-3);
+    }
     if (!out.slabs.empty() && std::fabs(out.slabs.back().z1_mm - lo) < kEps && out.slabs.back().bottom == out.slabs.back().top &&
         out.slabs.back().bottom == r) {
       out.slabs.back().z1_mm = hi;

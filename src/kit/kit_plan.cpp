@@ -13,6 +13,7 @@
 #include <fmt/ranges.h>
 
 #include "mechfab/kit.hpp"
+#include "mechfab/parallel.hpp"
 
 namespace mechfab {
 
@@ -32,8 +33,9 @@ bool only_slivers(const Region& region) {
 
 // The piece as printed from its slabs: upright (its bottom on the bed) or flipped (half a
 // turn about x, its top on the bed), centred on x = y = 0, and what it needs support for.
-Result<void> finish_piece(KitPiece& p, const SupportRules& rules) {
-  auto mesh = mesh_stack(p.slabs);
+// `meshed`: the mesh of its slabs when it is known already (a way up needs no other).
+Result<void> finish_piece(KitPiece& p, const SupportRules& rules, const Mesh* meshed = nullptr) {
+  Result<Mesh> mesh = meshed ? Result<Mesh>(*meshed) : mesh_stack(p.slabs);
   if (!mesh) return std::unexpected(mesh.error());
   Box2 box;
   double z0 = 1e300, z1 = -1e300;
@@ -61,8 +63,11 @@ Result<void> finish_piece(KitPiece& p, const SupportRules& rules) {
   return {};
 }
 
+// Slabs first..last as one piece, printed one way up. `meshes` keeps each span's mesh, made
+// once for both ways up.
+using SpanMeshes = std::map<std::pair<std::size_t, std::size_t>, Mesh>;
 Result<KitPiece> printed_piece(const std::vector<Slab>& slabs, std::size_t first, std::size_t last, bool flipped,
-                               const SupportRules& rules) {
+                               const SupportRules& rules, SpanMeshes& meshes) {
   KitPiece p;
   p.first_slab = first;
   p.last_slab = last;
@@ -70,7 +75,13 @@ Result<KitPiece> printed_piece(const std::vector<Slab>& slabs, std::size_t first
   p.z0_mm = p.slabs.front().z0_mm;
   p.z1_mm = p.slabs.back().z1_mm;
   p.flipped = flipped;
-  if (auto done = finish_piece(p, rules); !done) return std::unexpected(done.error());
+  auto known = meshes.find({first, last});
+  if (known == meshes.end()) {
+    auto mesh = mesh_stack(p.slabs);
+    if (!mesh) return std::unexpected(mesh.error());
+    known = meshes.emplace(std::pair{first, last}, std::move(*mesh)).first;
+  }
+  if (auto done = finish_piece(p, rules, &known->second); !done) return std::unexpected(done.error());
   return p;
 }
 
@@ -83,8 +94,9 @@ Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string&
   // What needs support is local: a face of a slab's walls, or a ceiling where one slab
   // meets the next, held by the walls of the slab on the other side. So a piece prints one
   // way when each slab alone does and each pair of neighbours does: checked once each.
+  SpanMeshes meshes;
   auto prints = [&](std::size_t i, std::size_t j, bool flipped) -> Result<bool> {
-    auto p = printed_piece(slabs, i, j, flipped, options.rules);
+    auto p = printed_piece(slabs, i, j, flipped, options.rules, meshes);
     if (!p) return std::unexpected(p.error());
     return !p->support.needs_support();
   };
@@ -187,7 +199,7 @@ Result<std::vector<KitPiece>> cut_for_flat_print(NodeId part, const std::string&
     // The way up with more area on the bed, of those it prints.
     const bool up = reaches(i, j, 0), down = reaches(i, j, 1);
     const bool flipped = !up || (down && region_area(slabs[j].top) > region_area(slabs[i].bottom));
-    auto p = printed_piece(slabs, i, j, flipped, options.rules);
+    auto p = printed_piece(slabs, i, j, flipped, options.rules, meshes);
     if (!p) return std::unexpected(p.error());
     p->prints_either_way = up && down;
     p->part = part;
@@ -501,18 +513,30 @@ Result<void> join_pieces(KitPlan& plan, const KitOptions& o) {
 }  // namespace
 
 Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& options) {
-  std::vector<std::vector<std::size_t>> cuts(solids.size());
+  const std::size_t n = solids.size();
+  std::vector<std::vector<std::size_t>> cuts(n);
+  // Each solid's pieces, cut again only when its cuts change; the solids in parallel, the
+  // last (the chassis, the largest) first.
+  std::vector<std::vector<KitPiece>> cut_pieces(n);
+  std::vector<bool> stale(n, true);
   for (;;) {
-    KitPlan plan;
-    std::vector<std::size_t> solid_of;
-    for (std::size_t s = 0; s < solids.size(); ++s) {
+    const auto cut_one = [&](std::size_t k) -> Result<void> {
+      const std::size_t s = n - 1 - k;
+      if (!stale[s]) return {};
       auto pieces = cut_for_flat_print(solids[s].part, solids[s].name, solids[s].slabs, solids[s].rest_mm, cuts[s], options);
       if (!pieces) return std::unexpected(pieces.error());
-      for (KitPiece& p : *pieces) {
-        plan.pieces.push_back(std::move(p));
+      cut_pieces[s] = std::move(*pieces);
+      return {};
+    };
+    if (auto done = parallel_for(n, 0, cut_one); !done) return std::unexpected(done.error());
+    std::fill(stale.begin(), stale.end(), false);
+    KitPlan plan;
+    std::vector<std::size_t> solid_of;
+    for (std::size_t s = 0; s < n; ++s)
+      for (const KitPiece& p : cut_pieces[s]) {
+        plan.pieces.push_back(p);
         solid_of.push_back(s);
       }
-    }
     plan.assembly = assembly_order(plan.pieces);
     if (plan.assembly.stuck.empty()) {
       if (auto joined = join_pieces(plan, options); !joined) return std::unexpected(joined.error());
@@ -537,6 +561,7 @@ Result<KitPlan> plan_kit(const std::vector<KitSolid>& solids, const KitOptions& 
         }
         if (std::find(cuts[s].begin(), cuts[s].end(), *at) == cuts[s].end()) {
           cuts[s].push_back(*at);
+          stale[s] = true;
           cut = true;
         }
       }
