@@ -315,16 +315,15 @@ Result<std::vector<DWORD>> add_materials(NMR::PLib3MFBase* materials, const std:
   return indices;
 }
 
-// The one mesh object: every part's triangles with its part's material; the object's
-// default material (which the specification asks for when triangles have one) is the
-// first part's. Returns the object's resource id.
-Result<DWORD> add_mechanism(NMR::PLib3MFBase* model, DWORD materials_id, const std::vector<DWORD>& materials,
-                            Geometry3mf& g, const std::string& name, std::uint64_t content) {
+// A mesh object (the k-th of the package, for its UUID) with its name, geometry and
+// default material.
+Result<Handle> add_mesh_object(NMR::PLib3MFBase* model, const std::string& name, Geometry3mf& g, std::uint64_t content,
+                               std::size_t k, DWORD materials_id, DWORD material) {
   auto mesh = make_handle("lib3mf_model_addmeshobject", model, name,
                           [&](NMR::PLib3MFBase** out) { return NMR::lib3mf_model_addmeshobject(model, out); });
   if (!mesh) return std::unexpected(mesh.error());
   NMR::PLib3MFBase* m = mesh->get();
-  if (auto r = check(NMR::lib3mf_object_setuuidutf8(m, uuid(content, UuidRole::Object, 0).c_str()),
+  if (auto r = check(NMR::lib3mf_object_setuuidutf8(m, uuid(content, UuidRole::Object, k).c_str()),
                      "lib3mf_object_setuuidutf8", m, name);
       !r)
     return std::unexpected(r.error());
@@ -335,15 +334,37 @@ Result<DWORD> add_mechanism(NMR::PLib3MFBase* model, DWORD materials_id, const s
                      "lib3mf_meshobject_setgeometry", m, name);
       !r)
     return std::unexpected(r.error());
-
   auto fallback = make_handle("lib3mf_object_createdefaultpropertyhandler", m, name, [&](NMR::PLib3MFBase** out) {
     return NMR::lib3mf_object_createdefaultpropertyhandler(m, out);
   });
   if (!fallback) return std::unexpected(fallback.error());
-  if (auto r = check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(fallback->get(), materials_id, materials[0]),
+  if (auto r = check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(fallback->get(), materials_id, material),
                      "lib3mf_defaultpropertyhandler_setbasematerial", fallback->get(), name);
       !r)
     return std::unexpected(r.error());
+  return mesh;
+}
+
+// A build item for `object` (the k-th, for its UUID), with no transform: the identity, the
+// meshes being placed already.
+Result<void> add_build_item(NMR::PLib3MFBase* model, NMR::PLib3MFBase* object, const std::string& name,
+                            std::uint64_t content, std::size_t k) {
+  auto item = make_handle("lib3mf_model_addbuilditem", model, name, [&](NMR::PLib3MFBase** out) {
+    return NMR::lib3mf_model_addbuilditem(model, object, nullptr, out);
+  });
+  if (!item) return std::unexpected(item.error());
+  return check(NMR::lib3mf_builditem_setuuidutf8(item->get(), uuid(content, UuidRole::Item, k).c_str()),
+               "lib3mf_builditem_setuuidutf8", item->get(), name);
+}
+
+// The one mesh object: every part's triangles with its part's material; the object's
+// default material (which the specification asks for when triangles have one) is the
+// first part's. Returns the object's resource id.
+Result<DWORD> add_mechanism(NMR::PLib3MFBase* model, DWORD materials_id, const std::vector<DWORD>& materials,
+                            Geometry3mf& g, const std::string& name, std::uint64_t content) {
+  auto mesh = add_mesh_object(model, name, g, content, 0, materials_id, materials[0]);
+  if (!mesh) return std::unexpected(mesh.error());
+  NMR::PLib3MFBase* m = mesh->get();
 
   std::vector<NMR::ModelResourceID> groups(g.triangles.size(), materials_id);
   std::vector<DWORD> indices(g.triangles.size());
@@ -361,15 +382,7 @@ Result<DWORD> add_mechanism(NMR::PLib3MFBase* model, DWORD materials_id, const s
       !r)
     return std::unexpected(r.error());
 
-  // No transform: the identity, the meshes being placed already.
-  auto item = make_handle("lib3mf_model_addbuilditem", model, name, [&](NMR::PLib3MFBase** out) {
-    return NMR::lib3mf_model_addbuilditem(model, m, nullptr, out);
-  });
-  if (!item) return std::unexpected(item.error());
-  if (auto r = check(NMR::lib3mf_builditem_setuuidutf8(item->get(), uuid(content, UuidRole::Item, 0).c_str()),
-                     "lib3mf_builditem_setuuidutf8", item->get(), name);
-      !r)
-    return std::unexpected(r.error());
+  if (auto r = add_build_item(model, m, name, content, 0); !r) return std::unexpected(r.error());
 
   DWORD id = 0;
   if (auto r = check(NMR::lib3mf_resource_getresourceid(m, &id), "lib3mf_resource_getresourceid", m, name); !r)
@@ -774,39 +787,9 @@ Result<std::string> threemf_objects_bytes(const std::vector<MeshObject>& objects
     if (!group) return std::unexpected(group.error());
     const auto& [group_id, materials] = group->second;
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      const std::string& name = objects[i].name;
-      auto mesh = make_handle("lib3mf_model_addmeshobject", m, name,
-                              [&](NMR::PLib3MFBase** out) { return NMR::lib3mf_model_addmeshobject(m, out); });
+      auto mesh = add_mesh_object(m, objects[i].name, geometry[i], content, i, group_id, materials[i]);
       if (!mesh) return std::unexpected(mesh.error());
-      NMR::PLib3MFBase* o = mesh->get();
-      Geometry3mf& g = geometry[i];
-      if (auto r = check(NMR::lib3mf_object_setuuidutf8(o, uuid(content, UuidRole::Object, i).c_str()),
-                         "lib3mf_object_setuuidutf8", o, name);
-          !r)
-        return std::unexpected(r.error());
-      if (auto r = check(NMR::lib3mf_object_setnameutf8(o, name.c_str()), "lib3mf_object_setnameutf8", o, name); !r)
-        return std::unexpected(r.error());
-      if (auto r = check(NMR::lib3mf_meshobject_setgeometry(o, g.vertices.data(), static_cast<DWORD>(g.vertices.size()),
-                                                            g.triangles.data(), static_cast<DWORD>(g.triangles.size())),
-                         "lib3mf_meshobject_setgeometry", o, name);
-          !r)
-        return std::unexpected(r.error());
-      auto fallback = make_handle("lib3mf_object_createdefaultpropertyhandler", o, name, [&](NMR::PLib3MFBase** out) {
-        return NMR::lib3mf_object_createdefaultpropertyhandler(o, out);
-      });
-      if (!fallback) return std::unexpected(fallback.error());
-      if (auto r = check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(fallback->get(), group_id, materials[i]),
-                         "lib3mf_defaultpropertyhandler_setbasematerial", fallback->get(), name);
-          !r)
-        return std::unexpected(r.error());
-      auto item = make_handle("lib3mf_model_addbuilditem", m, name, [&](NMR::PLib3MFBase** out) {
-        return NMR::lib3mf_model_addbuilditem(m, o, nullptr, out);
-      });
-      if (!item) return std::unexpected(item.error());
-      if (auto r = check(NMR::lib3mf_builditem_setuuidutf8(item->get(), uuid(content, UuidRole::Item, i).c_str()),
-                         "lib3mf_builditem_setuuidutf8", item->get(), name);
-          !r)
-        return std::unexpected(r.error());
+      if (auto r = add_build_item(m, mesh->get(), objects[i].name, content, i); !r) return std::unexpected(r.error());
     }
   }
   return package_bytes(m);

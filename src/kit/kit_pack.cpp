@@ -197,8 +197,8 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
     const Pose2& rest = plan.pieces[j.lower].rest_mm;
     for (const Vec2 c : j.pegs_mm) {
       pegs.push_back({c.x, c.y});
-      const double cs = std::cos(rest.angle_rad), sn = std::sin(rest.angle_rad);
-      world.push_back({rest.x_m + cs * c.x - sn * c.y, rest.y_m + sn * c.x + cs * c.y});
+      const Vec2 w = apply(rest, c);
+      world.push_back({w.x, w.y});
     }
     for (const std::size_t d : j.dowels) dowels.push_back(plan.pieces[d].name);
     joints.push_back(ordered{{"lower", plan.pieces[j.lower].name},
