@@ -263,10 +263,13 @@ std::optional<NodeId> holder_of_all(const std::vector<NodeId>& nodes, const std:
 // The component held by `holder`, solved as holder [0, w] and its groups on levels 1..w-1:
 // the total is w + Σ f_g(w), where f_g, a group's optimum, does not grow with w and is its
 // unbounded optimum U_g from the span of that answer on. So w runs up from the holder's
-// inclusion bound until w + Σ U_g reaches the best total: every larger w is worse. Returns
-// false (nothing written) when a group has no answer at all: the whole component is then
-// solved at once, for its conflict.
-Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeId>& nodes, const std::vector<const Rule*>& rules, int top,
+// inclusion bound until w + Σ U_g reaches the best total: every larger w is worse. Nothing
+// is written unless it returns `Solved`: with one group only (conditioning on the holder gains
+// nothing) the whole component is solved at once; when a group has no answer at all, so has
+// the component, and it is solved whole for its conflict when one is asked for.
+enum class Held { Solved, OneGroup, Infeasible };
+
+Result<Held> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeId>& nodes, const std::vector<const Rule*>& rules, int top,
                         double deadline_s, Clock::time_point start, Layout& out) {
   std::map<NodeId, NodeId> parent;
   for (const NodeId n : nodes)
@@ -286,7 +289,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     groups[it->second].push_back(n);
   }
   // One group: conditioning on the holder gains nothing over the whole model.
-  if (groups.size() < 2) return false;
+  if (groups.size() < 2) return Held::OneGroup;
   std::vector<std::vector<const Rule*>> group_rules(groups.size());
   for (const Rule* r : rules)
     if (r->a != holder) group_rules[group_of.at(find(r->a))].push_back(r);
@@ -300,7 +303,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     const bool small = groups[g].size() <= kSmallGroup;
     solvers.push_back(std::make_unique<ComponentSolver>(ctx, groups[g], group_rules[g], top, small));
     ComponentSolver::Answer a = solvers.back()->optimise_within(1, top - 1, deadline_s, start);
-    if (a.infeasible) return false;
+    if (a.infeasible) return Held::Infeasible;
     if (!a.best) return make_error(ErrorCode::TimeLimit, "the depth solver found no answer within its time limit");
     int lo = top, hi = 0;
     for (const auto& [n, i] : *a.best) lo = std::min(lo, i.l), hi = std::max(hi, i.h);
@@ -352,7 +355,7 @@ Result<bool> solve_held(z3::context& ctx, NodeId holder, const std::vector<NodeI
     out.bound += std::max<long>(inclusion_lower_bound(rules, nodes), std::max(w_lo, 2) + sum_unbounded);
     out.status = LayoutStatus::Feasible;
   }
-  return true;
+  return Held::Solved;
 }
 
 }  // namespace
@@ -372,8 +375,8 @@ Result<Layout> solve_depths_z3(const Orientation& orientation, const SolveOption
       if (const auto holder = options.first_answer ? std::nullopt : holder_of_all(nodes, rules)) {
         auto held = solve_held(ctx, *holder, nodes, rules, top, options.time_limit_s, start, out);
         if (!held) return std::unexpected(held.error());
-        if (*held) continue;
-        if (!options.explain) {  // a group has no answer: so has the component
+        if (*held == Held::Solved) continue;
+        if (*held == Held::Infeasible && !options.explain) {  // a group has no answer: so has the component
           out.status = LayoutStatus::Infeasible;
           out.intervals.clear();
           break;

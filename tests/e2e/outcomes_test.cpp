@@ -9,7 +9,8 @@
 //   the exit code and the class of the reason pinned in tests/golden/real_saves.json, each
 //   run bounded by --time-limit-s and timeout(1).
 //
-// - `Zoo/Zoo.*` (label `zoo`): every mechanism of examples/zoo against tests/golden/zoo.json
+// - `Zoo/Zoo.*` (label `zoo`): every mechanism of examples/zoo against tests/golden/zoo.json; `ZooLayering.*`: the
+//   layered hinge of the oscillating engine
 //   (see below).
 //
 // All three build with `--print kit` (issue 19): the in-place outcome is what is pinned, and
@@ -721,6 +722,42 @@ INSTANTIATE_TEST_SUITE_P(Zoo, Zoo, ::testing::ValuesIn(zoo_scenes()), [](const a
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return n;
 });
+
+// The layering fallback end to end on a bundled example (issue 13, item 7): the oscillating
+// engine's default layout layers the hinge of its piston rod on the flywheel's crank pin
+// (neither can hold the other between its faces: the rod passes over the flywheel's shaft,
+// and the cylinder it slides in is layered with the flywheel), and the print verifies with
+// the layered pin held, its handle built.
+TEST(ZooLayering, TheOscillatingEngineLayersItsCrankPinAndVerifies) {
+  json layout;
+  const BuildRun r = build(test::source_dir() / "examples" / "zoo" / "oscillating-engine.phn", "", 300,
+                           [&](const fs::path& out, const BuildRun&) {
+                             if (fs::exists(out / "layout.json")) layout = json::parse(test::read_text(out / "layout.json"));
+                           });
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(layout.is_object());
+  std::vector<std::pair<std::string, std::string>> layered;
+  for (const json& rule : layout["rules"])
+    if (rule["kind"] == "layer_hinge") layered.emplace_back(rule["a"], rule["b"]);
+  ASSERT_EQ(layered.size(), 1u) << layout["rules"].dump();
+  const json& iv = r.summary["layout"]["intervals"];
+  const auto& [a, b] = layered.front();
+  EXPECT_TRUE(iv[a][1].get<int>() + 1 == iv[b][0].get<int>() || iv[b][1].get<int>() + 1 == iv[a][0].get<int>())
+      << "a layered hinge puts its parts on adjacent levels: " << iv.dump();
+  EXPECT_LT(r.summary["layout"]["hinges_supported_both_sides"].get<int>(), r.summary["layout"]["hinges_total"].get<int>());
+  const json& v = r.summary["verification"];
+  EXPECT_TRUE(v["ok"].get<bool>());
+  EXPECT_EQ(v["bad_hinges"].get<int>(), 0);
+  EXPECT_EQ(v["unheld_axles"].get<int>(), 0);
+  bool checked = false;  // the layered pin is among the hinges the verification holds
+  for (const json& h : v["hinges"])
+    if ((h["owner"] == a && h["part"] == b) || (h["owner"] == b && h["part"] == a)) {
+      checked = true;
+      EXPECT_TRUE(h["held"].get<bool>() && h["attached"].get<bool>() && h["hole_clear"].get<bool>()) << h.dump();
+    }
+  EXPECT_TRUE(checked) << v["hinges"].dump();
+  for (const json& d : r.summary["geometry"]["drives"]) EXPECT_TRUE(d["built"].get<bool>()) << d.dump();
+}
 
 TEST(ZooFile, EveryMechanismIsPinned) {
   const ordered_json doc = load(zoo_golden());

@@ -10,7 +10,7 @@ either.  Units are Algodoo's metres; mechfab rescales the model to 150 mm.
 import math
 
 import gen_examples as ge
-from gen_examples import (add, sub, mul, dist, polar, lerp, angle_of, rot,  # noqa: F401
+from gen_examples import (add, sub, mul, dot, dist, polar, lerp, angle_of, rot,  # noqa: F401
                           circle_intersection, GearSpec, mesh_centre, mating_phase,
                           Scene, NEW, THIN, BROWN, DARKBROWN, ORANGE, BLUE, GREEN, RED,
                           PURPLE, YELLOW, TEAL, PINK, SKY, LIME, CORAL, SLATE, CREAM)

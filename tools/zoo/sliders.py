@@ -169,8 +169,8 @@ def eccentric_rod():
     whose round strap lies over the whole sheave, hinged at the sheave's
     centre; the rod's far end slides a block in glued rails through twice
     the eccentricity.  The strap covers the sheave and its axle at every
-    instant, so neither can hold the other between its walls: the two lie
-    on adjacent levels with a pin between them."""
+    instant, so the strap cannot hold the sheave between its faces: the
+    sheave holds the strap on its own pin between its two faces."""
     sc = Scene("eccentric-rod", "Eccentric and rod",
                "a motor sheave turning off its centre and a rod whose round strap covers it, "
                "hinged at the sheave's centre, slide a block in glued rails")
@@ -203,6 +203,52 @@ def eccentric_rod():
     return sc
 
 
+def oscillating_engine():
+    """An oscillating ("wobbler") engine, the first steam engine many makers
+    build: the piston rod is hinged to a crank pin on a motor flywheel and
+    slides in a cylinder that swings on a trunnion pivot in a lug under its
+    wall, so the rod needs no guide of its own.  The flywheel reaches over the
+    trunnion and the cylinder's mouth over the flywheel's shaft, so neither
+    can hold the other between its faces; the rod slides in the cylinder at
+    a level of both, and it passes over the flywheel's shaft at the far dead
+    centre, so the rod and the flywheel cannot hold each other either: their
+    hinge is layered, the two on adjacent levels with the crank pin between
+    them (the zoo's layered hinge, issue 13)."""
+    sc = Scene("oscillating-engine", "Oscillating engine",
+               "a crank pin on a motor flywheel drives a piston rod that slides in a "
+               "cylinder swinging on a pivot under its wall")
+    O = (0.0, 3.0)
+    r_pin, d = 0.5, 2.0                     # crank radius, crank shaft to trunnion (m)
+    crank = crank_disc(sc, "flywheel", O, d + 0.3, collide=A)
+    P = add(O, (0.0, r_pin))                # pin at 12 o'clock
+    Q = add(O, (d, 0.0))                    # trunnion, in a lug under the cylinder
+    rod_w, wall_t, lug = 0.22, 0.2, 0.5
+    hw = rod_w / 2 + GUIDE_GAP              # bore half-width
+    e = hw + wall_t + lug / 2               # the trunnion, in a lug under the wall: e below the axis
+    D = dist(P, Q)
+    base_ang = angle_of(sub(Q, P))
+    ang = base_ang + math.asin(e / D)       # axis through P with Q on its right, e from it
+    u = (math.cos(ang), math.sin(ang))
+    n = (-u[1], u[0])
+    s_q = dot(sub(Q, P), u)                 # the trunnion's foot on the axis, from P
+    rod_len = 2.6
+    R_end = add(P, mul(u, rod_len))
+    rod = sc.bar("piston-rod", P, R_end, width=rod_w, ext=0.15, color=BLUE, collide=B)
+    sc.hinge(rod, crank, P)
+    # the cylinder: two walls along the axis joined by a head past the rod's reach
+    s0 = s_q - (d + 0.35)                   # mouth: past the crank shaft, over the disc
+    s1 = (rod_len + 0.15) - (d - r_pin) + s_q + 0.2   # head: 0.2 past the rod at its deepest
+    def at(s, t):
+        return add(P, add(mul(u, s), mul(n, t)))
+    outline = [at(s0, -hw - wall_t), at(s_q - lug / 2, -hw - wall_t), at(s_q - lug / 2, -hw - wall_t - lug),
+               at(s_q + lug / 2, -hw - wall_t - lug), at(s_q + lug / 2, -hw - wall_t), at(s1 + wall_t, -hw - wall_t), at(s1 + wall_t, hw + wall_t),
+               at(s0, hw + wall_t), at(s0, hw), at(s1, hw), at(s1, -hw), at(s0, -hw)]
+    cyl = sc.polygon("cylinder", [outline], GREEN, collide=B)
+    sc.hinge(cyl, None, Q)
+    base(sc, (1.0, 1.2))
+    return sc
+
+
 SCENES = [
     ("crank-slider", crank_slider),
     ("offset-crank-slider", offset_crank_slider),
@@ -210,4 +256,5 @@ SCENES = [
     ("scotch-yoke", scotch_yoke),
     ("quick-return", quick_return),
     ("eccentric-rod", eccentric_rod),
+    ("oscillating-engine", oscillating_engine),
 ]

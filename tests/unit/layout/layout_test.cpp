@@ -525,10 +525,15 @@ TEST(Layout, AHeldModelSolvedGroupByGroupHasTheWholeModelsOptimum) {
     const Orientation o = tiny(rules);
     SolveOptions z3, cbc;
     cbc.solver = DepthSolver::Cbc;
+    SolveOptions quiet;  // as the handles' solves ask: no conflict wanted
+    quiet.explain = false;
     auto a = solve_depths(o, z3);
     auto b = solve_depths(o, cbc);
-    ASSERT_TRUE(a && b) << "trial " << trial;
+    auto c = solve_depths(o, quiet);
+    ASSERT_TRUE(a && b && c) << "trial " << trial;
     ASSERT_EQ(a->status, b->status) << "trial " << trial;
+    ASSERT_EQ(c->status, b->status) << "trial " << trial;
+    if (c->status != LayoutStatus::Infeasible) EXPECT_EQ(c->objective, b->objective) << "trial " << trial;
     if (a->status == LayoutStatus::Infeasible) {
       ++infeasible;
       EXPECT_FALSE(a->conflict.empty()) << "trial " << trial;
@@ -542,6 +547,30 @@ TEST(Layout, AHeldModelSolvedGroupByGroupHasTheWholeModelsOptimum) {
   }
   EXPECT_GT(optimal, 10);
   EXPECT_GT(infeasible, 0);
+}
+
+// A held model whose parts form one group is solved whole, also when no conflict is asked for:
+// the handles' solves (explain off) took "one group" for "no answer", and the oscillating
+// engine's flywheel (examples/zoo) lost the handle that this layout gives it.
+TEST(Layout, AHeldModelOfOneGroupIsSolvedWholeWithoutAConflictAsked) {
+  const NodeId chassis = 1, flywheel = 5, rod = 6, cylinder = 7;
+  const Orientation o = tiny({{RuleKind::Include, chassis, flywheel, "held"},
+                              {RuleKind::Include, chassis, rod, "held"},
+                              {RuleKind::Include, chassis, cylinder, "held"},
+                              {RuleKind::LayerOverlap, flywheel, cylinder, "overlap, inclusion blocked"},
+                              {RuleKind::LayerHinge, flywheel, rod, "hinge, inclusion blocked"},
+                              {RuleKind::Interact, rod, cylinder, "contact"},
+                              {RuleKind::Below, rod, flywheel, "handle"},
+                              {RuleKind::Below, cylinder, flywheel, "handle"}});
+  for (const bool explain : {true, false}) {
+    SolveOptions so;
+    so.explain = explain;
+    auto r = solve_depths(o, so);
+    ASSERT_TRUE(r.has_value()) << r.error().message;
+    ASSERT_EQ(r->status, LayoutStatus::Optimal) << "explain " << explain;
+    EXPECT_EQ(r->objective, 5);  // chassis [0, 4], cylinder [1, 1], rod [1, 2], flywheel [3, 3]
+    EXPECT_FALSE(check_layout(o, *r).has_value());
+  }
 }
 
 // Issue 16, item 5: scripts/bench's mixed-100 (25 gear-and-link units in one chassis), whose
