@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <cmath>
 #include <vector>
 
 #include "mechfab/scene.hpp"
@@ -52,6 +53,14 @@ struct Pose2 {
   double angle_rad = 0.0;
   friend bool operator==(const Pose2&, const Pose2&) = default;
 };
+
+/// An angle brought into [-pi, pi] (rad), as std::remainder(angle, 2 pi) gives it up to
+/// rounding, at a fraction of its cost (the sweeps and the verification call it per frame).
+[[nodiscard]] inline double wrapped_angle_rad(double angle_rad) {
+  constexpr double kTurn = 6.283185307179586;
+  const double turns = angle_rad * (1.0 / kTurn);  // rounded by a cast, which compiles inline
+  return angle_rad - kTurn * static_cast<double>(static_cast<long long>(turns + (turns >= 0.0 ? 0.5 : -0.5)));
+}
 
 [[nodiscard]] Vec2 apply(const Pose2& pose, Vec2 p);
 [[nodiscard]] Pose2 compose(const Pose2& a, const Pose2& b);  ///< a ∘ b: first b, then a

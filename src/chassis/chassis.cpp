@@ -105,7 +105,7 @@ std::optional<Region> world_sweep(const Region& shape, const Trajectory& traj, s
     const Pose2 p = scaled(traj.frames[f].poses[index], o.scale_mm_per_m);
     auto metric = [&](const Pose2& a, const Pose2& b) {
       return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) +
-             std::fabs(std::remainder(a.angle_rad - b.angle_rad, 2.0 * std::numbers::pi)) * rm;
+             std::fabs(wrapped_angle_rad(a.angle_rad - b.angle_rad)) * rm;
     };
     if (have && f + 1 < traj.frames.size() && metric(p, last) < step) continue;
     last = p;

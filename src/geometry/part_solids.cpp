@@ -1028,7 +1028,7 @@ class Builder {
     const Box2 window{{hb.min.x - margin, hb.min.y - margin}, {hb.max.x + margin, hb.max.y + margin}};
     auto metric = [&](const Pose2& u, const Pose2& v) {
       return std::hypot(u.x_m - v.x_m, u.y_m - v.y_m) +
-             std::fabs(std::remainder(u.angle_rad - v.angle_rad, 2.0 * std::numbers::pi)) * rm;
+             std::fabs(wrapped_angle_rad(u.angle_rad - v.angle_rad)) * rm;
     };
     const auto pin = pins_.find(k);
     std::vector<Region> placed;
@@ -1050,7 +1050,7 @@ class Builder {
       if (have_last && f + 1 < traj_.frames.size() && metric(rel, last) < step) continue;
       last = rel;
       have_last = true;
-      const double turn = std::remainder(rel.angle_rad, 2.0 * std::numbers::pi) * rm;
+      const double turn = wrapped_angle_rad(rel.angle_rad) * rm;
       const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(std::floor(rel.x_m / near)),
                                           static_cast<std::int64_t>(std::floor(rel.y_m / near)),
                                           static_cast<std::int64_t>(std::floor(turn / near))};

@@ -331,7 +331,7 @@ class Simulation {
   double config_distance(const std::vector<Pose2>& a, const std::vector<Pose2>& b) const {
     double m = 0;
     for (const std::size_t i : tracked_) {
-      double d = std::remainder(b[i].angle_rad - a[i].angle_rad, kTwoPi);
+      const double d = wrapped_angle_rad(b[i].angle_rad - a[i].angle_rad);
       m = std::max(m, len(b[i].x_m - a[i].x_m, b[i].y_m - a[i].y_m) + std::fabs(d) * infos_[i].radius_m);
     }
     return m;
@@ -592,7 +592,7 @@ class Simulation {
     for (std::size_t f = 0; f + 1 < out_.frames.size(); ++f) {
       const double turned = std::fabs(angle.back() - angle[f]);
       if (turned < kTwoPi * 0.999) break;  // later frames are closer than one turn
-      if (std::fabs(std::remainder(angle.back() - angle[f], kTwoPi)) > 0.05) continue;
+      if (std::fabs(wrapped_angle_rad(angle.back() - angle[f])) > 0.05) continue;
       if (config_distance(out_.frames[f].poses, now) <= tol) {
         out_.period_found = true;
         out_.period_start_s = out_.frames[f].time_s;

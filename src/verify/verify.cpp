@@ -494,7 +494,7 @@ class Verifier {
       for (; j < n; ++j) {
         const Rigid rg = rel_at(order[j]);
         const double all = std::hypot(rg.x - rel.x, rg.y - rel.y) +
-                           std::fabs(std::remainder(rg.angle - rel.angle, 2.0 * std::numbers::pi)) * rb_max;
+                           std::fabs(wrapped_angle_rad(rg.angle - rel.angle)) * rb_max;
         if (!measured) {
           if (d - all <= floor_) break;
           continue;

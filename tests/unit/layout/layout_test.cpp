@@ -533,7 +533,9 @@ TEST(Layout, AHeldModelSolvedGroupByGroupHasTheWholeModelsOptimum) {
     ASSERT_TRUE(a && b && c) << "trial " << trial;
     ASSERT_EQ(a->status, b->status) << "trial " << trial;
     ASSERT_EQ(c->status, b->status) << "trial " << trial;
-    if (c->status != LayoutStatus::Infeasible) EXPECT_EQ(c->objective, b->objective) << "trial " << trial;
+    if (c->status != LayoutStatus::Infeasible) {
+      EXPECT_EQ(c->objective, b->objective) << "trial " << trial;
+    }
     if (a->status == LayoutStatus::Infeasible) {
       ++infeasible;
       EXPECT_FALSE(a->conflict.empty()) << "trial " << trial;

@@ -157,3 +157,19 @@ TEST(CheapTests, ClippedAreaIsTheIntersectionsArea) {
 
 }  // namespace
 }  // namespace mechfab
+
+// The inline wrap used per frame by the period search, the sweeps and the verification
+// gives std::remainder's answer (to rounding) for angles of many turns, either sign.
+TEST(WrappedAngle, AgreesWithRemainderOverManyTurns) {
+  for (int k = -20000; k <= 20000; ++k) {
+    const double a = 0.0137 * k * k * (k < 0 ? -1.0 : 1.0) / 10000.0;  // up to about +-550 rad
+    const double want = std::remainder(a, 2.0 * std::numbers::pi), got = mechfab::wrapped_angle_rad(a);
+    // Away from +-pi both agree; at +-pi either end is the same angle.
+    if (std::fabs(std::fabs(want) - std::numbers::pi) > 1e-9) {
+      EXPECT_NEAR(got, want, 1e-12) << a;
+    }
+    EXPECT_LE(std::fabs(got), std::numbers::pi + 1e-12) << a;
+  }
+  EXPECT_EQ(mechfab::wrapped_angle_rad(0.0), 0.0);
+  EXPECT_NEAR(mechfab::wrapped_angle_rad(3.0 * std::numbers::pi / 2.0), -std::numbers::pi / 2.0, 1e-15);
+}
