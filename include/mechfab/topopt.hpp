@@ -105,7 +105,7 @@ struct TopOptResult {
 /// How `evaluate_compliance` treats the load cases.
 enum class LoadReduction {
   Direct,      ///< one solve per load case
-  Equivalent,  ///< one solve per non-zero eigenvalue of F Fᵀ on the loaded dofs
+  Equivalent,  ///< one solve per eigenvalue of F Fᵀ on the loaded dofs, less the smallest that carry ≤ 1e-6 of its trace
 };
 
 /// Compliance and its gradient at a density field (the full grid, no element skipped).

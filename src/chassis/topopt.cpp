@@ -21,6 +21,7 @@
 #include <string>
 
 #include "cholmod_adapter.hpp"
+#include "mechfab/parallel.hpp"
 
 namespace mechfab {
 namespace {
@@ -38,6 +39,11 @@ constexpr double kVoidSlack = 1.01;
 constexpr double kReuseSlack = 1.25;
 // Eigenvalues of F Fᵀ below this fraction of the largest are round-off of a lower rank.
 constexpr double kRankTolerance = 1e-12;
+// The equivalent cases leave out the smallest eigenvalues of F Fᵀ whose sum is at most this
+// fraction of its trace (Σ_t |f_t|², the load energy of every frame): the directions that
+// almost no frame loads. rack-slider's 25 803 frames then give 71 cases instead of 142, half
+// the work of each iteration's solve.
+constexpr double kLoadTail = 1e-6;
 
 std::string num(double v) {
   char buf[32];
@@ -213,7 +219,13 @@ Result<LoadSet> equivalent_loads(const LoadSet& direct) {
   LoadSet s;
   s.dofs = direct.dofs;
   const double largest = m ? std::max(0.0, eig->values.back()) : 0.0;
-  for (std::size_t k = 0; k < m; ++k) {
+  double trace = 0.0;
+  for (const double v : eig->values) trace += std::max(0.0, v);
+  // The eigenvalues come in ascending order: the tail left out is a prefix.
+  double tail = 0.0;
+  std::size_t from = 0;
+  while (from < m && tail + std::max(0.0, eig->values[from]) <= kLoadTail * trace) tail += std::max(0.0, eig->values[from++]);
+  for (std::size_t k = from; k < m; ++k) {
     const double lambda = eig->values[k];
     if (!(lambda > kRankTolerance * largest)) continue;
     const double scale = std::sqrt(lambda);
@@ -369,22 +381,36 @@ Result<Energies> solve_energies(StiffnessSystem& system, const Grid& g, const st
   Energies out;
   out.element.assign(density.size(), 0.0);
   const auto nd = static_cast<std::size_t>(g.dofs()), m = loads.dofs.size();
-  for (std::size_t t = 0; t < static_cast<std::size_t>(loads.count); ++t) {
+  const auto cases = static_cast<std::size_t>(loads.count);
+  for (std::size_t t = 0; t < cases; ++t) {
     const double* ut = u->data() + t * nd;
     for (std::size_t a = 0; a < m; ++a) out.compliance += loads.forces[t * m + a] * ut[loads.dofs[a]];
-    for (const int e : system.elements()) {
-      const auto dofs = g.element_dofs(e);
-      std::array<double, 8> ue{};
-      for (int a = 0; a < 8; ++a) ue[static_cast<std::size_t>(a)] = ut[dofs[static_cast<std::size_t>(a)]];
-      double energy = 0;
-      for (int a = 0; a < 8; ++a) {
-        double row = 0;
-        for (int b = 0; b < 8; ++b) row += ke[static_cast<std::size_t>(a * 8 + b)] * ue[static_cast<std::size_t>(b)];
-        energy += ue[static_cast<std::size_t>(a)] * row;
-      }
-      out.element[static_cast<std::size_t>(e)] += energy;
-    }
   }
+  // The elements' energies in blocks on the machine's cores: each element sums its cases in
+  // their order, whichever thread runs its block (rack-slider: 142 cases, a third of an
+  // iteration's time).
+  const std::vector<int>& elements = system.elements();
+  constexpr std::size_t kBlock = 256;
+  (void)parallel_for((elements.size() + kBlock - 1) / kBlock, 0, [&](std::size_t block) -> Result<void> {
+    const std::size_t first = block * kBlock, last = std::min(elements.size(), first + kBlock);
+    for (std::size_t t = 0; t < cases; ++t) {
+      const double* ut = u->data() + t * nd;
+      for (std::size_t k = first; k < last; ++k) {
+        const int e = elements[k];
+        const auto dofs = g.element_dofs(e);
+        std::array<double, 8> ue{};
+        for (int a = 0; a < 8; ++a) ue[static_cast<std::size_t>(a)] = ut[dofs[static_cast<std::size_t>(a)]];
+        double energy = 0;
+        for (int a = 0; a < 8; ++a) {
+          double row = 0;
+          for (int b = 0; b < 8; ++b) row += ke[static_cast<std::size_t>(a * 8 + b)] * ue[static_cast<std::size_t>(b)];
+          energy += ue[static_cast<std::size_t>(a)] * row;
+        }
+        out.element[static_cast<std::size_t>(e)] += energy;
+      }
+    }
+    return {};
+  });
   if (!std::isfinite(out.compliance) || out.compliance < 0)
     return make_error(ErrorCode::Internal, "the compliance is not a finite non-negative number");
   return out;

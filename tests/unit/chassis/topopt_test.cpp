@@ -202,6 +202,35 @@ TEST(Fem, EquivalentLoadCasesGiveTheDirectSumOfComplianceAndSensitivities) {
   EXPECT_NEAR(low_eq->compliance, *low_sum, 1e-9 * *low_sum);
 }
 
+// A direction that almost no frame loads (rack-slider: 142 directions, 71 of them carry all
+// but a millionth of the load energy) is left out of the equivalent cases: one solve fewer,
+// the compliance and sensitivities within that millionth.
+TEST(Fem, EquivalentLoadCasesLeaveOutADirectionAlmostNoFrameLoads) {
+  std::mt19937 rng(5);
+  TopOptProblem p = plate_with_cases(50, rng);  // 8 free loaded dofs, every one loaded
+  // One more loaded dof, pushed in one frame only, with 1e-8 of the frames' load energy.
+  double energy = 0;  // of the free dofs (the push on a fixed one does no work)
+  for (const auto& c : p.loads)
+    for (const auto& [dof, f] : c)
+      if (dof != ydof(p, 0, 3)) energy += f * f;
+  p.loads[7].emplace_back(xdof(p, 6, 6), std::sqrt(1e-8 * energy));
+  const auto rho = random_density(p, rng);
+  auto direct = evaluate_compliance(p, rho, LoadReduction::Direct);
+  auto equivalent = evaluate_compliance(p, rho, LoadReduction::Equivalent);
+  ASSERT_TRUE(direct && equivalent);
+  EXPECT_EQ(equivalent->solves, 8) << "the ninth direction carries 1e-8 of the load energy";
+  EXPECT_LT(equivalent->compliance, direct->compliance);
+  EXPECT_NEAR(equivalent->compliance, direct->compliance, 1e-6 * direct->compliance);
+  double largest = 0;
+  for (const double s : direct->sensitivity) largest = std::max(largest, std::abs(s));
+  for (std::size_t e = 0; e < rho.size(); ++e) EXPECT_NEAR(equivalent->sensitivity[e], direct->sensitivity[e], 1e-6 * largest);
+  // With a thousandth of the energy it counts.
+  p.loads[7].back().second = std::sqrt(1e-3 * energy);
+  auto kept = evaluate_compliance(p, rho, LoadReduction::Equivalent);
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ(kept->solves, 9);
+}
+
 TEST(Fem, SensitivitiesMatchFiniteDifferences) {
   std::mt19937 rng(3);
   const TopOptProblem p = plate_with_cases(5, rng);
