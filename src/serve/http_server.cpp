@@ -80,6 +80,7 @@ progress { width: 100%; height: 18px; } #status { white-space: pre-wrap; font-si
 <label>size (mm) <input type="number" id="size_mm" name="size_mm" min="1" max="10000" step="any" placeholder="150"></label>
 <label>clearance (mm) <input type="number" id="clearance_mm" name="clearance_mm" min="0.05" max="5" step="any" placeholder="0.4"></label>
 <label>leave out (geom ids, comma separated) <input type="text" id="exclude" name="exclude" size="16"></label>
+<label><input type="checkbox" id="kit" name="kit" value="1"> also as a kit: flat pieces that print without support and go together with pegs</label>
 <p><button type="submit" id="build">Build</button></p>
 </form></section>
 <section><h2>Progress</h2><progress id="bar" max="100" value="0"></progress><p id="stage"></p>
@@ -115,7 +116,7 @@ progress { width: 100%; height: 18px; } #status { white-space: pre-wrap; font-si
       links.textContent = '';
       j.files.forEach(function (f) {
         if (f === 'report.html') link('/jobs/' + id + '/report.html', 'the report', false);
-        else if (f === 'mechanism.3mf' || f === 'mechanism.stl') link('/jobs/' + id + '/' + f, f, true);
+        else if (f === 'mechanism.3mf' || f === 'mechanism.stl' || f === 'kit.3mf') link('/jobs/' + id + '/' + f, f, true);
       });
       document.getElementById('build').disabled = false;
     });
@@ -225,6 +226,7 @@ class App {
     if (const std::string v = number_field(req, "size_mm", 1, 10000); !v.empty()) args.insert(args.end(), {"--size-mm", v});
     if (const std::string v = number_field(req, "clearance_mm", 0.05, 5); !v.empty())
       args.insert(args.end(), {"--clearance-mm", v});
+    if (req.has_file("kit") && req.get_file_value("kit").content == "1") args.insert(args.end(), {"--print", "kit"});
     if (req.has_file("exclude")) {
       std::string v = req.get_file_value("exclude").content;
       std::erase_if(v, [](char c) { return c == ' '; });
@@ -280,7 +282,7 @@ class App {
       if (log.find(fmt::format("  {:<9} ", s)) != std::string::npos) ++done, stage = s;
     nlohmann::json files = nlohmann::json::array();
     std::error_code ec;
-    for (const char* f : {"report.html", "mechanism.3mf", "mechanism.stl", "summary.json"})
+    for (const char* f : {"report.html", "mechanism.3mf", "mechanism.stl", "kit.3mf", "summary.json"})
       if (!job.running && fs::exists(job.dir / "out" / f, ec)) files.push_back(f);
     const nlohmann::json doc{{"id", id},
                              {"running", job.running},

@@ -180,10 +180,10 @@ namespace mechfab {
 namespace {
 
 // `mechfab build examples/NAME -o OUT` (its output in OUT.log): the exit code.
-int build_example(const std::string& name, const fs::path& out) {
+int build_example(const std::string& name, const fs::path& out, const std::string& args = "") {
   fs::remove_all(out);
-  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' >'{}.log' 2>&1", MECHFAB_CLI,
-                                      (test::source_dir() / "examples" / name).string(), out.string(), out.string());
+  const std::string cmd = fmt::format("'{}' build '{}' -o '{}' {} >'{}.log' 2>&1", MECHFAB_CLI,
+                                      (test::source_dir() / "examples" / name).string(), out.string(), args, out.string());
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -242,7 +242,8 @@ TEST(ReportBrowser, FroggerPartsHaveDistinctColours) {
 
 // Issue 18, item 5: `mechfab serve` in the real browser. The page takes an example, builds it
 // with its progress, offers the 3MF, which is the very file the CLI makes of the same scene,
-// and the report.
+// and the report. With its kit box ticked it offers the kit too (issue 19): the CLI's kit.3mf
+// of `--print kit`, byte for byte.
 TEST(ServeBrowser, AnUploadedExampleBuildsAndItsPrintDownloads) {
   const fs::path chromium = on_path("chromium"), node = on_path("node");
   ASSERT_FALSE(chromium.empty() || node.empty()) << "Chromium and Node.js are required for the browser tests";
@@ -250,7 +251,7 @@ TEST(ServeBrowser, AnUploadedExampleBuildsAndItsPrintDownloads) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path scene = test::source_dir() / "examples" / "gear-pair.phn";
-  ASSERT_EQ(build_example("gear-pair.phn", dir / "cli"), 0);
+  ASSERT_EQ(build_example("gear-pair.phn", dir / "cli", "--print kit"), 0);
   int out[2];
   ASSERT_EQ(::pipe(out), 0);
   const pid_t server = ::fork();
@@ -268,9 +269,9 @@ TEST(ServeBrowser, AnUploadedExampleBuildsAndItsPrintDownloads) {
   ASSERT_NE(at, std::string::npos) << line;
   const std::string url = line.substr(at, line.find('/', at + 17) + 1 - at);
   const fs::path driver = test::source_dir() / "tests" / "unit" / "report" / "serve_browser_driver.cjs";
-  const std::string cmd = fmt::format("{} {} {} {} {} {} {} >{} 2>&1", quoted(node), quoted(driver), quoted(fs::path(url)),
+  const std::string cmd = fmt::format("{} {} {} {} {} {} {} {} >{} 2>&1", quoted(node), quoted(driver), quoted(fs::path(url)),
                                       quoted(scene), quoted(dir), quoted(test::source_dir() / "report" / "node_modules"),
-                                      quoted(chromium), quoted(dir / "driver.log"));
+                                      quoted(chromium), "kit", quoted(dir / "driver.log"));
   const int rc = std::system(cmd.c_str());
   ::kill(server, SIGTERM);
   int status = 0;
@@ -290,6 +291,10 @@ TEST(ServeBrowser, AnUploadedExampleBuildsAndItsPrintDownloads) {
   const std::string got = test::read_text(dir / "downloaded.3mf"), want = test::read_text(dir / "cli" / "mechanism.3mf");
   EXPECT_FALSE(want.empty());
   EXPECT_TRUE(got == want) << "the downloaded 3MF is the CLI's (" << got.size() << " and " << want.size() << " bytes)";
+  EXPECT_EQ(r["kit_download_name"], "kit.3mf");
+  const std::string kit = test::read_text(dir / "downloaded-kit.3mf"), cli_kit = test::read_text(dir / "cli" / "kit.3mf");
+  EXPECT_FALSE(cli_kit.empty());
+  EXPECT_TRUE(kit == cli_kit) << "the downloaded kit is the CLI's (" << kit.size() << " and " << cli_kit.size() << " bytes)";
   fs::remove_all(dir);
 }
 
