@@ -220,6 +220,10 @@ struct Kit {
   std::vector<std::string> problems;     ///< a piece larger than the bed, a body that cannot be fused, in the maker's words
   std::map<std::string, Color> colors;   ///< per solid: its part's colour (a fused body's first part's), the chassis'
   double plan_ms = 0.0;
+
+  /// Everything that keeps the kit from being made: the plan's problems, then the packing's
+  /// and the fusing's (`problems`). Empty when the kit can be printed.
+  [[nodiscard]] std::vector<std::string> all_problems() const;
 };
 
 /// The kit of a built mechanism: every part with a mesh, each rigid body of several parts

@@ -327,8 +327,7 @@ std::string summary_to_json(const BuildReport& report) {
       for (const std::size_t i : step) names.push_back(kit->plan.pieces[i].name);
       steps.push_back(names);
     }
-    std::vector<std::string> problems = kit->plan.problems;
-    problems.insert(problems.end(), kit->problems.begin(), kit->problems.end());
+    const std::vector<std::string> problems = kit->all_problems();
     int pegs = 0, glued = 0;
     for (const KitJoint& j : kit->plan.joints) {
       pegs += static_cast<int>(j.pegs_mm.size());

@@ -42,6 +42,12 @@ Pose3 assembly_pose(const KitPiece& piece, const KitPlacement& placement) {
   return compose(rest, inverse(plate_pose(piece, placement)));
 }
 
+std::vector<std::string> Kit::all_problems() const {
+  std::vector<std::string> out = plan.problems;
+  out.insert(out.end(), problems.begin(), problems.end());
+  return out;
+}
+
 Kit pack_kit(KitPlan plan, Vec2 bed_mm, double gap_mm) {
   Kit kit;
   kit.bed_mm = bed_mm;
@@ -232,9 +238,7 @@ std::string kit_to_json(const Kit& kit, const KitOptions& o) {
     steps.push_back(ordered{{"pieces", names}, {"rests_on", on}, {"glue_to", glue}});
   }
   doc["steps"] = std::move(steps);
-  std::vector<std::string> problems = plan.problems;
-  problems.insert(problems.end(), kit.problems.begin(), kit.problems.end());
-  doc["problems"] = problems;
+  doc["problems"] = kit.all_problems();
   return doc.dump(1) + "\n";
 }
 

@@ -521,7 +521,7 @@ ReportData report_data(const BuildReport& report, const std::string& summary) {
           "their axle, as the print does.",
           v->max_hinge_drift_mm));
   }
-  if (report.kit && report.kit->plan.problems.empty() && report.kit->problems.empty() && report.geometry) {
+  if (report.kit && report.kit->all_problems().empty() && report.geometry) {
     // The kit's steps: each piece back where it is assembled, those placed before a step
     // greyed, its own in colour, every picture framed on the whole kit.
     const KitPlan& plan = report.kit->plan;
@@ -1099,8 +1099,7 @@ class Build {
     Kit kit = std::move(*made);
     kit.plan_ms = ms_since(t0);
     const Color chassis_color{0.55, 0.36, 0.17, 1.0};
-    std::vector<std::string> problems = kit.plan.problems;
-    problems.insert(problems.end(), kit.problems.begin(), kit.problems.end());
+    const std::vector<std::string> problems = kit.all_problems();
     if (!problems.empty()) {
       std::string why = "the mechanism cannot be made as a kit that prints flat:";
       for (const std::string& p : problems) why += "\n  - " + p;

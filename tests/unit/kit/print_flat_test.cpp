@@ -360,6 +360,13 @@ TEST(KitPack, PiecesArePackedOnPlatesAndGoBackWhereTheyBelong) {
   const Kit none = pack_kit(big, {200.0, 200.0}, 5.0);
   ASSERT_EQ(none.problems.size(), 1u);
   EXPECT_NE(none.problems.front().find("P9 is 250 × 250 mm"), std::string::npos) << none.problems.front();
+  // What keeps a kit from being made, said once: the plan's problems, then the packing's.
+  big.problems.push_back("P3 and P4 meet on 1.0 mm² only");
+  const Kit both = pack_kit(big, {200.0, 200.0}, 5.0);
+  ASSERT_EQ(both.all_problems().size(), 2u);
+  EXPECT_EQ(both.all_problems().front(), "P3 and P4 meet on 1.0 mm² only");
+  EXPECT_EQ(both.all_problems().back(), none.problems.front());
+  EXPECT_TRUE(pack_kit(KitPlan{}, {200.0, 200.0}, 5.0).all_problems().empty());
 }
 
 }  // namespace
