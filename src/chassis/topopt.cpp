@@ -21,7 +21,6 @@
 #include <string>
 
 #include "cholmod_adapter.hpp"
-#include "mechfab/parallel.hpp"
 
 namespace mechfab {
 namespace {
@@ -381,36 +380,22 @@ Result<Energies> solve_energies(StiffnessSystem& system, const Grid& g, const st
   Energies out;
   out.element.assign(density.size(), 0.0);
   const auto nd = static_cast<std::size_t>(g.dofs()), m = loads.dofs.size();
-  const auto cases = static_cast<std::size_t>(loads.count);
-  for (std::size_t t = 0; t < cases; ++t) {
+  for (std::size_t t = 0; t < static_cast<std::size_t>(loads.count); ++t) {
     const double* ut = u->data() + t * nd;
     for (std::size_t a = 0; a < m; ++a) out.compliance += loads.forces[t * m + a] * ut[loads.dofs[a]];
-  }
-  // The elements' energies in blocks on the machine's cores: each element sums its cases in
-  // their order, whichever thread runs its block (rack-slider: 142 cases, a third of an
-  // iteration's time).
-  const std::vector<int>& elements = system.elements();
-  constexpr std::size_t kBlock = 256;
-  (void)parallel_for((elements.size() + kBlock - 1) / kBlock, 0, [&](std::size_t block) -> Result<void> {
-    const std::size_t first = block * kBlock, last = std::min(elements.size(), first + kBlock);
-    for (std::size_t t = 0; t < cases; ++t) {
-      const double* ut = u->data() + t * nd;
-      for (std::size_t k = first; k < last; ++k) {
-        const int e = elements[k];
-        const auto dofs = g.element_dofs(e);
-        std::array<double, 8> ue{};
-        for (int a = 0; a < 8; ++a) ue[static_cast<std::size_t>(a)] = ut[dofs[static_cast<std::size_t>(a)]];
-        double energy = 0;
-        for (int a = 0; a < 8; ++a) {
-          double row = 0;
-          for (int b = 0; b < 8; ++b) row += ke[static_cast<std::size_t>(a * 8 + b)] * ue[static_cast<std::size_t>(b)];
-          energy += ue[static_cast<std::size_t>(a)] * row;
-        }
-        out.element[static_cast<std::size_t>(e)] += energy;
+    for (const int e : system.elements()) {
+      const auto dofs = g.element_dofs(e);
+      std::array<double, 8> ue{};
+      for (int a = 0; a < 8; ++a) ue[static_cast<std::size_t>(a)] = ut[dofs[static_cast<std::size_t>(a)]];
+      double energy = 0;
+      for (int a = 0; a < 8; ++a) {
+        double row = 0;
+        for (int b = 0; b < 8; ++b) row += ke[static_cast<std::size_t>(a * 8 + b)] * ue[static_cast<std::size_t>(b)];
+        energy += ue[static_cast<std::size_t>(a)] * row;
       }
+      out.element[static_cast<std::size_t>(e)] += energy;
     }
-    return {};
-  });
+  }
   if (!std::isfinite(out.compliance) || out.compliance < 0)
     return make_error(ErrorCode::Internal, "the compliance is not a finite non-negative number");
   return out;
