@@ -33,10 +33,8 @@ bool only_slivers(const Region& region) {
 
 // The piece as printed from its slabs: upright (its bottom on the bed) or flipped (half a
 // turn about x, its top on the bed), centred on x = y = 0, and what it needs support for.
-// `meshed`: the mesh of its slabs when it is known already (a way up needs no other).
-Result<void> finish_piece(KitPiece& p, const SupportRules& rules, const Mesh* meshed = nullptr) {
-  Result<Mesh> mesh = meshed ? Result<Mesh>(*meshed) : mesh_stack(p.slabs);
-  if (!mesh) return std::unexpected(mesh.error());
+// `mesh`: the mesh of its slabs, as assembled (one for both ways up).
+void finish_piece(KitPiece& p, const Mesh& mesh, const SupportRules& rules) {
   Box2 box;
   double z0 = 1e300, z1 = -1e300;
   for (const Slab& s : p.slabs) {
@@ -56,11 +54,10 @@ Result<void> finish_piece(KitPiece& p, const SupportRules& rules, const Mesh* me
   } else {
     p.print_pose.translation = {-cx, -cy, -z0};
   }
-  p.mesh = posed(*mesh, p.print_pose);
+  p.mesh = posed(mesh, p.print_pose);
   for (Vec3& v : p.mesh.vertices)
     if (std::abs(v.z) < 1e-9) v.z = 0.0;  // the face on the bed exactly at 0
   p.support = check_support(p.mesh, rules);
-  return {};
 }
 
 // Slabs first..last as one piece, printed one way up. `meshes` keeps each span's mesh, made
@@ -81,7 +78,7 @@ Result<KitPiece> printed_piece(const std::vector<Slab>& slabs, std::size_t first
     if (!mesh) return std::unexpected(mesh.error());
     known = meshes.emplace(std::pair{first, last}, std::move(*mesh)).first;
   }
-  if (auto done = finish_piece(p, rules, &known->second); !done) return std::unexpected(done.error());
+  finish_piece(p, known->second, rules);
   return p;
 }
 
@@ -496,7 +493,9 @@ Result<void> join_pieces(KitPlan& plan, const KitOptions& o) {
   for (std::size_t i = 0; i < plan.pieces.size(); ++i) {
     if (i < solid_pieces && !changed[i]) continue;
     KitPiece& p = plan.pieces[i];
-    if (auto done = finish_piece(p, o.rules); !done) return done;
+    auto mesh = mesh_stack(p.slabs);
+    if (!mesh) return std::unexpected(mesh.error());
+    finish_piece(p, *mesh, o.rules);
     if (p.support.needs_support())
       plan.problems.push_back(fmt::format("{} needs support once its pegs and sockets are made ({:.1f} mm²)", p.name,
                                           p.support.overhang_area_mm2));
