@@ -218,8 +218,8 @@ def oscillating_engine():
                "a crank pin on a motor flywheel drives a piston rod that slides in a "
                "cylinder swinging on a pivot under its wall")
     O = (0.0, 3.0)
-    r_pin, d = 0.5, 2.0                     # crank radius, crank shaft to trunnion (m)
-    crank = crank_disc(sc, "flywheel", O, d + 0.3, collide=A)
+    r_pin, d = 0.5, 2.0                     # crank pin radius, flywheel shaft to trunnion (m)
+    flywheel = crank_disc(sc, "flywheel", O, d + 0.3, collide=A)
     P = add(O, (0.0, r_pin))                # pin at 12 o'clock
     Q = add(O, (d, 0.0))                    # trunnion, in a lug under the cylinder
     rod_w, wall_t, lug = 0.22, 0.2, 0.5
@@ -234,7 +234,7 @@ def oscillating_engine():
     rod_len = 2.6
     R_end = add(P, mul(u, rod_len))
     rod = sc.bar("piston-rod", P, R_end, width=rod_w, ext=0.15, color=BLUE, collide=B)
-    sc.hinge(rod, crank, P)
+    sc.hinge(rod, flywheel, P)
     # the cylinder: two walls along the axis joined by a head past the rod's reach
     s0 = s_q - (d + 0.35)                   # mouth: past the crank shaft, over the disc
     s1 = (rod_len + 0.15) - (d - r_pin) + s_q + 0.2   # head: 0.2 past the rod at its deepest
