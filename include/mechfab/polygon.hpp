@@ -1,9 +1,9 @@
 #pragma once
 /// The 2D polygon kernel shared by every stage (Clipper behind src/polygon/clipper_adapter.cpp).
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <string>
-#include <cmath>
 #include <vector>
 
 #include "mechfab/scene.hpp"
@@ -56,9 +56,11 @@ struct Pose2 {
 
 /// An angle brought into [-pi, pi] (rad), as std::remainder(angle, 2 pi) gives it up to
 /// rounding, at a fraction of its cost (the sweeps and the verification call it per frame).
+/// Angles beyond 1e15 turns, infinite or NaN go to std::remainder (a cast of them is undefined).
 [[nodiscard]] inline double wrapped_angle_rad(double angle_rad) {
   constexpr double kTurn = 6.283185307179586;
   const double turns = angle_rad * (1.0 / kTurn);  // rounded by a cast, which compiles inline
+  if (!(std::fabs(turns) < 1e15)) return std::remainder(angle_rad, kTurn);
   return angle_rad - kTurn * static_cast<double>(static_cast<long long>(turns + (turns >= 0.0 ? 0.5 : -0.5)));
 }
 

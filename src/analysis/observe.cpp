@@ -367,7 +367,7 @@ class Analysis {
   double step_motion(std::size_t f, const Item& it) const {
     const Pose2 a = pose(f - 1, it.geom), b = pose(f, it.geom);
     double turn = std::fabs(b.angle_rad - a.angle_rad);
-    if (turn > std::numbers::pi) turn = std::fabs(std::remainder(turn, 2.0 * std::numbers::pi));
+    if (turn > std::numbers::pi) turn = std::fabs(wrapped_angle_rad(turn));
     return len(b.x_m - a.x_m, b.y_m - a.y_m) + turn * it.footprint_radius_m;
   }
 

@@ -65,7 +65,7 @@ std::optional<Region> turning_sweep(const Region& shape, const Trajectory& traj,
     const Pose2 p = scaled(f.poses[index], o.scale_mm_per_m);
     const Vec2 w = apply(p, local);
     if (std::hypot(w.x - w0.x, w.y - w0.y) > kDrift) return std::nullopt;
-    turned += std::remainder(p.angle_rad - previous, 2.0 * std::numbers::pi);
+    turned += wrapped_angle_rad(p.angle_rad - previous);
     previous = p.angle_rad;
     lo = std::min(lo, turned);
     hi = std::max(hi, turned);

@@ -1,6 +1,7 @@
 // Region measures: the thinnest feature of a section (walls, teeth, spikes); the cheap
 // tests the analysis makes before Clipper (regions_meet, region_gap, clipped_area).
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -171,5 +172,9 @@ TEST(WrappedAngle, AgreesWithRemainderOverManyTurns) {
     EXPECT_LE(std::fabs(got), std::numbers::pi + 1e-12) << a;
   }
   EXPECT_EQ(mechfab::wrapped_angle_rad(0.0), 0.0);
+  // Beyond what a cast can round (and not a number at all), std::remainder's answer.
+  EXPECT_EQ(mechfab::wrapped_angle_rad(1e300), std::remainder(1e300, 6.283185307179586));
+  EXPECT_TRUE(std::isnan(mechfab::wrapped_angle_rad(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(mechfab::wrapped_angle_rad(std::numeric_limits<double>::quiet_NaN())));
   EXPECT_NEAR(mechfab::wrapped_angle_rad(3.0 * std::numbers::pi / 2.0), -std::numbers::pi / 2.0, 1e-15);
 }
