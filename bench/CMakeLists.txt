@@ -1,15 +1,13 @@
 find_package(benchmark REQUIRED)
 add_executable(mechfab_bench read_scene_bench.cpp pipeline_bench.cpp layout_bench.cpp geometry_bench.cpp chassis_bench.cpp verify_bench.cpp)
-target_link_libraries(mechfab_bench PRIVATE mechfab_core benchmark::benchmark)
-target_compile_definitions(mechfab_bench PRIVATE MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-                                                 MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(mechfab_bench PRIVATE mechfab_support benchmark::benchmark)
 mechfab_warnings(mechfab_bench)
 
-# scripts/bench: synthetic scenes, the MiniZinc export of the depth model, and the per-stage
-# measuring tool (one run of one case per process, JSON on stdout).
-add_library(mechfab_bench_support STATIC synthetic_scene.cpp minizinc_export.cpp)
+# scripts/bench: the MiniZinc export of the depth model, and the per-stage measuring tool (one
+# run of one case per process, JSON on stdout). The synthetic scenes are the support library's.
+add_library(mechfab_bench_support STATIC minizinc_export.cpp)
 target_include_directories(mechfab_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mechfab_bench_support PUBLIC mechfab_core)
+target_link_libraries(mechfab_bench_support PUBLIC mechfab_support)
 mechfab_warnings(mechfab_bench_support)
 add_executable(mechfab_stagebench stage_bench.cpp)
 target_link_libraries(mechfab_stagebench PRIVATE mechfab_bench_support nlohmann_json::nlohmann_json)
@@ -21,7 +19,6 @@ if(MECHFAB_BUILD_TESTS)
   include(GoogleTest)
   add_executable(mechfab_bench_tests minizinc_test.cpp)
   target_link_libraries(mechfab_bench_tests PRIVATE mechfab_bench_support GTest::gtest_main)
-  target_compile_definitions(mechfab_bench_tests PRIVATE MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   mechfab_warnings(mechfab_bench_tests)
   gtest_discover_tests(mechfab_bench_tests PROPERTIES LABELS "bench" TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()

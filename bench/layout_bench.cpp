@@ -47,7 +47,7 @@ BENCHMARK(BM_SolveFrogger)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-#include "synthetic.hpp"
+#include "mechfab_support/synthetic.hpp"
 
 namespace {
 

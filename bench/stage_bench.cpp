@@ -2,7 +2,7 @@
 // one run of one case (so that peak memory is the case's own) and prints one JSON object.
 //
 //   mechfab_stagebench gen FAMILY PARTS OUT.phn
-//       writes a synthetic mechanism (bench/synthetic_scene.hpp) as an Algodoo .phn file
+//       writes a synthetic mechanism (support/mechfab_support/synthetic_scene.hpp) as an Algodoo .phn file
 //   mechfab_stagebench run SCENE [--size-mm MM] [--last STAGE] [--solver-time-s S] [--kit]
 //                          [--compare DIR] [--mzn-time-s S] [--max-time-s S]
 //       read → simulate → analyze → layout → geometry → chassis → verify on SCENE with the
@@ -37,7 +37,7 @@
 #include "mechfab/verify.hpp"
 #include "crank_chassis.hpp"
 #include "minizinc_export.hpp"
-#include "synthetic_scene.hpp"
+#include "mechfab_support/synthetic_scene.hpp"
 
 namespace {
 

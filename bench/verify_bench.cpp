@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "../tests/unit/built_support.hpp"
+#include "mechfab_support/built_support.hpp"
 
 namespace {
 

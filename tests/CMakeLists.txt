@@ -17,12 +17,10 @@ add_executable(mechfab_tests
   unit/chassis/topopt_test.cpp
   unit/report/report_html_test.cpp
 )
-target_link_libraries(mechfab_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mechfab_tests PRIVATE mechfab_support GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_tests)
 # Test data is found through compile definitions, never the working directory.
 target_compile_definitions(mechfab_tests PRIVATE
-  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_tests mechfab)
 gtest_discover_tests(mechfab_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
@@ -47,11 +45,9 @@ add_executable(mechfab_scene_tests
   unit/pipeline/deadline_test.cpp
   unit/io/stage_io_test.cpp
 )
-target_link_libraries(mechfab_scene_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mechfab_scene_tests PRIVATE mechfab_support GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_scene_tests)
 target_compile_definitions(mechfab_scene_tests PRIVATE
-  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_scene_tests mechfab)
 gtest_discover_tests(mechfab_scene_tests PROPERTIES LABELS "scene" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
@@ -59,11 +55,9 @@ gtest_discover_tests(mechfab_scene_tests PROPERTIES LABELS "scene" TIMEOUT 600 D
 # The HTML report opened from disk in headless Chromium (Debian's chromium, driven by
 # playwright-core from report/node_modules): labelled "browser", run by default.
 add_executable(mechfab_browser_tests unit/report/report_browser_test.cpp)
-target_link_libraries(mechfab_browser_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mechfab_browser_tests PRIVATE mechfab_support GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_browser_tests)
 target_compile_definitions(mechfab_browser_tests PRIVATE
-  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_browser_tests mechfab)
 gtest_discover_tests(mechfab_browser_tests PROPERTIES LABELS "browser" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
@@ -72,11 +66,9 @@ gtest_discover_tests(mechfab_browser_tests PROPERTIES LABELS "browser" TIMEOUT 3
 # bounds, no partial output. Labelled "e2e"; the tests scale their own time bounds under
 # ASan, and timeout(1) around every run turns a hang into a failure before this TIMEOUT.
 add_executable(mechfab_e2e_tests e2e/hostile_inputs_test.cpp)
-target_link_libraries(mechfab_e2e_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mechfab_e2e_tests PRIVATE mechfab_support GTest::gtest_main nlohmann_json::nlohmann_json)
 mechfab_warnings(mechfab_e2e_tests)
 target_compile_definitions(mechfab_e2e_tests PRIVATE
-  MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MECHFAB_CLI="$<TARGET_FILE:mechfab>")
 add_dependencies(mechfab_e2e_tests mechfab)
 gtest_discover_tests(mechfab_e2e_tests PROPERTIES LABELS "e2e" TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
@@ -88,11 +80,9 @@ gtest_discover_tests(mechfab_e2e_tests PROPERTIES LABELS "e2e" TIMEOUT 1800 DISC
 if(NOT MECHFAB_SANITIZE)
   foreach(suite golden real zoo)
     add_executable(mechfab_${suite}_tests e2e/outcomes_test.cpp)
-    target_link_libraries(mechfab_${suite}_tests PRIVATE mechfab_core GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_link_libraries(mechfab_${suite}_tests PRIVATE mechfab_support GTest::gtest_main nlohmann_json::nlohmann_json)
     mechfab_warnings(mechfab_${suite}_tests)
     target_compile_definitions(mechfab_${suite}_tests PRIVATE
-      MECHFAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      MECHFAB_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
       MECHFAB_CLI="$<TARGET_FILE:mechfab>")
     add_dependencies(mechfab_${suite}_tests mechfab)
   endforeach()

@@ -38,7 +38,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../unit/test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/kit.hpp"
 
 namespace mechfab {

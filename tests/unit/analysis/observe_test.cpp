@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../sim/sim_support.hpp"
+#include "mechfab_support/sim_support.hpp"
 
 namespace mechfab {
 namespace {

@@ -8,7 +8,7 @@
 #include <memory>
 #include <numbers>
 
-#include "../built_support.hpp"
+#include "mechfab_support/built_support.hpp"
 
 namespace mechfab {
 namespace {

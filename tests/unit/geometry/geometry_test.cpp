@@ -9,7 +9,7 @@
 #include <numbers>
 #include <set>
 
-#include "../built_support.hpp"
+#include "mechfab_support/built_support.hpp"
 #include "mechfab/mesh_io.hpp"
 #include "mechfab/stage_io.hpp"
 

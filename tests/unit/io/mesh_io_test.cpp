@@ -15,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/mesh_io.hpp"
 #include "mechfab/pipeline.hpp"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/scene_json.hpp"
 
 namespace mechfab {

@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "../built_support.hpp"
+#include "mechfab_support/built_support.hpp"
 #include "mechfab/stage_io.hpp"
 
 namespace mechfab {

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../sim/sim_support.hpp"
+#include "mechfab_support/sim_support.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/stage_io.hpp"
 
@@ -475,7 +475,7 @@ TEST(Layout, WheelInclusionSupportsMoreHingesThanLayering) {
 }  // namespace
 }  // namespace mechfab
 
-#include "../../../bench/synthetic.hpp"
+#include "mechfab_support/synthetic.hpp"
 
 namespace mechfab {
 namespace {

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 
 namespace mechfab {
 namespace {

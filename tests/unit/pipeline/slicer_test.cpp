@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/print_estimate.hpp"
 
 namespace mechfab {

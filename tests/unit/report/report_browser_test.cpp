@@ -22,7 +22,7 @@
 
 #include "mechfab/report.hpp"
 #include "report_fixture.hpp"
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 
 namespace mechfab {
 namespace {

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab/report.hpp"
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "report_fixture.hpp"
 
 namespace mechfab {

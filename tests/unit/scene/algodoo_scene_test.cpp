@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 
 namespace mechfab {
 namespace {

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/pipeline.hpp"
 #include "mechfab/scene_json.hpp"
 

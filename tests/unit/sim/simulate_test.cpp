@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mechfab/stage_io.hpp"
-#include "sim_support.hpp"
+#include "mechfab_support/sim_support.hpp"
 
 namespace mechfab {
 namespace {

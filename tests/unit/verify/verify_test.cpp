@@ -7,7 +7,7 @@
 #include <map>
 #include <memory>
 
-#include "../built_support.hpp"
+#include "mechfab_support/built_support.hpp"
 
 namespace mechfab {
 namespace {

@@ -11,7 +11,7 @@
 #include "mechfab/geometry.hpp"
 #include "mechfab/layout.hpp"
 #include "mechfab/verify.hpp"
-#include "sim/sim_support.hpp"
+#include "mechfab_support/sim_support.hpp"
 
 namespace mechfab::test {
 

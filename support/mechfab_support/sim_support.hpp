@@ -3,7 +3,7 @@
 #include <map>
 #include <memory>
 
-#include "../test_support.hpp"
+#include "mechfab_support/test_support.hpp"
 #include "mechfab/observations.hpp"
 #include "mechfab/pipeline.hpp"
 #include "mechfab/trajectory.hpp"

@@ -1,7 +1,7 @@
 // Synthetic mechanisms as scenes: see synthetic_scene.hpp. Designed in world metres; each
 // geom's outline is in its own frame, hinge anchors in the geoms' frames (world for the
 // background), as the read stage produces them.
-#include "synthetic_scene.hpp"
+#include "mechfab_support/synthetic_scene.hpp"
 
 #include <algorithm>
 #include <cmath>
