@@ -39,6 +39,7 @@ add_executable(mechfab_scene_tests
   unit/layout/layout_test.cpp
   unit/geometry/geometry_test.cpp
   unit/geometry/drive_test.cpp
+  unit/geometry/plan_test.cpp
   unit/pipeline/slicer_test.cpp
   unit/chassis/chassis_test.cpp
   unit/verify/verify_test.cpp

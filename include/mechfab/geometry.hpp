@@ -6,8 +6,10 @@
 /// scaled to mm) and `rest_mm` places it as assembled.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mechfab/deadline.hpp"
@@ -42,6 +44,7 @@ struct Slab {
   double z1_mm = 0.0;
   Region bottom;
   Region top;
+  friend bool operator==(const Slab&, const Slab&) = default;
 };
 
 /// Mesh of a slab stack: closed and consistently oriented when the stack is valid.
@@ -65,6 +68,16 @@ struct Slab {
 /// Those pieces: each closed shell of positive volume with its triangles (inner cavities are
 /// not pieces). Each keeps the whole vertex list.
 [[nodiscard]] std::vector<Mesh> mesh_shells(const Mesh& mesh);
+
+/// A slab stack meshed and measured as the stages keep a solid: its mesh, volume, whether it
+/// is a closed 2-manifold as computed and as written (float32), and its connected pieces.
+struct MeasuredMesh {
+  Mesh mesh;
+  double volume_mm3 = 0.0;
+  bool closed_manifold = false;
+  int components = 0;
+};
+[[nodiscard]] Result<MeasuredMesh> mesh_and_measure(const std::vector<Slab>& slabs);
 /// Whether two non-adjacent triangles intersect (CGAL, exact predicates).
 [[nodiscard]] bool mesh_self_intersects(const Mesh& mesh);
 /// Whether two closed meshes meet (a face of each intersects, or one encloses the other):
@@ -135,6 +148,7 @@ struct BuiltJoint {
   Vec2 world_mm;     ///< position at rest
   double z0_mm = 0.0, z1_mm = 0.0;  ///< the axle's extent along z
   bool bulged = false;              ///< a local bulge was added around it
+  friend bool operator==(const BuiltJoint&, const BuiltJoint&) = default;
 };
 
 /// The drive of one motor between a part and the background: the part's own shaft, from the
@@ -160,6 +174,7 @@ struct Drive {
   Vec2 pin_mm;                      ///< the crank pin's centre in the part frame (handle)
   double pin_radius_mm = 0.0;
   double socket_depth_mm = 0.0;     ///< socket: the D-hole's depth from the hub's top
+  friend bool operator==(const Drive&, const Drive&) = default;
 };
 
 /// `--drive socket`: an N20 gear motor (gearbox 12 × 10 mm, output shaft Ø3 mm with a flat,
@@ -215,11 +230,79 @@ struct PartSolid {
   std::vector<std::string> problems;  ///< why this part cannot be printed as is
 };
 
+/// The geometry's plan (plan_parts): what each part is made of and what carves it, before any
+/// sweep or carving is done. Plain data in millimetres, each part's in its own frame (as
+/// `PartSolid`'s), z up from the bed; build_solids makes the solids from it alone (with the
+/// scene's colours and the motion). It is dumped in geometry.json ("plan") and read back.
+struct PlannedRound {  ///< a round hole cut through, or a round solid (an axle) added over, a z-range
+  Vec2 centre_mm;
+  double z0_mm = 0.0, z1_mm = 0.0;
+  double r0_mm = 0.0, r1_mm = 0.0;  ///< the radius at z0 and at z1: tapered (a cone) when they differ
+  friend bool operator==(const PlannedRound&, const PlannedRound&) = default;
+};
+
+struct PlannedRegion {  ///< material added (a fuse to a rigid partner, a fin) or cut out (a pocket) over a z-range
+  double z0_mm = 0.0, z1_mm = 0.0;
+  Region region;
+  friend bool operator==(const PlannedRegion&, const PlannedRegion&) = default;
+};
+
+struct PlannedCut {  ///< carved, over a z-range, by the path of `by` (or, `exact`, by its outline at rest: a rigid partner)
+  NodeId by = 0;
+  double z0_mm = 0.0, z1_mm = 0.0;
+  bool exact = false;
+  friend bool operator==(const PlannedCut&, const PlannedCut&) = default;
+};
+
+struct PlannedBulge {  ///< material added round a hinge where the part is narrower than its axle needs
+  NodeId partner = 0;  ///< the part on the other side of the hinge (kChassisNode: the chassis' axle)
+  Vec2 centre_mm;
+  double radius_mm = 0.0;
+  Region added;        ///< what it added to the outline as drawn
+  friend bool operator==(const PlannedBulge&, const PlannedBulge&) = default;
+};
+
+struct PartPlan {
+  NodeId node = 0;
+  std::int64_t body = 0;  ///< the Algodoo body (0: none): parts of one body are rigid partners
+  Interval levels;
+  Region outline;                     ///< as drawn, scaled, with the bulges
+  std::vector<PlannedRound> holes;    ///< round holes (the clearance holes and cones of axles)
+  std::vector<PlannedRound> discs;    ///< round solids (its axles, a drive's shaft and knob)
+  std::vector<PlannedRegion> fuses;   ///< bridges to a rigid partner on the level below
+  std::vector<PlannedRegion> pockets; ///< cavities (a motor socket's D-hole)
+  std::vector<PlannedRegion> fin;     ///< at most one: the fin that keeps a sliding part at its depth
+  std::vector<PlannedCut> cuts;       ///< in the order they are applied (paths, then exact outlines)
+  std::vector<PlannedBulge> bulges;
+  std::vector<std::string> problems;  ///< found while planning (a hinge with no axle, joints too close)
+  friend bool operator==(const PartPlan&, const PartPlan&) = default;
+};
+
+struct PlannedPin {  ///< two parts on one pin: their sweeps turn them about it, drift taken out
+  NodeId a = 0, b = 0;
+  Vec2 at_a_mm, at_b_mm;  ///< the pin in each part's frame
+  friend bool operator==(const PlannedPin&, const PlannedPin&) = default;
+};
+
+struct GeometryPlan {
+  std::vector<PartPlan> parts;        ///< observation order
+  std::vector<BuiltJoint> joints;
+  std::vector<Drive> drives;
+  std::vector<std::string> warnings;  ///< said while planning (a drive not built)
+  std::vector<PlannedPin> pins;
+  std::vector<std::pair<NodeId, NodeId>> includes;   ///< (a, b): a includes b, directly or not
+  std::vector<std::pair<NodeId, NodeId>> gives_way;  ///< (a, b): rigid partner a gives way to b on their common levels
+  std::vector<std::pair<NodeId, NodeId>> contacts;   ///< pairs in contact: each carved by the other with half the clearance
+  std::vector<Vec2> layered_pins_mm;  ///< world, at rest: the pins between adjacent levels
+  friend bool operator==(const GeometryPlan&, const GeometryPlan&) = default;
+};
+
 struct Geometry {
   std::vector<PartSolid> parts;      ///< scene order
   std::vector<BuiltJoint> joints;
   std::vector<Drive> drives;         ///< one per motor on the background (when a drive is asked for)
   std::vector<std::string> warnings; ///< e.g. a bulge that touches another part's path
+  GeometryPlan plan;                 ///< what the solids were built from
   double sweeps_ms = 0.0;
   double solids_ms = 0.0;
   double meshes_ms = 0.0;
@@ -236,6 +319,16 @@ struct Geometry {
 /// Problems over all parts (`PartSolid::problems`): which of two builds of the same layout,
 /// or of two layouts, leaves less to refuse.
 [[nodiscard]] std::size_t problem_count(const Geometry& geometry);
+
+/// The plan alone (see GeometryPlan), and the solids from a plan: build_geometry is
+/// build_solids(plan_parts(...)), with a second plan whose layered pins point the other way
+/// up where the first one's cones found no room. `upward_pins_mm`: those pins (world, at rest).
+[[nodiscard]] Result<GeometryPlan> plan_parts(const Scene& scene, const Trajectory& trajectory,
+                                              const Observations& observations, const Orientation& orientation,
+                                              const Layout& layout, const GeometryOptions& options,
+                                              const std::vector<Vec2>& upward_pins_mm = {});
+[[nodiscard]] Result<Geometry> build_solids(const GeometryPlan& plan, const Scene& scene, const Trajectory& trajectory,
+                                            const GeometryOptions& options);
 
 [[nodiscard]] Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory,
                                               const Observations& observations, const Orientation& orientation,

@@ -328,12 +328,12 @@ class Builder {
     o_.progress.set(0.9);
     shape(c);
     solid(c);
-    auto mesh = mesh_stack(c.slabs);
+    auto mesh = mesh_and_measure(c.slabs);
     if (!mesh) return std::unexpected(mesh.error());
-    c.mesh = std::move(*mesh);
-    c.volume_mm3 = mesh_volume(c.mesh);
-    c.closed_manifold = is_closed_manifold(c.mesh) && is_closed_manifold_as_float32(c.mesh);  // as written too
-    c.components = mesh_components(c.mesh);
+    c.mesh = std::move(mesh->mesh);
+    c.volume_mm3 = mesh->volume_mm3;
+    c.closed_manifold = mesh->closed_manifold;
+    c.components = mesh->components;
     if (!c.closed_manifold) c.problems.push_back("the chassis mesh is not a closed 2-manifold");
     if (c.components != 1) c.problems.push_back(pieces_problem(c));  // and c.cut_off_by
     return c;

@@ -113,6 +113,170 @@ DriveKind drive_kind_of(const std::string& s) {
   throw std::invalid_argument("drive kind " + s);
 }
 
+ordered joints_json(const std::vector<BuiltJoint>& all) {
+  ordered joints = ordered::array();
+  for (const BuiltJoint& j : all)
+    joints.push_back({{"kind", std::string(joint_kind_name(j.kind))},
+                      {"owner", node_name(j.owner)},
+                      {"other", node_name(j.other)},
+                      {"world_mm", vec_json(j.world_mm)},
+                      {"z_mm", ordered::array({j.z0_mm, j.z1_mm})},
+                      {"bulged", j.bulged}});
+  return joints;
+}
+
+std::vector<BuiltJoint> joints_of(const nlohmann::json& all) {
+  std::vector<BuiltJoint> out;
+  for (const auto& j : all)
+    out.push_back({joint_kind_of(j.at("kind")), node_of(j.at("owner")), node_of(j.at("other")), vec_of(j.at("world_mm")),
+                  j.at("z_mm").at(0), j.at("z_mm").at(1), j.at("bulged")});
+  return out;
+}
+
+ordered drives_json(const std::vector<Drive>& all) {
+  ordered drives = ordered::array();
+  for (const Drive& d : all)
+    drives.push_back({{"part", node_name(d.part)},
+                      {"kind", std::string(drive_kind_name(d.kind))},
+                      {"world_mm", vec_json(d.world_mm)},
+                      {"built", d.built},
+                      {"reason", d.reason},
+                      {"shaft_z0_mm", d.shaft_z0_mm},
+                      {"top_wall_z1_mm", d.top_wall_z1_mm},
+                      {"bearing_z1_mm", d.bearing_z1_mm},
+                      {"head_z_mm", ordered::array({d.head_z0_mm, d.head_z1_mm})},
+                      {"head_radius_mm", d.head_radius_mm},
+                      {"pin_mm", vec_json(d.pin_mm)},
+                      {"pin_radius_mm", d.pin_radius_mm},
+                      {"socket_depth_mm", d.socket_depth_mm}});
+  return drives;
+}
+
+std::vector<Drive> drives_of(const nlohmann::json& all) {
+  std::vector<Drive> out;
+  for (const auto& j : all) {
+    Drive d;
+    d.part = node_of(j.at("part"));
+    d.kind = drive_kind_of(j.at("kind"));
+    d.world_mm = vec_of(j.at("world_mm"));
+    d.built = j.at("built");
+    d.reason = j.at("reason");
+    d.shaft_z0_mm = j.at("shaft_z0_mm");
+    d.top_wall_z1_mm = j.at("top_wall_z1_mm");
+    d.bearing_z1_mm = j.at("bearing_z1_mm");
+    d.head_z0_mm = j.at("head_z_mm").at(0);
+    d.head_z1_mm = j.at("head_z_mm").at(1);
+    d.head_radius_mm = j.at("head_radius_mm");
+    d.pin_mm = vec_of(j.at("pin_mm"));
+    d.pin_radius_mm = j.at("pin_radius_mm");
+    d.socket_depth_mm = j.at("socket_depth_mm");
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+ordered round_json(const PlannedRound& r) {
+  return {{"centre_mm", vec_json(r.centre_mm)}, {"z_mm", ordered::array({r.z0_mm, r.z1_mm})},
+          {"r_mm", ordered::array({r.r0_mm, r.r1_mm})}};
+}
+PlannedRound round_of(const nlohmann::json& j) {
+  return {vec_of(j.at("centre_mm")), j.at("z_mm").at(0), j.at("z_mm").at(1), j.at("r_mm").at(0), j.at("r_mm").at(1)};
+}
+ordered planned_region_json(const PlannedRegion& r) {
+  return {{"z_mm", ordered::array({r.z0_mm, r.z1_mm})}, {"region", region_json(r.region)}};
+}
+PlannedRegion planned_region_of(const nlohmann::json& j) {
+  return {j.at("z_mm").at(0), j.at("z_mm").at(1), region_of(j.at("region"))};
+}
+template <class T, class F>
+ordered list_json(const std::vector<T>& v, F one) {
+  ordered out = ordered::array();
+  for (const T& x : v) out.push_back(one(x));
+  return out;
+}
+template <class F>
+auto list_of(const nlohmann::json& j, F one) {
+  std::vector<decltype(one(j))> out;
+  for (const auto& x : j) out.push_back(one(x));
+  return out;
+}
+ordered node_pairs_json(const std::vector<std::pair<NodeId, NodeId>>& v) {
+  return list_json(v, [](const auto& p) { return ordered::array({node_name(p.first), node_name(p.second)}); });
+}
+std::vector<std::pair<NodeId, NodeId>> node_pairs_of(const nlohmann::json& j) {
+  return list_of(j, [](const nlohmann::json& p) { return std::pair{node_of(p.at(0)), node_of(p.at(1))}; });
+}
+
+// The plan (GeometryPlan): per part, what it is made of and what carves it.
+ordered plan_json(const GeometryPlan& plan) {
+  ordered parts = ordered::array();
+  for (const PartPlan& p : plan.parts)
+    parts.push_back({{"node", node_name(p.node)},
+                     {"body", p.body},
+                     {"levels", ordered::array({p.levels.l, p.levels.h})},
+                     {"outline", region_json(p.outline)},
+                     {"holes", list_json(p.holes, round_json)},
+                     {"discs", list_json(p.discs, round_json)},
+                     {"fuses", list_json(p.fuses, planned_region_json)},
+                     {"pockets", list_json(p.pockets, planned_region_json)},
+                     {"fin", list_json(p.fin, planned_region_json)},
+                     {"cuts", list_json(p.cuts, [](const PlannedCut& c) {
+                        return ordered{{"by", node_name(c.by)}, {"z_mm", ordered::array({c.z0_mm, c.z1_mm})}, {"exact", c.exact}};
+                      })},
+                     {"bulges", list_json(p.bulges, [](const PlannedBulge& b) {
+                        return ordered{{"partner", node_name(b.partner)}, {"centre_mm", vec_json(b.centre_mm)},
+                                       {"radius_mm", b.radius_mm}, {"added", region_json(b.added)}};
+                      })},
+                     {"problems", strings_json(p.problems)}});
+  return {{"parts", std::move(parts)},
+          {"joints", joints_json(plan.joints)},
+          {"drives", drives_json(plan.drives)},
+          {"warnings", strings_json(plan.warnings)},
+          {"pins", list_json(plan.pins, [](const PlannedPin& p) {
+             return ordered{{"a", node_name(p.a)}, {"b", node_name(p.b)}, {"at_a_mm", vec_json(p.at_a_mm)},
+                            {"at_b_mm", vec_json(p.at_b_mm)}};
+           })},
+          {"includes", node_pairs_json(plan.includes)},
+          {"gives_way", node_pairs_json(plan.gives_way)},
+          {"contacts", node_pairs_json(plan.contacts)},
+          {"layered_pins_mm", list_json(plan.layered_pins_mm, vec_json)}};
+}
+
+GeometryPlan plan_of(const nlohmann::json& j) {
+  GeometryPlan plan;
+  for (const auto& q : j.at("parts")) {
+    PartPlan p;
+    p.node = node_of(q.at("node"));
+    p.body = q.at("body");
+    p.levels = {q.at("levels").at(0), q.at("levels").at(1)};
+    p.outline = region_of(q.at("outline"));
+    p.holes = list_of(q.at("holes"), round_of);
+    p.discs = list_of(q.at("discs"), round_of);
+    p.fuses = list_of(q.at("fuses"), planned_region_of);
+    p.pockets = list_of(q.at("pockets"), planned_region_of);
+    p.fin = list_of(q.at("fin"), planned_region_of);
+    p.cuts = list_of(q.at("cuts"), [](const nlohmann::json& c) {
+      return PlannedCut{node_of(c.at("by")), c.at("z_mm").at(0), c.at("z_mm").at(1), c.at("exact")};
+    });
+    p.bulges = list_of(q.at("bulges"), [](const nlohmann::json& b) {
+      return PlannedBulge{node_of(b.at("partner")), vec_of(b.at("centre_mm")), b.at("radius_mm"), region_of(b.at("added"))};
+    });
+    p.problems = strings_of(q.at("problems"));
+    plan.parts.push_back(std::move(p));
+  }
+  plan.joints = joints_of(j.at("joints"));
+  plan.drives = drives_of(j.at("drives"));
+  plan.warnings = strings_of(j.at("warnings"));
+  plan.pins = list_of(j.at("pins"), [](const nlohmann::json& p) {
+    return PlannedPin{node_of(p.at("a")), node_of(p.at("b")), vec_of(p.at("at_a_mm")), vec_of(p.at("at_b_mm"))};
+  });
+  plan.includes = node_pairs_of(j.at("includes"));
+  plan.gives_way = node_pairs_of(j.at("gives_way"));
+  plan.contacts = node_pairs_of(j.at("contacts"));
+  plan.layered_pins_mm = list_of(j.at("layered_pins_mm"), vec_of);
+  return plan;
+}
+
 ordered part_json(const PartSolid& p) {
   ordered j;
   j["node"] = node_name(p.node);
@@ -187,34 +351,12 @@ std::string geometry_to_json(const Geometry& g) {
   doc["solids_ms"] = g.solids_ms;
   doc["meshes_ms"] = g.meshes_ms;
   doc["warnings"] = strings_json(g.warnings);
-  ordered joints = ordered::array();
-  for (const BuiltJoint& j : g.joints)
-    joints.push_back({{"kind", std::string(joint_kind_name(j.kind))},
-                      {"owner", node_name(j.owner)},
-                      {"other", node_name(j.other)},
-                      {"world_mm", vec_json(j.world_mm)},
-                      {"z_mm", ordered::array({j.z0_mm, j.z1_mm})},
-                      {"bulged", j.bulged}});
-  doc["joints"] = std::move(joints);
-  ordered drives = ordered::array();
-  for (const Drive& d : g.drives)
-    drives.push_back({{"part", node_name(d.part)},
-                      {"kind", std::string(drive_kind_name(d.kind))},
-                      {"world_mm", vec_json(d.world_mm)},
-                      {"built", d.built},
-                      {"reason", d.reason},
-                      {"shaft_z0_mm", d.shaft_z0_mm},
-                      {"top_wall_z1_mm", d.top_wall_z1_mm},
-                      {"bearing_z1_mm", d.bearing_z1_mm},
-                      {"head_z_mm", ordered::array({d.head_z0_mm, d.head_z1_mm})},
-                      {"head_radius_mm", d.head_radius_mm},
-                      {"pin_mm", vec_json(d.pin_mm)},
-                      {"pin_radius_mm", d.pin_radius_mm},
-                      {"socket_depth_mm", d.socket_depth_mm}});
-  doc["drives"] = std::move(drives);
+  doc["joints"] = joints_json(g.joints);
+  doc["drives"] = drives_json(g.drives);
   ordered parts = ordered::array();
   for (const PartSolid& p : g.parts) parts.push_back(part_json(p));
   doc["parts"] = std::move(parts);
+  doc["plan"] = plan_json(g.plan);
   return doc.dump() + "\n";
 }
 
@@ -227,28 +369,10 @@ Result<Geometry> geometry_from_json(std::string_view text) {
     g.solids_ms = doc.at("solids_ms");
     g.meshes_ms = doc.at("meshes_ms");
     g.warnings = strings_of(doc.at("warnings"));
-    for (const auto& j : doc.at("joints"))
-      g.joints.push_back({joint_kind_of(j.at("kind")), node_of(j.at("owner")), node_of(j.at("other")), vec_of(j.at("world_mm")),
-                          j.at("z_mm").at(0), j.at("z_mm").at(1), j.at("bulged")});
-    for (const auto& j : doc.at("drives")) {
-      Drive d;
-      d.part = node_of(j.at("part"));
-      d.kind = drive_kind_of(j.at("kind"));
-      d.world_mm = vec_of(j.at("world_mm"));
-      d.built = j.at("built");
-      d.reason = j.at("reason");
-      d.shaft_z0_mm = j.at("shaft_z0_mm");
-      d.top_wall_z1_mm = j.at("top_wall_z1_mm");
-      d.bearing_z1_mm = j.at("bearing_z1_mm");
-      d.head_z0_mm = j.at("head_z_mm").at(0);
-      d.head_z1_mm = j.at("head_z_mm").at(1);
-      d.head_radius_mm = j.at("head_radius_mm");
-      d.pin_mm = vec_of(j.at("pin_mm"));
-      d.pin_radius_mm = j.at("pin_radius_mm");
-      d.socket_depth_mm = j.at("socket_depth_mm");
-      g.drives.push_back(std::move(d));
-    }
+    g.joints = joints_of(doc.at("joints"));
+    g.drives = drives_of(doc.at("drives"));
     for (const auto& j : doc.at("parts")) g.parts.push_back(part_of(j));
+    g.plan = plan_of(doc.at("plan"));
     return g;
   } catch (const std::exception& e) {  // nlohmann's, a name that is not a node's, slabs that do not mesh
     return make_error(ErrorCode::BadInput, std::string("geometry: ") + e.what());

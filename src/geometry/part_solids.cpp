@@ -102,91 +102,18 @@ struct Cut {  // a carving over a z-range
   double z0 = 0.0, z1 = 0.0;
 };
 
-class Builder {
+// The sweeps of one build: (host, mover) -> the mover's path in the host's frame, dilated
+// (sweep() below). Filled by the plan's fins and by the solids' carving, shared by both.
+using SweepCache = std::map<std::pair<NodeId, NodeId>, Region>;
+
+// What both phases read and share: the parts, the motion, the plan as maps by part, and the
+// sweeps.
+class Context {
  public:
-  Builder(const Scene& scene, const Trajectory& traj, const Observations& obs, const Orientation& orientation,
-          const Layout& layout, const GeometryOptions& opt, std::vector<Vec2> upward_pins = {})
-      : scene_(scene), traj_(traj), obs_(obs), layout_(layout), o_(opt), upward_pins_(std::move(upward_pins)) {
-    for (const Rule& r : orientation.rules) {
-      if (r.kind == RuleKind::Include) kids_[r.a].insert(r.b);
-      if (r.kind == RuleKind::LayerHinge) layered_hinge_.insert(key(r.a, r.b));
-      if (r.kind == RuleKind::Fuse) fused_.insert(key(r.a, r.b));
-    }
-    for (const NodePair& p : obs.overlaps) overlaps_.insert(key(p.a, p.b));
-    for (const NodePair& p : obs.contacts) contacts_.insert(key(p.a, p.b));
-  }
+  Context(const Scene& scene, const Trajectory& traj, const GeometryOptions& opt, SweepCache& sweeps)
+      : scene_(scene), traj_(traj), o_(opt), sweeps_(sweeps) {}
 
-  // The layered pins (world, at rest) whose cone, or the hole for it, found no room in run().
-  const std::vector<Vec2>& failed_pins() const { return failed_pins_; }
-
-  Result<Geometry> run() {
-    using Clock = std::chrono::steady_clock;
-    auto t0 = Clock::now();
-    if (auto r = collect_parts(); !r) return std::unexpected(r.error());
-    joints();
-    pin_pairs();  // before any sweep (fins and drives take some)
-    fins();
-    drives();
-    auto t1 = Clock::now();
-    if (auto r = plan_cuts(); !r) return std::unexpected(r.error());
-    check_bulges();
-    auto t2 = Clock::now();
-    geo_.sweeps_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-    for (std::size_t i = 0; i < parts_.size(); ++i) {
-      if (auto r = in_time("solid", i); !r) return std::unexpected(r.error());
-      geo_.parts.push_back(solid(i));
-    }
-    auto t3 = Clock::now();
-    geo_.solids_ms = std::chrono::duration<double, std::milli>(t3 - t2).count() +
-                     std::chrono::duration<double, std::milli>(t1 - t0).count();
-    for (PartSolid& p : geo_.parts) {
-      if (auto r = in_time("mesh", index_.at(p.node)); !r) return std::unexpected(r.error());
-      auto m = mesh_stack(p.slabs);
-      if (!m) return std::unexpected(m.error());
-      p.mesh = std::move(*m);
-      p.volume_mm3 = mesh_volume(p.mesh);
-      p.closed_manifold = is_closed_manifold(p.mesh) && is_closed_manifold_as_float32(p.mesh);  // as written too
-      p.components = mesh_components(p.mesh);
-      if (!p.closed_manifold && !p.mesh.triangles.empty()) p.problems.push_back("its mesh is not a closed 2-manifold");
-      if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)])) {
-        p.split_by = split_causes(parts_[index_.at(p.node)]);
-        std::string by;
-        for (const SplitCause& c : p.split_by)
-          by += fmt::format("{} the path of {} cuts it at z = {:.2f}–{:.2f} mm", by.empty() ? ":" : ";",
-                            node_name(c.by), c.z0_mm, c.z1_mm) +
-                (c.first_frame >= 0
-                     ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
-                                   traj_.frames[static_cast<std::size_t>(c.first_frame)].time_s,
-                                   traj_.frames[static_cast<std::size_t>(c.last_frame)].time_s)
-                     : std::string());
-        p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
-      }
-      if (p.mesh.triangles.empty()) {
-        // Inside a rigid partner at all its levels: included by it, or giving way to it on
-        // their common levels (RuleKind::Fuse).
-        const auto gave_way_to = [&](NodeId q) {
-          const auto [from, to] = gives_way_.equal_range(p.node);
-          return std::any_of(from, to, [&](const auto& e) { return e.second == q; });
-        };
-        const auto host = std::find_if(parts_.begin(), parts_.end(), [&](const Part& q) {
-          return rigid(q, parts_[index_.at(p.node)]) && (includes(q.node, p.node) || gave_way_to(q.node));
-        });
-        if (host != parts_.end()) {
-          p.absorbed_into = host->node;
-          geo_.warnings.push_back(fmt::format("{} lies inside {}, rigidly joined to it, at all its levels: it is printed "
-                                              "as part of {}",
-                                              p.name, node_name(host->node), node_name(host->node)));
-          p.closed_manifold = true;  // nothing to print
-        } else {
-          p.problems.push_back("nothing of it is left after carving");
-        }
-      }
-    }
-    geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
-    return std::move(geo_);
-  }
-
- private:
+ protected:
   static std::pair<NodeId, NodeId> key(NodeId a, NodeId b) { return {std::min(a, b), std::max(a, b)}; }
 
   // --time-limit-s, checked before each sweep, each part's solid and each mesh: one of
@@ -199,40 +126,6 @@ class Builder {
     if (!o_.deadline.expired()) return {};
     return make_error(ErrorCode::TimeLimit, fmt::format("stopped at the {} of {} (part {} of {})", work,
                                                         node_name(parts_[part].node), part + 1, parts_.size()));
-  }
-
-  Result<void> collect_parts() {
-    std::map<GeomId, std::size_t> traj_index;
-    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) traj_index[traj_.geoms[k]] = k;
-    for (const NodeId n : obs_.parts) {
-      Part p;
-      p.node = n;
-      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == n; });
-      auto t = traj_index.find(n);
-      auto iv = layout_.intervals.find(n);
-      if (g == scene_.geoms.end() || t == traj_index.end() || iv == layout_.intervals.end())
-        return make_error(ErrorCode::Internal, fmt::format("part {} is missing from the scene, trajectory or layout",
-                                                           node_name(n)));
-      p.geom = static_cast<std::size_t>(g - scene_.geoms.begin());
-      p.traj = t->second;
-      p.body = g->body;
-      p.outline = cleaned(union_of({scaled(local_outline(*g, 96), o_.scale_mm_per_m)}), 1e-4);
-      p.iv = iv->second;
-      index_[n] = parts_.size();
-      parts_.push_back(std::move(p));
-    }
-    for (auto& [n, kids] : kids_) {  // transitive closure (the graph is acyclic)
-      std::vector<NodeId> stack(kids.begin(), kids.end());
-      while (!stack.empty()) {
-        const NodeId c = stack.back();
-        stack.pop_back();
-        if (auto it = kids_.find(c); it != kids_.end())
-          for (const NodeId g : it->second)
-            if (desc_[n].insert(g).second) stack.push_back(g);
-      }
-      for (const NodeId k : kids) desc_[n].insert(k);
-    }
-    return {};
   }
 
   bool includes(NodeId a, NodeId b) const {
@@ -271,6 +164,187 @@ class Builder {
   // Where a scene anchor (in a geom's local frame, metres) lies in that part's frame, mm.
   Vec2 local_mm(Vec2 anchor_m) const { return {anchor_m.x * o_.scale_mm_per_m, anchor_m.y * o_.scale_mm_per_m}; }
 
+  Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
+
+  // The mover's outline where it sits at rest, in the host's frame (rigid partners).
+  Region relative_outline(const Part& host, const Part& mover) const {
+    return transformed(mover.outline, compose(inverse(pose_mm(0, host)), pose_mm(0, mover)));
+  }
+
+  // The sweep of `mover` in `host`'s frame, dilated: cached per ordered pair.
+  // Relative poses are taken when the mover has moved `step` since the last placement kept
+  // (largest point motion), so every recorded frame is within `step` of a kept placement; a
+  // pose within step/2 of one already kept is skipped (periods of many turns repeat
+  // themselves) and the frames after it are measured from that kept one. The union is
+  // dilated by the clearance plus sweep_allowance_mm (the step, half the frame spacing, the
+  // rounding), so the clearance holds against the continuous motion. Placements are cut to a box around
+  // the host first: only what comes near it matters.
+  const Region& sweep(const Part& host, const Part& mover) {
+    const auto k = std::pair{host.node, mover.node};
+    if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
+    return sweeps_[k] = sweep_uncached(host, mover);
+  }
+  // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
+  // other's sweep: each keeps half the clearance, so together they keep it once, not twice
+  // (a gear pair would otherwise get 2 x (clearance + step) of backlash). Reads only what
+  // the plan has settled (safe to run for several pairs at once).
+  Region sweep_uncached(const Part& host, const Part& mover) const {
+    const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
+    return sweep_of(host, mover, mover.outline, share * o_.clearance_mm);
+  }
+
+  // The sweep of `shape` (in `mover`'s frame: its outline or material beyond it) in `host`'s
+  // frame, dilated by `clearance_mm` plus sweep_allowance_mm. Not cached.
+  Region sweep_of(const Part& host, const Part& mover, const Region& shape, double clearance_mm) const {
+    const auto k = std::pair{host.node, mover.node};
+    const double step = o_.sweep_step_mm, near = 0.5 * step;
+    const double grow = clearance_mm + sweep_allowance_mm(o_);
+    const double rm = std::max({1.0, radius_of(mover.outline), radius_of(shape)});
+    const double rh = radius_of(host.outline);
+    const Box2 hb = bounds(host.outline);
+    const double margin = grow + 1.0;
+    const Box2 window{{hb.min.x - margin, hb.min.y - margin}, {hb.max.x + margin, hb.max.y + margin}};
+    auto metric = [&](const Pose2& u, const Pose2& v) {
+      return std::hypot(u.x_m - v.x_m, u.y_m - v.y_m) +
+             std::fabs(wrapped_angle_rad(u.angle_rad - v.angle_rad)) * rm;
+    };
+    const auto pin = pins_.find(k);
+    std::vector<Region> placed;
+    std::map<std::array<std::int64_t, 3>, std::vector<Pose2>> kept;  // by cell of size `near`
+    Pose2 last;
+    bool have_last = false;
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+      const Pose2 a = pose_mm(f, host), b = pose_mm(f, mover);
+      if (std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) > rh + rm + margin) {
+        have_last = false;
+        continue;
+      }
+      Pose2 rel = compose(inverse(a), b);
+      if (pin != pins_.end()) {  // turning about their pin, as the verification replays them
+        const Vec2 q = apply(rel, pin->second.second);
+        rel.x_m += pin->second.first.x - q.x;
+        rel.y_m += pin->second.first.y - q.y;
+      }
+      if (have_last && f + 1 < traj_.frames.size() && metric(rel, last) < step) continue;
+      last = rel;
+      have_last = true;
+      const double turn = wrapped_angle_rad(rel.angle_rad) * rm;
+      const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(std::floor(rel.x_m / near)),
+                                          static_cast<std::int64_t>(std::floor(rel.y_m / near)),
+                                          static_cast<std::int64_t>(std::floor(turn / near))};
+      bool repeat = false;
+      for (std::int64_t dx = -1; dx <= 1 && !repeat; ++dx)
+        for (std::int64_t dy = -1; dy <= 1 && !repeat; ++dy)
+          for (std::int64_t dt = -1; dt <= 1 && !repeat; ++dt) {
+            auto it = kept.find({c[0] + dx, c[1] + dy, c[2] + dt});
+            if (it == kept.end()) continue;
+            for (const Pose2& q : it->second)
+              if (metric(q, rel) < near) {
+                repeat = true;
+                last = q;  // the frames that follow are measured from a placement that is kept
+                break;
+              }
+          }
+      if (repeat) continue;
+      kept[c].push_back(rel);
+      Region r = transformed(shape, rel);
+      const Box2 rb = bounds(r);
+      if (rb.max.x < window.min.x || rb.min.x > window.max.x || rb.max.y < window.min.y || rb.min.y > window.max.y)
+        continue;
+      const bool inside = rb.min.x >= window.min.x && rb.max.x <= window.max.x && rb.min.y >= window.min.y &&
+                          rb.max.y <= window.max.y;
+      if (!inside) r = clipped_to_box(r, window);
+      if (!r.empty()) placed.push_back(std::move(r));
+    }
+    Region u = union_of(placed);
+    // Cleaning (vertices closer than 1 µm merged) may move the boundary in by that much.
+    return cleaned(offset(cleaned(u, 1e-3), grow, kArcTol), 1e-3);
+  }
+
+  const Scene& scene_;
+  const Trajectory& traj_;
+  const GeometryOptions& o_;
+  SweepCache& sweeps_;
+  std::vector<Part> parts_;
+  std::map<NodeId, std::size_t> index_;
+  std::map<NodeId, std::set<NodeId>> desc_;  // part -> the parts it includes, directly or not
+  std::set<std::pair<NodeId, NodeId>> contacts_;
+  std::multimap<NodeId, NodeId> gives_way_;  // rigid partner -> the partners it gives way to on common levels (gives_way())
+  std::map<std::pair<NodeId, NodeId>, std::pair<Vec2, Vec2>> pins_;  // (host, mover) -> the pin in each frame
+  // The plan by part (GeometryPlan is it as a value: see Planner::plan, SolidBuilder::unpack).
+  std::map<NodeId, std::vector<Hole>> holes_;
+  std::map<NodeId, std::vector<Disc>> discs_;
+  std::map<NodeId, std::vector<Fuse>> fuses_;
+  std::map<NodeId, std::vector<Pocket>> pockets_;
+  std::map<NodeId, Fuse> fins_;
+  std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
+  std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
+  std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)
+  std::map<NodeId, std::vector<std::string>> problems_;
+  std::vector<Vec2> layered_pins_;
+  Geometry geo_;  // the joints, drives and warnings; the solids' parts
+};
+
+// The plan (plan_parts): the parts and their hinges, axles, bulges, fins, drives and cuts.
+class Planner : Context {
+ public:
+  Planner(const Scene& scene, const Trajectory& traj, const Observations& obs, const Orientation& orientation,
+          const Layout& layout, const GeometryOptions& opt, SweepCache& sweeps, std::vector<Vec2> upward_pins)
+      : Context(scene, traj, opt, sweeps), obs_(obs), layout_(layout), upward_pins_(std::move(upward_pins)) {
+    for (const Rule& r : orientation.rules) {
+      if (r.kind == RuleKind::Include) kids_[r.a].insert(r.b);
+      if (r.kind == RuleKind::LayerHinge) layered_hinge_.insert(key(r.a, r.b));
+      if (r.kind == RuleKind::Fuse) fused_.insert(key(r.a, r.b));
+    }
+    for (const NodePair& p : obs.overlaps) overlaps_.insert(key(p.a, p.b));
+    for (const NodePair& p : obs.contacts) contacts_.insert(key(p.a, p.b));
+  }
+
+  Result<GeometryPlan> run() {
+    if (auto r = collect_parts(); !r) return std::unexpected(r.error());
+    joints();
+    pin_pairs();  // before any sweep (fins and drives take some)
+    fins();
+    drives();
+    if (auto r = plan_cuts(); !r) return std::unexpected(r.error());
+    return plan();
+  }
+
+ private:
+  Result<void> collect_parts() {
+    std::map<GeomId, std::size_t> traj_index;
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) traj_index[traj_.geoms[k]] = k;
+    for (const NodeId n : obs_.parts) {
+      Part p;
+      p.node = n;
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == n; });
+      auto t = traj_index.find(n);
+      auto iv = layout_.intervals.find(n);
+      if (g == scene_.geoms.end() || t == traj_index.end() || iv == layout_.intervals.end())
+        return make_error(ErrorCode::Internal, fmt::format("part {} is missing from the scene, trajectory or layout",
+                                                           node_name(n)));
+      p.geom = static_cast<std::size_t>(g - scene_.geoms.begin());
+      p.traj = t->second;
+      p.body = g->body;
+      p.outline = cleaned(union_of({scaled(local_outline(*g, 96), o_.scale_mm_per_m)}), 1e-4);
+      p.iv = iv->second;
+      index_[n] = parts_.size();
+      parts_.push_back(std::move(p));
+    }
+    for (auto& [n, kids] : kids_) {  // transitive closure (the graph is acyclic)
+      std::vector<NodeId> stack(kids.begin(), kids.end());
+      while (!stack.empty()) {
+        const NodeId c = stack.back();
+        stack.pop_back();
+        if (auto it = kids_.find(c); it != kids_.end())
+          for (const NodeId g : it->second)
+            if (desc_[n].insert(g).second) stack.push_back(g);
+      }
+      for (const NodeId k : kids) desc_[n].insert(k);
+    }
+    return {};
+  }
+
   void add_bulge(Part& p, Vec2 c, double r, NodeId partner) {
     const Region disc{circle(c, r)};
     Region added = difference(disc, p.outline);
@@ -278,22 +352,6 @@ class Builder {
     p.outline = union_of({p.outline, disc});
     bulged_[p.node].push_back({c, r});
     bulge_added_[p.node].push_back({partner, std::move(added)});
-  }
-
-  // A bulge that another part's path crosses (not the part turning on that hinge, whose
-  // sweep surrounds its own axle) is cut back by that part's sweep: say so.
-  void check_bulges() {
-    for (const auto& [n, added] : bulge_added_)
-      for (const Cut& c : cuts_[n]) {
-        const Region& sw = sweeps_.at({n, c.by});
-        for (const auto& [partner, a] : added)
-          if (partner != c.by && region_area(intersection(a, sw)) > 0.01) {
-            geo_.warnings.push_back(fmt::format("the bulge added around a hinge of {} (it is narrower than the axle "
-                                                "needs there) meets the path of {}, which cuts it back",
-                                                node_name(n), node_name(c.by)));
-            break;
-          }
-      }
   }
 
   // Hinges: ownership, holes, axles and bulges.
@@ -613,16 +671,6 @@ class Builder {
     }
   }
 
-  Vec2 world_rest(const Part& p, Vec2 local) const { return apply(pose_mm(0, p), local); }
-
-  // A layered pin's cone (or the hole for it) found no room: noted by the pin (see failed_pins).
-  void cone_failed(const Part& p, Vec2 c) {
-    const Vec2 w = world_rest(p, c);
-    for (const Vec2 pin : layered_pins_)
-      if (std::hypot(pin.x - w.x, pin.y - w.y) < 0.05 &&
-          std::none_of(failed_pins_.begin(), failed_pins_.end(), [&](Vec2 f) { return f.x == pin.x && f.y == pin.y; }))
-        failed_pins_.push_back(pin);
-  }
   Drive unbuilt(NodeId part, Vec2 world, std::string why) const {
     Drive d;
     d.part = part;
@@ -927,10 +975,9 @@ class Builder {
     }
   }
 
-  // Which parts cut which, over which z-range; the sweeps they cut with.
+  // Which parts cut which, over which z-range (the sweeps are the solids' to make).
   Result<void> plan_cuts() {
     const double s = o_.spacing_mm;
-    std::vector<std::pair<const Part*, const Part*>> wanted;  // (host, mover) sweeps not cached yet
     for (const Part& host : parts_) {
       for (const Part& mover : parts_) {
         if (&host == &mover) continue;
@@ -963,10 +1010,188 @@ class Builder {
         if (!carve) continue;
         cuts_[host.node].push_back({mover.node, z_lo(mover) - s, z_hi(mover) + s});
         if (auto r = in_time("sweeps", index_.at(host.node)); !r) return r;
-        if (!sweeps_.contains({host.node, mover.node})) wanted.push_back({&host, &mover});
       }
     }
-    // The sweeps, each on its own (in parallel), then cached in the plan's order.
+    return {};
+  }
+
+  // The maps as a value.
+  GeometryPlan plan() {
+    GeometryPlan out;
+    for (const Part& p : parts_) {
+      PartPlan pp;
+      pp.node = p.node;
+      pp.body = p.body;
+      pp.levels = p.iv;
+      pp.outline = p.outline;
+      for (const Hole& h : holes_[p.node]) pp.holes.push_back({h.c, h.z0, h.z1, h.r0, h.r1});
+      for (const Disc& d : discs_[p.node]) pp.discs.push_back({d.c, d.z0, d.z1, d.r0, d.r1});
+      for (const Fuse& f : fuses_[p.node]) pp.fuses.push_back({f.z0, f.z1, f.region});
+      for (const Pocket& f : pockets_[p.node]) pp.pockets.push_back({f.z0, f.z1, f.region});
+      if (auto it = fins_.find(p.node); it != fins_.end()) pp.fin.push_back({it->second.z0, it->second.z1, it->second.region});
+      for (const Cut& c : cuts_[p.node]) pp.cuts.push_back({c.by, c.z0, c.z1, false});
+      for (const Cut& c : exact_cuts_[p.node]) pp.cuts.push_back({c.by, c.z0, c.z1, true});
+      const auto& centres = bulged_[p.node];
+      const auto& added = bulge_added_[p.node];
+      for (std::size_t k = 0; k < added.size(); ++k)
+        pp.bulges.push_back({added[k].first, centres[k].first, centres[k].second, added[k].second});
+      pp.problems = problems_[p.node];
+      out.parts.push_back(std::move(pp));
+    }
+    out.joints = geo_.joints;
+    out.drives = geo_.drives;
+    out.warnings = geo_.warnings;
+    for (const auto& [k, at] : pins_)
+      if (k.first < k.second) out.pins.push_back({k.first, k.second, at.first, at.second});
+    for (const auto& [a, all] : desc_)
+      for (const NodeId b : all) out.includes.push_back({a, b});
+    for (const auto& [a, b] : gives_way_) out.gives_way.push_back({a, b});
+    out.contacts.assign(contacts_.begin(), contacts_.end());
+    out.layered_pins_mm = layered_pins_;
+    return out;
+  }
+
+  const Observations& obs_;
+  const Layout& layout_;
+  std::map<NodeId, std::set<NodeId>> kids_;
+  std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, fused_;
+  std::vector<Motor> motors_;  // motors between a part and the background
+  std::vector<Drive> unbuilt_drives_;  // motors on an excluded geom or between two moving parts
+  double head_ = 1.0;
+  std::vector<Vec2> upward_pins_;
+};
+
+// The solids from a plan (build_solids): the sweeps, the carving, the walls, the meshes.
+class SolidBuilder : Context {
+ public:
+  SolidBuilder(const GeometryPlan& plan, const Scene& scene, const Trajectory& traj, const GeometryOptions& opt,
+               SweepCache& sweeps)
+      : Context(scene, traj, opt, sweeps), plan_(plan) {}
+
+  // The layered pins (world, at rest) whose cone, or the hole for it, found no room in run().
+  const std::vector<Vec2>& failed_pins() const { return failed_pins_; }
+
+  Result<Geometry> run() {
+    using Clock = std::chrono::steady_clock;
+    if (auto r = unpack(); !r) return std::unexpected(r.error());
+    auto t1 = Clock::now();
+    if (auto r = sweep_all(); !r) return std::unexpected(r.error());
+    check_bulges();
+    auto t2 = Clock::now();
+    geo_.sweeps_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+    for (std::size_t i = 0; i < parts_.size(); ++i) {
+      if (auto r = in_time("solid", i); !r) return std::unexpected(r.error());
+      geo_.parts.push_back(solid(i));
+    }
+    auto t3 = Clock::now();
+    geo_.solids_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
+    for (PartSolid& p : geo_.parts) {
+      if (auto r = in_time("mesh", index_.at(p.node)); !r) return std::unexpected(r.error());
+      auto m = mesh_and_measure(p.slabs);
+      if (!m) return std::unexpected(m.error());
+      p.mesh = std::move(m->mesh);
+      p.volume_mm3 = m->volume_mm3;
+      p.closed_manifold = m->closed_manifold;
+      p.components = m->components;
+      if (!p.closed_manifold && !p.mesh.triangles.empty()) p.problems.push_back("its mesh is not a closed 2-manifold");
+      if (p.components > 1 && !fused_inside(parts_[index_.at(p.node)])) {
+        p.split_by = split_causes(parts_[index_.at(p.node)]);
+        std::string by;
+        for (const SplitCause& c : p.split_by)
+          by += fmt::format("{} the path of {} cuts it at z = {:.2f}–{:.2f} mm", by.empty() ? ":" : ";",
+                            node_name(c.by), c.z0_mm, c.z1_mm) +
+                (c.first_frame >= 0
+                     ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
+                                   traj_.frames[static_cast<std::size_t>(c.first_frame)].time_s,
+                                   traj_.frames[static_cast<std::size_t>(c.last_frame)].time_s)
+                     : std::string());
+        p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
+      }
+      if (p.mesh.triangles.empty()) {
+        // Inside a rigid partner at all its levels: included by it, or giving way to it on
+        // their common levels (RuleKind::Fuse).
+        const auto gave_way_to = [&](NodeId q) {
+          const auto [from, to] = gives_way_.equal_range(p.node);
+          return std::any_of(from, to, [&](const auto& e) { return e.second == q; });
+        };
+        const auto host = std::find_if(parts_.begin(), parts_.end(), [&](const Part& q) {
+          return rigid(q, parts_[index_.at(p.node)]) && (includes(q.node, p.node) || gave_way_to(q.node));
+        });
+        if (host != parts_.end()) {
+          p.absorbed_into = host->node;
+          geo_.warnings.push_back(fmt::format("{} lies inside {}, rigidly joined to it, at all its levels: it is printed "
+                                              "as part of {}",
+                                              p.name, node_name(host->node), node_name(host->node)));
+          p.closed_manifold = true;  // nothing to print
+        } else {
+          p.problems.push_back("nothing of it is left after carving");
+        }
+      }
+    }
+    geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
+    geo_.plan = plan_;
+    return std::move(geo_);
+  }
+
+ private:
+  // The plan back into the maps by part; each part found in the scene and the motion.
+  Result<void> unpack() {
+    std::map<GeomId, std::size_t> traj_index;
+    for (std::size_t k = 0; k < traj_.geoms.size(); ++k) traj_index[traj_.geoms[k]] = k;
+    for (const PartPlan& pp : plan_.parts) {
+      auto g = std::find_if(scene_.geoms.begin(), scene_.geoms.end(), [&](const Geom& x) { return x.id == pp.node; });
+      auto t = traj_index.find(pp.node);
+      if (g == scene_.geoms.end() || t == traj_index.end() || index_.contains(pp.node))
+        return make_error(ErrorCode::Internal, fmt::format("the plan's part {} is not one geom of the scene and its "
+                                                           "trajectory",
+                                                           node_name(pp.node)));
+      Part p;
+      p.node = pp.node;
+      p.geom = static_cast<std::size_t>(g - scene_.geoms.begin());
+      p.traj = t->second;
+      p.body = pp.body;
+      p.outline = pp.outline;
+      p.iv = pp.levels;
+      index_[p.node] = parts_.size();
+      parts_.push_back(std::move(p));
+      for (const PlannedRound& h : pp.holes) holes_[pp.node].push_back({h.centre_mm, h.z0_mm, h.z1_mm, h.r0_mm, h.r1_mm});
+      for (const PlannedRound& d : pp.discs) discs_[pp.node].push_back({d.centre_mm, d.z0_mm, d.z1_mm, d.r0_mm, d.r1_mm});
+      for (const PlannedRegion& f : pp.fuses) fuses_[pp.node].push_back({f.z0_mm, f.z1_mm, f.region});
+      for (const PlannedRegion& f : pp.pockets) pockets_[pp.node].push_back({f.z0_mm, f.z1_mm, f.region});
+      if (!pp.fin.empty()) fins_[pp.node] = {pp.fin.front().z0_mm, pp.fin.front().z1_mm, pp.fin.front().region};
+      for (const PlannedCut& c : pp.cuts) (c.exact ? exact_cuts_ : cuts_)[pp.node].push_back({c.by, c.z0_mm, c.z1_mm});
+      for (const PlannedBulge& b : pp.bulges) {
+        bulged_[pp.node].push_back({b.centre_mm, b.radius_mm});
+        bulge_added_[pp.node].push_back({b.partner, b.added});
+      }
+      if (!pp.problems.empty()) problems_[pp.node] = pp.problems;
+    }
+    for (const PartPlan& pp : plan_.parts)
+      for (const PlannedCut& c : pp.cuts)
+        if (!index_.contains(c.by))
+          return make_error(ErrorCode::Internal, fmt::format("{} is cut by {}, which the plan does not have",
+                                                             node_name(pp.node), node_name(c.by)));
+    for (const PlannedPin& pin : plan_.pins) {
+      pins_[{pin.a, pin.b}] = {pin.at_a_mm, pin.at_b_mm};
+      pins_[{pin.b, pin.a}] = {pin.at_b_mm, pin.at_a_mm};
+    }
+    for (const auto& [a, b] : plan_.includes) desc_[a].insert(b);
+    for (const auto& [a, b] : plan_.gives_way) gives_way_.emplace(a, b);
+    contacts_.insert(plan_.contacts.begin(), plan_.contacts.end());
+    layered_pins_ = plan_.layered_pins_mm;
+    geo_.joints = plan_.joints;
+    geo_.drives = plan_.drives;
+    geo_.warnings = plan_.warnings;
+    return {};
+  }
+
+  // The sweeps the cuts carve with, each on its own (in parallel), then cached in the plan's
+  // order; those the plan's fins took already are reused.
+  Result<void> sweep_all() {
+    std::vector<std::pair<const Part*, const Part*>> wanted;  // (host, mover) sweeps not cached yet
+    for (const Part& host : parts_)
+      for (const Cut& c : cuts_[host.node])
+        if (!sweeps_.contains({host.node, c.by})) wanted.push_back({&host, &parts_[index_.at(c.by)]});
     std::vector<Region> swept(wanted.size());
     std::atomic<std::size_t> done{0};
     auto one = [&](std::size_t i) -> Result<void> {
@@ -983,104 +1208,34 @@ class Builder {
     return {};
   }
 
+  // A bulge that another part's path crosses (not the part turning on that hinge, whose
+  // sweep surrounds its own axle) is cut back by that part's sweep: say so.
+  void check_bulges() {
+    for (const auto& [n, added] : bulge_added_)
+      for (const Cut& c : cuts_[n]) {
+        const Region& sw = sweeps_.at({n, c.by});
+        for (const auto& [partner, a] : added)
+          if (partner != c.by && region_area(intersection(a, sw)) > 0.01) {
+            geo_.warnings.push_back(fmt::format("the bulge added around a hinge of {} (it is narrower than the axle "
+                                                "needs there) meets the path of {}, which cuts it back",
+                                                node_name(n), node_name(c.by)));
+            break;
+          }
+      }
+  }
+
+  // A layered pin's cone (or the hole for it) found no room: noted by the pin (see failed_pins).
+  void cone_failed(const Part& p, Vec2 c) {
+    const Vec2 w = world_rest(p, c);
+    for (const Vec2 pin : layered_pins_)
+      if (std::hypot(pin.x - w.x, pin.y - w.y) < 0.05 &&
+          std::none_of(failed_pins_.begin(), failed_pins_.end(), [&](Vec2 f) { return f.x == pin.x && f.y == pin.y; }))
+        failed_pins_.push_back(pin);
+  }
+
   // What carving leaves of rigid partner q at height zm, where it sits at rest, in host's frame.
   Region partner_section(const Part& host, const Part& q, double zm) {
     return transformed(carved(q, zm), compose(inverse(pose_mm(0, host)), pose_mm(0, q)));
-  }
-
-  // The mover's outline where it sits at rest, in the host's frame (rigid partners).
-  Region relative_outline(const Part& host, const Part& mover) const {
-    return transformed(mover.outline, compose(inverse(pose_mm(0, host)), pose_mm(0, mover)));
-  }
-
-  // The sweep of `mover` in `host`'s frame, dilated: cached per ordered pair.
-  // Relative poses are taken when the mover has moved `step` since the last placement kept
-  // (largest point motion), so every recorded frame is within `step` of a kept placement; a
-  // pose within step/2 of one already kept is skipped (periods of many turns repeat
-  // themselves) and the frames after it are measured from that kept one. The union is
-  // dilated by the clearance plus sweep_allowance_mm (the step, half the frame spacing, the
-  // rounding), so the clearance holds against the continuous motion. Placements are cut to a box around
-  // the host first: only what comes near it matters.
-  const Region& sweep(const Part& host, const Part& mover) {
-    const auto k = std::pair{host.node, mover.node};
-    if (auto it = sweeps_.find(k); it != sweeps_.end()) return it->second;
-    return sweeps_[k] = sweep_uncached(host, mover);
-  }
-  // Parts in contact (meshing gears, a cam and its follower) are both carved, each by the
-  // other's sweep: each keeps half the clearance, so together they keep it once, not twice
-  // (a gear pair would otherwise get 2 x (clearance + step) of backlash). Reads only what
-  // the plan has settled (safe to run for several pairs at once).
-  Region sweep_uncached(const Part& host, const Part& mover) const {
-    const double share = contacts_.count(key(host.node, mover.node)) ? 0.5 : 1.0;
-    return sweep_of(host, mover, mover.outline, share * o_.clearance_mm);
-  }
-
-  // The sweep of `shape` (in `mover`'s frame: its outline or material beyond it) in `host`'s
-  // frame, dilated by `clearance_mm` plus sweep_allowance_mm. Not cached.
-  Region sweep_of(const Part& host, const Part& mover, const Region& shape, double clearance_mm) const {
-    const auto k = std::pair{host.node, mover.node};
-    const double step = o_.sweep_step_mm, near = 0.5 * step;
-    const double grow = clearance_mm + sweep_allowance_mm(o_);
-    const double rm = std::max({1.0, radius_of(mover.outline), radius_of(shape)});
-    const double rh = radius_of(host.outline);
-    const Box2 hb = bounds(host.outline);
-    const double margin = grow + 1.0;
-    const Box2 window{{hb.min.x - margin, hb.min.y - margin}, {hb.max.x + margin, hb.max.y + margin}};
-    auto metric = [&](const Pose2& u, const Pose2& v) {
-      return std::hypot(u.x_m - v.x_m, u.y_m - v.y_m) +
-             std::fabs(wrapped_angle_rad(u.angle_rad - v.angle_rad)) * rm;
-    };
-    const auto pin = pins_.find(k);
-    std::vector<Region> placed;
-    std::map<std::array<std::int64_t, 3>, std::vector<Pose2>> kept;  // by cell of size `near`
-    Pose2 last;
-    bool have_last = false;
-    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
-      const Pose2 a = pose_mm(f, host), b = pose_mm(f, mover);
-      if (std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) > rh + rm + margin) {
-        have_last = false;
-        continue;
-      }
-      Pose2 rel = compose(inverse(a), b);
-      if (pin != pins_.end()) {  // turning about their pin, as the verification replays them
-        const Vec2 q = apply(rel, pin->second.second);
-        rel.x_m += pin->second.first.x - q.x;
-        rel.y_m += pin->second.first.y - q.y;
-      }
-      if (have_last && f + 1 < traj_.frames.size() && metric(rel, last) < step) continue;
-      last = rel;
-      have_last = true;
-      const double turn = wrapped_angle_rad(rel.angle_rad) * rm;
-      const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(std::floor(rel.x_m / near)),
-                                          static_cast<std::int64_t>(std::floor(rel.y_m / near)),
-                                          static_cast<std::int64_t>(std::floor(turn / near))};
-      bool repeat = false;
-      for (std::int64_t dx = -1; dx <= 1 && !repeat; ++dx)
-        for (std::int64_t dy = -1; dy <= 1 && !repeat; ++dy)
-          for (std::int64_t dt = -1; dt <= 1 && !repeat; ++dt) {
-            auto it = kept.find({c[0] + dx, c[1] + dy, c[2] + dt});
-            if (it == kept.end()) continue;
-            for (const Pose2& q : it->second)
-              if (metric(q, rel) < near) {
-                repeat = true;
-                last = q;  // the frames that follow are measured from a placement that is kept
-                break;
-              }
-          }
-      if (repeat) continue;
-      kept[c].push_back(rel);
-      Region r = transformed(shape, rel);
-      const Box2 rb = bounds(r);
-      if (rb.max.x < window.min.x || rb.min.x > window.max.x || rb.max.y < window.min.y || rb.min.y > window.max.y)
-        continue;
-      const bool inside = rb.min.x >= window.min.x && rb.max.x <= window.max.x && rb.min.y >= window.min.y &&
-                          rb.max.y <= window.max.y;
-      if (!inside) r = clipped_to_box(r, window);
-      if (!r.empty()) placed.push_back(std::move(r));
-    }
-    Region u = union_of(placed);
-    // Cleaning (vertices closer than 1 µm merged) may move the boundary in by that much.
-    return cleaned(offset(cleaned(u, 1e-3), grow, kArcTol), 1e-3);
   }
 
   // The carved region at height z (mid-slab), before axles and holes.
@@ -1674,24 +1829,7 @@ class Builder {
     return out;
   }
 
-  const Scene& scene_;
-  const Trajectory& traj_;
-  const Observations& obs_;
-  const Layout& layout_;
-  const GeometryOptions& o_;
-  std::vector<Part> parts_;
-  std::map<NodeId, std::size_t> index_;
-  std::map<NodeId, std::set<NodeId>> kids_, desc_;
-  std::set<std::pair<NodeId, NodeId>> layered_hinge_, overlaps_, contacts_, fused_;
-  std::multimap<NodeId, NodeId> gives_way_;  // rigid partner -> the partners it gives way to on common levels (gives_way())
-  std::map<NodeId, std::vector<Hole>> holes_;
-  std::map<std::pair<NodeId, NodeId>, std::pair<Vec2, Vec2>> pins_;  // (host, mover) -> the pin in each frame
-  std::map<NodeId, std::vector<Disc>> discs_;
-  std::map<NodeId, std::vector<Fuse>> fuses_;
-  std::map<NodeId, std::vector<Pocket>> pockets_;
-  std::vector<Motor> motors_;  // motors between a part and the background
-  std::vector<Drive> unbuilt_drives_;  // motors on an excluded geom or between two moving parts
-  std::map<NodeId, Fuse> fins_;
+  const GeometryPlan& plan_;
   struct DrawnThin {
     std::vector<Region> pieces;  // what the part's own outline has thinner than a wall
     std::vector<Box2> boxes;     // their bounds
@@ -1699,15 +1837,8 @@ class Builder {
   std::map<NodeId, DrawnThin> drawn_thin_;
   std::map<NodeId, std::vector<Fuse>> grown_;  // per part: what thickening added, by z-range
   std::map<NodeId, Box2> motion_boxes_;
-  std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
-  std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
-  std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)
-  std::map<NodeId, std::vector<std::string>> problems_;
-  std::map<std::pair<NodeId, NodeId>, Region> sweeps_;
   std::map<NodeId, std::map<std::vector<NodeId>, Region>> carved_;
-  double head_ = 1.0;
-  std::vector<Vec2> upward_pins_, layered_pins_, failed_pins_;
-  Geometry geo_;
+  std::vector<Vec2> failed_pins_;
 };
 
 }  // namespace
@@ -1718,21 +1849,60 @@ std::size_t problem_count(const Geometry& geometry) {
   return n;
 }
 
+Result<GeometryPlan> plan_parts(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
+                                const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
+                                const std::vector<Vec2>& upward_pins_mm) {
+  if (layout.status == LayoutStatus::Infeasible)
+    return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
+  SweepCache sweeps;
+  return Planner(scene, trajectory, observations, orientation, layout, options, sweeps, upward_pins_mm).run();
+}
+
+Result<Geometry> build_solids(const GeometryPlan& plan, const Scene& scene, const Trajectory& trajectory,
+                              const GeometryOptions& options) {
+  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
+  SweepCache sweeps;
+  return SolidBuilder(plan, scene, trajectory, options, sweeps).run();
+}
+
+namespace {
+
+// One build: the plan, then the solids, with one sweep cache; the planning time is the
+// solids' (as it was before the two were apart). `failed`: the layered pins whose cones found no room.
+Result<Geometry> plan_and_build(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
+                                const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
+                                const std::vector<Vec2>& upward_pins, std::vector<Vec2>& failed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SweepCache sweeps;
+  auto plan = Planner(scene, trajectory, observations, orientation, layout, options, sweeps, upward_pins).run();
+  if (!plan) return std::unexpected(plan.error());
+  const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  SolidBuilder b(*plan, scene, trajectory, options, sweeps);
+  auto g = b.run();
+  if (!g) return g;
+  g->solids_ms += plan_ms;
+  failed = b.failed_pins();
+  return g;
+}
+
+}  // namespace
+
 Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
                                 const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
                                 Diagnostics& diagnostics) {
   if (layout.status == LayoutStatus::Infeasible)
     return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
   if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
-  Builder b(scene, trajectory, observations, orientation, layout, options);
-  auto g = b.run();
+  std::vector<Vec2> failed;
+  auto g = plan_and_build(scene, trajectory, observations, orientation, layout, options, {}, failed);
   if (!g) return g;
   // A layered pin's cone needs room in the part at the end of the stack it points to. Where
   // that part is too narrow there, the pin may fit the other way up: built again with those
   // pins turned, and kept when that leaves fewer problems.
-  if (!b.failed_pins().empty()) {
-    Builder flipped(scene, trajectory, observations, orientation, layout, options, b.failed_pins());
-    auto f = flipped.run();
+  if (!failed.empty()) {
+    std::vector<Vec2> again;
+    auto f = plan_and_build(scene, trajectory, observations, orientation, layout, options, failed, again);
     if (f && problem_count(*f) < problem_count(*g)) g = std::move(f);
   }
   for (const std::string& w : g->warnings) diagnostics.warn("geometry", w);

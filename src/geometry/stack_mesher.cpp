@@ -404,6 +404,17 @@ double overhang_area_mm2(const Mesh& mesh, double bed_z_mm, double max_angle_deg
 
 int mesh_components(const Mesh& mesh) { return static_cast<int>(mesh_shells(mesh).size()); }
 
+Result<MeasuredMesh> mesh_and_measure(const std::vector<Slab>& slabs) {
+  auto mesh = mesh_stack(slabs);
+  if (!mesh) return std::unexpected(mesh.error());
+  MeasuredMesh out;
+  out.mesh = std::move(*mesh);
+  out.volume_mm3 = mesh_volume(out.mesh);
+  out.closed_manifold = is_closed_manifold(out.mesh) && is_closed_manifold_as_float32(out.mesh);
+  out.components = mesh_components(out.mesh);
+  return out;
+}
+
 std::vector<Mesh> mesh_shells(const Mesh& mesh) {
   // Shells with positive volume: an inner cavity is a shell of the same solid.
   std::vector<int> parent(mesh.vertices.size());

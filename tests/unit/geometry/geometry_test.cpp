@@ -10,23 +10,14 @@
 #include <set>
 
 #include "mechfab_support/built_support.hpp"
+#include "mechfab_support/hand_scenes.hpp"
 #include "mechfab/mesh_io.hpp"
 #include "mechfab/stage_io.hpp"
 
 namespace mechfab {
 namespace {
 
-// A box geom of one Algodoo body, in scene metres.
-Geom box_geom(GeomId id, Vec2 size_m, Vec2 pos_m, std::int64_t body) {
-  Geom g;
-  g.id = id;
-  g.kind = ShapeKind::Box;
-  g.size_m = size_m;
-  g.body = body;
-  g.pos_m = pos_m;
-  return g;
-}
-
+using test::box_geom;
 using test::Built;
 
 const Built& built(const std::string& name) { return test::built_example(name, test::Through::Geometry); }
@@ -177,39 +168,15 @@ TEST(Geometry, FusedRigidPartnersPrintAsOneSolid) {
 // island inside the other bar's sweep: "carving splits it into 2 pieces"), and the bar B
 // that had owned the second hinge got neither a pin nor a hole.
 TEST(Geometry, ThreePartsOnOnePinTurnOnTheIncludersAxle) {
-  Scene scene;
-  auto box = [&](GeomId id, Vec2 size_m, Vec2 pos_m) { scene.geoms.push_back(box_geom(id, size_m, pos_m, id)); };
-  box(5, {0.040, 0.012}, {0.0, 0.0});      // A, the slider: its centre is the pin
-  box(6, {0.030, 0.006}, {0.0135, 0.0});   // B, a bar with its end on the pin
-  box(7, {0.015, 0.006}, {0.006, 0.0});    // C, a shorter bar between (B stays whole past its reach)
-  Hinge ac;
-  ac.geom0 = 5, ac.geom1 = 7, ac.anchor0_m = {0.0, 0.0}, ac.anchor1_m = {-0.006, 0.0};
-  Hinge bc;
-  bc.geom0 = 6, bc.geom1 = 7, bc.anchor0_m = {-0.0135, 0.0002}, bc.anchor1_m = {-0.006, 0.0002};  // 0.2 mm off
-  scene.hinges = {ac, bc};
-  Trajectory traj;
-  traj.geoms = {5, 6, 7};
-  for (int k = 0; k <= 60; ++k) {  // B and C open like a scissor about the pin
-    const double a = 0.5 * k / 60.0;
-    traj.frames.push_back(Frame{});
-    traj.frames.back().time_s = 0.01 * k;
-    traj.frames.back().poses = {Pose2{0, 0, 0}, Pose2{0.0135 * std::cos(a), 0.0135 * std::sin(a), a},
-                                Pose2{0.006 * std::cos(-a), 0.006 * std::sin(-a), -a}};
-  }
-  Observations obs;
-  obs.parts = {5, 6, 7};
-  obs.joints = {{5, 7, 0}, {6, 7, 0}};
-  obs.overlaps = {{5, 6, 0}, {5, 7, 0}, {6, 7, 0}};
-  Orientation orient;
-  orient.nodes = {5, 6, 7};
-  orient.rules = {Rule{RuleKind::Include, 5, 6, "test", false, 0}, Rule{RuleKind::Include, 5, 7, "test", false, 0},
-                  Rule{RuleKind::Include, 6, 7, "test", false, 0}};
-  Layout layout;
-  layout.intervals = {{5, {0, 4}}, {6, {1, 3}}, {7, {2, 2}}};
+  // B's hinge with C 0.2 mm off C's with A.
+  const test::HandScene hand = test::three_parts_on_one_pin(0.012, 0.0002, 60);
+  const Scene& scene = hand.scene;
+  const Trajectory& traj = hand.trajectory;
+  const Observations& obs = hand.observations;
   GeometryOptions o;
   o.scale_mm_per_m = 1000.0;
   Diagnostics d;
-  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  auto g = build_geometry(scene, traj, obs, hand.orientation, hand.layout, o, d);
   ASSERT_TRUE(g.has_value()) << g.error().message;
   expect_whole_and_printable(*g);
   // One pin, A's, at A's hinge point, through C and through B.
