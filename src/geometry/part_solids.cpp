@@ -527,8 +527,12 @@ class Planner : Context {
   // pin of its own for one hinge and the hole of another part's pin for the other, which
   // cuts its pin away. When one of the parts includes all the others, its pin is the axle of
   // them all: it passes through a hole in each (its depth range spans theirs).
+  // "One spot" is within the clearance: the one pin moves a hinge by at most that much,
+  // which the carving's clearance absorbs. Hinges further apart are distinct pins (a car's
+  // two wheels on a body drawn 2 mm long at print were made one pin, and the wheels lost
+  // each other); where their holes meet, crowded_joints refuses them with the fix.
   void one_pin_per_point(std::vector<IncludedHinge>& hinges) const {
-    const double near = 0.5 * o_.axle_mm;
+    const double near = o_.clearance_mm;
     std::vector<std::size_t> group(hinges.size());
     std::iota(group.begin(), group.end(), 0);
     auto find = [&](std::size_t x) {

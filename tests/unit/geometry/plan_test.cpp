@@ -125,6 +125,49 @@ TEST(GeometryPlan, AnIncluderOwnsThePinThroughTheHolesOfThePartsItIncludes) {
   EXPECT_TRUE(pa.problems.empty());
 }
 
+// Two hinges of one part 1.5 mm apart (at print) are two pins, each in the hole of its own
+// part: "one spot" is within the clearance. They were one pin when within half an axle, the
+// second part's hole left where its hinge is, 1.5 mm off the pin
+// (Two_Scissor_Mechanisms_...phz: "its hole does not leave the clearance"). Their holes
+// in the part between are then too close, and said so with the fix.
+TEST(GeometryPlan, HingesApartByMoreThanTheClearanceAreTwoPinsEachInItsHole) {
+  const test::HandScene h = test::three_parts_on_one_pin(0.012, 0.0015, 20);
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  auto plan = plan_parts(h.scene, h.trajectory, h.observations, h.orientation, h.layout, o);
+  ASSERT_TRUE(plan.has_value()) << plan.error().message;
+  // Where a part's feature is in the world at rest (this scene does not turn its parts at frame 0).
+  auto world = [&](NodeId n, Vec2 local_mm) {
+    const auto k = static_cast<std::size_t>(std::find(h.trajectory.geoms.begin(), h.trajectory.geoms.end(), n) -
+                                            h.trajectory.geoms.begin());
+    const Pose2& at = h.trajectory.frames.front().poses.at(k);
+    return Vec2{local_mm.x + at.x_m * o.scale_mm_per_m, local_mm.y + at.y_m * o.scale_mm_per_m};
+  };
+  ASSERT_EQ(plan->joints.size(), 2u);
+  std::set<std::pair<double, double>> pins;
+  for (const BuiltJoint& j : plan->joints) {
+    ASSERT_EQ(j.kind, JointKind::IncludedHinge);
+    pins.insert({std::round(j.world_mm.x * 1e6), std::round(j.world_mm.y * 1e6)});
+    const PartPlan &owner = planned(*plan, j.owner), &other = planned(*plan, j.other);
+    const bool has_pin = std::any_of(owner.discs.begin(), owner.discs.end(),
+                                     [&](const PlannedRound& d) { return near(world(owner.node, d.centre_mm), j.world_mm, 1e-6); });
+    const bool has_hole = std::any_of(other.holes.begin(), other.holes.end(),
+                                      [&](const PlannedRound& d) { return near(world(other.node, d.centre_mm), j.world_mm, 1e-6); });
+    EXPECT_TRUE(has_pin) << node_name(j.owner) << " has no pin at its hinge with " << node_name(j.other);
+    EXPECT_TRUE(has_hole) << node_name(j.other) << " has no hole round the pin of " << node_name(j.owner);
+  }
+  EXPECT_EQ(pins.size(), 2u);  // two places, 1.5 mm apart
+  const PartPlan& c = planned(*plan, 7);
+  ASSERT_EQ(c.holes.size(), 2u);
+  ASSERT_EQ(c.problems.size(), 1u);
+  EXPECT_NE(c.problems.front().find("1.5 mm apart, too close for 5.0 mm axles"), std::string::npos) << c.problems.front();
+  // 0.2 mm apart (within the clearance): one spot, one pin.
+  const test::HandScene spot = test::three_parts_on_one_pin(0.012, 0.0002, 20);
+  auto one = plan_parts(spot.scene, spot.trajectory, spot.observations, spot.orientation, spot.layout, o);
+  ASSERT_TRUE(one.has_value()) << one.error().message;
+  for (const BuiltJoint& j : one->joints) EXPECT_EQ(j.owner, 5);
+}
+
 // The solids come from the plan alone: the plan read back from geometry.json builds the same
 // solids, slab for slab, as the build that made it; and what is taken out of a plan is not
 // in its solids.
