@@ -100,6 +100,11 @@ struct Pose2 {
 /// fills correctly); a region with holes is intersected exactly (clipped holes along the box's
 /// edges did not survive a union of many of them).
 [[nodiscard]] Region clipped_to_box(const Region& region, const Box2& box);
+/// The region without its loops of less than `min_area_mm2` (in absolute value): specks and
+/// pinholes far below what a printer resolves, which unions and differences leave along
+/// boundaries that nearly coincide, and which a cap triangulation turns into triangles of no
+/// area (the mesh then fails to close).
+[[nodiscard]] Region without_specks(const Region& region, double min_area_mm2);
 /// A region's connected pieces: each outer loop with the holes whose smallest enclosing
 /// outer loop it is.
 [[nodiscard]] std::vector<Region> region_pieces(const Region& region);

@@ -170,10 +170,31 @@ Result<Mesh> mesh_stack_once(const std::vector<Slab>& input, double snap_mm);
 }  // namespace
 
 Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
+  auto closed = [](const Result<Mesh>& m) { return m && is_closed_manifold(*m) && is_closed_manifold_as_float32(*m); };
   Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");
   for (const double snap : kSnaps) {
     last = mesh_stack_once(input, snap);
-    if (last && is_closed_manifold(*last) && is_closed_manifold_as_float32(*last)) break;
+    if (closed(last)) return last;
+  }
+  // Last, the prisms closed by a micrometre (dilated, then eroded back) and made strictly
+  // simple: a union of boundaries that nearly coincide can leave loops that touch at a vertex
+  // (rack-pinion at --size-mm 100: a hole pinched where the slider's fin runs along its
+  // outline), which no snap undoes, and the walls there are used twice. The closing joins
+  // material across the pinch by a bridge of that width; nothing else moves by more. Specks
+  // (loops under 1e-5 mm², 3 µm square) go too.
+  constexpr double kCloseMm = 1e-3, kSimpleMm = 1e-4;
+  std::vector<Slab> simple = input;
+  bool changed = false;
+  for (Slab& s : simple)
+    if (s.bottom == s.top) {
+      Region r = without_specks(cleaned(offset(offset(s.bottom, kCloseMm, kCloseMm), -kCloseMm, kCloseMm), kSimpleMm, true), 1e-5);
+      changed = changed || r != s.bottom;
+      s.top = s.bottom = std::move(r);
+    }
+  if (!changed) return last;
+  for (const double snap : kSnaps) {
+    auto m = mesh_stack_once(simple, snap);
+    if (closed(m)) return m;
   }
   return last;
 }

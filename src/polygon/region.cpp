@@ -52,6 +52,14 @@ double region_area(const Region& region) {
   return a;
 }
 
+Region without_specks(const Region& region, double min_area_mm2) {
+  Region out;
+  out.reserve(region.size());
+  for (const Loop& l : region)
+    if (std::fabs(signed_area(l)) >= min_area_mm2) out.push_back(l);
+  return out;
+}
+
 Box2 bounds(const Region& region) {
   Box2 b;
   for (const Loop& l : region)

@@ -157,8 +157,9 @@ TEST(StackMesher, VerticesThatMeetAsFloat32AreWeldedAndTheirTrianglesDropped) {
 }
 
 // A micro-spike (a difference of many sweeps left it in frogger's chassis at --size-mm 100)
-// folds into edges used twice when the mesher snaps: the stack does not close as drawn. The
-// chassis stage cleans each section at 1e-4 mm first (chassis.cpp), and then it closes.
+// folds into edges used twice when the mesher snaps. The chassis stage cleans each section at
+// 1e-4 mm first (chassis.cpp), and then it closes; the mesher's last resort (the prisms
+// closed by a micrometre and made strictly simple) closes it as drawn too.
 TEST(StackMesher, AMicroSpikeIsCleanedBeforeMeshing) {
   std::ifstream in(std::string(MECHFAB_SOURCE_DIR) + "/tests/fixtures/chassis_micro_spike.json");
   std::stringstream text;
@@ -171,21 +172,41 @@ TEST(StackMesher, AMicroSpikeIsCleanedBeforeMeshing) {
     r.push_back(std::move(l));
   }
   ASSERT_EQ(r.size(), 2u);
-  const auto raw = mesh_stack({prism(2.0, 4.4, r)});
-  ASSERT_TRUE(raw);
-  EXPECT_FALSE(is_closed_manifold(*raw)) << "the fixture no longer shows the defect: the mesher copes on its own now";
-  const Region clean = cleaned(r, 1e-4, true);
-  // Cleaning moves the outline by at most 1e-4 mm: the area by at most that times the perimeter.
   double perimeter = 0.0;
   for (const Loop& l : r)
     for (std::size_t k = 0; k < l.size(); ++k)
       perimeter += std::hypot(l[(k + 1) % l.size()].x - l[k].x, l[(k + 1) % l.size()].y - l[k].y);
+  const auto raw = mesh_stack({prism(2.0, 4.4, r)});
+  ASSERT_TRUE(raw);
+  EXPECT_TRUE(is_closed_manifold(*raw));
+  EXPECT_TRUE(is_closed_manifold_as_float32(*raw));
+  EXPECT_EQ(mesh_components(*raw), 2);
+  // The last resort moves the outline by at most a micrometre: the volume by at most that
+  // times the perimeter and the height.
+  EXPECT_NEAR(mesh_volume(*raw), 2.4 * region_area(r), 1e-3 * perimeter * 2.4);
+  const Region clean = cleaned(r, 1e-4, true);
+  // Cleaning moves the outline by at most 1e-4 mm: the area by at most that times the perimeter.
   EXPECT_NEAR(region_area(clean), region_area(r), 1e-4 * perimeter);
   const auto fixed = mesh_stack({prism(2.0, 4.4, clean)});
   ASSERT_TRUE(fixed);
   EXPECT_TRUE(is_closed_manifold(*fixed));
   EXPECT_TRUE(is_closed_manifold_as_float32(*fixed));
   EXPECT_EQ(mesh_components(*fixed), 2);
+}
+
+// Two holes that touch at a corner (a union of boundaries that nearly coincide leaves such a
+// pinch: rack-pinion's slider at --size-mm 100, where its fin runs along its outline): the
+// walls at the shared corner would be used twice, whatever the snap. The mesher's last resort
+// bridges the pinch by a micrometre, and the plate closes with the holes' volume taken out.
+TEST(StackMesher, HolesTouchingAtACornerMeshClosed) {
+  const Region r{rect(0, 0, 10, 10), Loop{{2, 2}, {2, 5}, {5, 5}, {5, 2}}, Loop{{5, 5}, {5, 8}, {8, 8}, {8, 5}}};
+  ASSERT_NEAR(region_area(r), 100.0 - 18.0, 1e-12);
+  const Checked c = check({prism(0, 2, r)});
+  EXPECT_TRUE(c.manifold);
+  EXPECT_TRUE(is_closed_manifold_as_float32(c.mesh));
+  EXPECT_EQ(c.components, 1);
+  EXPECT_NEAR(c.volume, 2.0 * 82.0, 2.0 * 1e-3 * 64.0);  // a micrometre round the 64 mm of boundary
+  EXPECT_FALSE(mesh_self_intersects(c.mesh));
 }
 
 }  // namespace
