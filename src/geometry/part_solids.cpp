@@ -948,8 +948,14 @@ class Planner : Context {
           if (q.node == n || !(contacts_.count(key(q.node, n)) || overlaps_.count(key(q.node, n)))) continue;
           fin = difference(fin, offset(sweep(*p, q), o_.clearance_mm, kArcTol));
         }
-        // Pieces too small to print are left out.
+        // Pieces too small to print are left out, and so are pieces that do not touch the part:
+        // a piece of the band that the paths cut off from it would print loose (rack-pinion at
+        // --size-mm 130 --axle-mm 4: 1.5 mm² beyond a contact's path, "carving splits it").
         fin = intersection(fin, offset(offset(fin, -0.25, kArcTol), 0.25, kArcTol));
+        std::vector<Region> held;
+        for (Region& piece : region_pieces(fin))
+          if (region_area(intersection(offset(piece, 1e-3, kArcTol), p->outline)) > 1e-9) held.push_back(std::move(piece));
+        fin = union_of(held);
         if (region_area(fin) < 1.0) continue;
         // Reach 0.5 mm into the part too: fin and part then overlap and make one solid.
         fin = union_of({fin, intersection(offset(fin, 0.5, kArcTol), p->outline)});

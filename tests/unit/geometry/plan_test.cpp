@@ -206,6 +206,27 @@ TEST(GeometryPlan, ThePlanReadBackBuildsTheSameSolids) {
   EXPECT_LT(solid(*without, finned->node).volume_mm3, solid(b.geometry, finned->node).volume_mm3 - 1.0);
 }
 
+// A fin holds a sliding part at its depth only where it is joined to the part: every piece of
+// a planned fin touches the part's outline. rack-pinion's slider had two pieces (0.3 and
+// 2.0 mm²) that the paths had cut off from it; they printed as nothing (its holes took them)
+// but the chassis cut grooves for them, and at --size-mm 130 --axle-mm 4 one printed loose
+// ("carving splits it into 2 pieces").
+TEST(GeometryPlan, EveryPieceOfAFinTouchesItsPart) {
+  int fins = 0;
+  for (const char* name : {"rack-slider.phn", "zoo/rack-pinion.phn"}) {
+    SCOPED_TRACE(name);
+    const GeometryPlan& plan = test::built_example(name, test::Through::Geometry).geometry.plan;
+    for (const PartPlan& p : plan.parts)
+      for (const PlannedRegion& fin : p.fin) {
+        ++fins;
+        for (const Region& piece : region_pieces(fin.region))
+          EXPECT_GT(region_area(intersection(offset(piece, 1e-3, 0.01), p.outline)), 1e-9)
+              << node_name(p.node) << ": a piece of " << region_area(piece) << " mm² stands apart";
+      }
+  }
+  EXPECT_GE(fins, 2);
+}
+
 // A plan whose parts are not the scene's is the caller's mistake, said as such.
 TEST(GeometryPlan, APlanOfAnotherSceneIsAnInternalError) {
   const test::Simulated& s = test::example("gear-pair.phn");
