@@ -90,7 +90,7 @@ if(NOT MECHFAB_SANITIZE)
   gtest_discover_tests(mechfab_golden_tests TEST_FILTER "Examples/Golden*:GoldenLayering.*" PROPERTIES LABELS "golden" TIMEOUT 900 DISCOVERY_TIMEOUT 60)
   # RUN_SERIAL: each save has --time-limit-s 60, and builds near that limit (test-scene1 takes
   # 42 s alone) must not run out because other tests share the two cores.
-  gtest_discover_tests(mechfab_zoo_tests TEST_FILTER "Zoo/*:ZooFile.*:ZooLayering.*" PROPERTIES LABELS "zoo" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(mechfab_zoo_tests TEST_FILTER "Zoo/*:ZooFile.*:ZooLayering.*:ZooSizes.*" PROPERTIES LABELS "zoo" TIMEOUT 600 DISCOVERY_TIMEOUT 60)
   gtest_discover_tests(mechfab_real_tests TEST_FILTER "Shared/Real.*:Real.*" PROPERTIES LABELS "real" RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 endif()
 

@@ -759,6 +759,23 @@ TEST(ZooLayering, TheOscillatingEngineLayersItsCrankPinAndVerifies) {
   for (const json& d : r.summary["geometry"]["drives"]) EXPECT_TRUE(d["built"].get<bool>()) << d.dump();
 }
 
+// Other sizes than the default, where the outlines, the fins and the paths meet otherwise: the
+// rack and pinion's slider meshed open at --size-mm 100 (a hole pinched where its fin runs
+// along its outline) and printed a loose piece of fin at --size-mm 130 --axle-mm 4. Both
+// print and verify, every part one closed solid.
+TEST(ZooSizes, TheRackAndPinionPrintsAtOtherSizesAndAxles) {
+  for (const char* args : {"--size-mm 100", "--size-mm 130 --axle-mm 4"}) {
+    SCOPED_TRACE(args);
+    const BuildRun r = build(test::source_dir() / "examples" / "zoo" / "rack-pinion.phn", args, 300);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(r.summary["verification"]["ok"].get<bool>());
+    for (const auto& [name, part] : r.summary["geometry"]["parts"].items()) {
+      EXPECT_TRUE(part["closed_manifold"].get<bool>()) << name;
+      EXPECT_EQ(part["components"].get<int>(), 1) << name;
+    }
+  }
+}
+
 TEST(ZooFile, EveryMechanismIsPinned) {
   const ordered_json doc = load(zoo_golden());
   EXPECT_GE(zoo_scenes().size(), 24u) << "issue 15: at least 24 mechanisms";
