@@ -278,8 +278,7 @@ class Context {
   std::map<NodeId, std::vector<Pocket>> pockets_;
   std::map<NodeId, Fuse> fins_;
   std::map<NodeId, std::vector<Cut>> cuts_, exact_cuts_;
-  std::map<NodeId, std::vector<std::pair<Vec2, double>>> bulged_;
-  std::map<NodeId, std::vector<std::pair<NodeId, Region>>> bulge_added_;  // (hinge partner, area added)
+  std::map<NodeId, std::vector<PlannedBulge>> bulges_;
   std::map<NodeId, std::vector<std::string>> problems_;
   std::vector<Vec2> layered_pins_;
   Geometry geo_;  // the joints, drives and warnings; the solids' parts
@@ -301,6 +300,9 @@ class Planner : Context {
   }
 
   Result<GeometryPlan> run() {
+    if (layout_.status == LayoutStatus::Infeasible)
+      return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
+    if (traj_.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
     if (auto r = collect_parts(); !r) return std::unexpected(r.error());
     joints();
     pin_pairs();  // before any sweep (fins and drives take some)
@@ -350,8 +352,7 @@ class Planner : Context {
     Region added = difference(disc, p.outline);
     if (region_area(added) <= 1e-6) return;
     p.outline = union_of({p.outline, disc});
-    bulged_[p.node].push_back({c, r});
-    bulge_added_[p.node].push_back({partner, std::move(added)});
+    bulges_[p.node].push_back({partner, c, r, std::move(added)});
   }
 
   // Hinges: ownership, holes, axles and bulges.
@@ -462,7 +463,7 @@ class Planner : Context {
                              z_hi(other) + o_.spacing_mm, false});
     }
     layered_pins(layered);
-    for (auto& j : geo_.joints) j.bulged = bulged_.count(j.other) > 0 || bulged_.count(j.owner) > 0;
+    for (auto& j : geo_.joints) j.bulged = bulges_.contains(j.other) || bulges_.contains(j.owner);
     crowded_joints();
   }
 
@@ -1041,10 +1042,7 @@ class Planner : Context {
       if (auto it = fins_.find(p.node); it != fins_.end()) pp.fin.push_back({it->second.z0, it->second.z1, it->second.region});
       for (const Cut& c : cuts_[p.node]) pp.cuts.push_back({c.by, c.z0, c.z1, false});
       for (const Cut& c : exact_cuts_[p.node]) pp.cuts.push_back({c.by, c.z0, c.z1, true});
-      const auto& centres = bulged_[p.node];
-      const auto& added = bulge_added_[p.node];
-      for (std::size_t k = 0; k < added.size(); ++k)
-        pp.bulges.push_back({added[k].first, centres[k].first, centres[k].second, added[k].second});
+      if (auto it = bulges_.find(p.node); it != bulges_.end()) pp.bulges = it->second;
       pp.problems = problems_[p.node];
       out.parts.push_back(std::move(pp));
     }
@@ -1083,6 +1081,7 @@ class SolidBuilder : Context {
 
   Result<Geometry> run() {
     using Clock = std::chrono::steady_clock;
+    if (traj_.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
     if (auto r = unpack(); !r) return std::unexpected(r.error());
     auto t1 = Clock::now();
     if (auto r = sweep_all(); !r) return std::unexpected(r.error());
@@ -1139,7 +1138,6 @@ class SolidBuilder : Context {
       }
     }
     geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
-    geo_.plan = plan_;
     return std::move(geo_);
   }
 
@@ -1170,10 +1168,7 @@ class SolidBuilder : Context {
       for (const PlannedRegion& f : pp.pockets) pockets_[pp.node].push_back({f.z0_mm, f.z1_mm, f.region});
       if (!pp.fin.empty()) fins_[pp.node] = {pp.fin.front().z0_mm, pp.fin.front().z1_mm, pp.fin.front().region};
       for (const PlannedCut& c : pp.cuts) (c.exact ? exact_cuts_ : cuts_)[pp.node].push_back({c.by, c.z0_mm, c.z1_mm});
-      for (const PlannedBulge& b : pp.bulges) {
-        bulged_[pp.node].push_back({b.centre_mm, b.radius_mm});
-        bulge_added_[pp.node].push_back({b.partner, b.added});
-      }
+      if (!pp.bulges.empty()) bulges_[pp.node] = pp.bulges;
       if (!pp.problems.empty()) problems_[pp.node] = pp.problems;
     }
     for (const PartPlan& pp : plan_.parts)
@@ -1221,11 +1216,11 @@ class SolidBuilder : Context {
   // A bulge that another part's path crosses (not the part turning on that hinge, whose
   // sweep surrounds its own axle) is cut back by that part's sweep: say so.
   void check_bulges() {
-    for (const auto& [n, added] : bulge_added_)
+    for (const auto& [n, bulges] : bulges_)
       for (const Cut& c : cuts_[n]) {
         const Region& sw = sweeps_.at({n, c.by});
-        for (const auto& [partner, a] : added)
-          if (partner != c.by && region_area(intersection(a, sw)) > 0.01) {
+        for (const PlannedBulge& b : bulges)
+          if (b.partner != c.by && region_area(intersection(b.added, sw)) > 0.01) {
             geo_.warnings.push_back(fmt::format("the bulge added around a hinge of {} (it is narrower than the axle "
                                                 "needs there) meets the path of {}, which cuts it back",
                                                 node_name(n), node_name(c.by)));
@@ -1862,18 +1857,16 @@ std::size_t problem_count(const Geometry& geometry) {
 Result<GeometryPlan> plan_parts(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
                                 const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
                                 const std::vector<Vec2>& upward_pins_mm) {
-  if (layout.status == LayoutStatus::Infeasible)
-    return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
-  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
   SweepCache sweeps;
   return Planner(scene, trajectory, observations, orientation, layout, options, sweeps, upward_pins_mm).run();
 }
 
 Result<Geometry> build_solids(const GeometryPlan& plan, const Scene& scene, const Trajectory& trajectory,
                               const GeometryOptions& options) {
-  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
   SweepCache sweeps;
-  return SolidBuilder(plan, scene, trajectory, options, sweeps).run();
+  auto g = SolidBuilder(plan, scene, trajectory, options, sweeps).run();
+  if (g) g->plan = plan;
+  return g;
 }
 
 namespace {
@@ -1893,6 +1886,7 @@ Result<Geometry> plan_and_build(const Scene& scene, const Trajectory& trajectory
   if (!g) return g;
   g->solids_ms += plan_ms;
   failed = b.failed_pins();
+  g->plan = std::move(*plan);  // after b, which reads it
   return g;
 }
 
@@ -1901,9 +1895,6 @@ Result<Geometry> plan_and_build(const Scene& scene, const Trajectory& trajectory
 Result<Geometry> build_geometry(const Scene& scene, const Trajectory& trajectory, const Observations& observations,
                                 const Orientation& orientation, const Layout& layout, const GeometryOptions& options,
                                 Diagnostics& diagnostics) {
-  if (layout.status == LayoutStatus::Infeasible)
-    return make_error(ErrorCode::NotFabricable, "there is no layout to build the parts from");
-  if (trajectory.frames.empty()) return make_error(ErrorCode::Internal, "the trajectory has no frame");
   std::vector<Vec2> failed;
   auto g = plan_and_build(scene, trajectory, observations, orientation, layout, options, {}, failed);
   if (!g) return g;

@@ -44,6 +44,16 @@ Planned plan_of(const std::string& example) {
   return p;
 }
 
+// A hand-made scene's plan; those scenes are drawn at 1 mm per mm (1000 mm per metre).
+GeometryOptions hand_options() {
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  return o;
+}
+Result<GeometryPlan> plan_of(const test::HandScene& h, const GeometryOptions& o) {
+  return plan_parts(h.scene, h.trajectory, h.observations, h.orientation, h.layout, o);
+}
+
 // A point of the world at rest in a part's frame, mm.
 Vec2 in_frame(const PartSolid& s, Vec2 world) { return apply(inverse(s.rest_mm), world); }
 
@@ -90,9 +100,8 @@ TEST(GeometryPlan, MeshingGearsTurnInClearanceHolesAndCarveEachOther) {
 TEST(GeometryPlan, AnIncluderOwnsThePinThroughTheHolesOfThePartsItIncludes) {
   // A 4 mm wide: narrower than a 5 mm pin's bulge needs.
   const test::HandScene h = test::three_parts_on_one_pin(0.004, 0.0, 20);
-  GeometryOptions o;
-  o.scale_mm_per_m = 1000.0;
-  auto plan = plan_parts(h.scene, h.trajectory, h.observations, h.orientation, h.layout, o);
+  const GeometryOptions o = hand_options();
+  auto plan = plan_of(h, o);
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   const double r = 0.5 * o.axle_mm;
   const PartPlan &pa = planned(*plan, 5), &pb = planned(*plan, 6), &pc = planned(*plan, 7);
@@ -132,9 +141,8 @@ TEST(GeometryPlan, AnIncluderOwnsThePinThroughTheHolesOfThePartsItIncludes) {
 // in the part between are then too close, and said so with the fix.
 TEST(GeometryPlan, HingesApartByMoreThanTheClearanceAreTwoPinsEachInItsHole) {
   const test::HandScene h = test::three_parts_on_one_pin(0.012, 0.0015, 20);
-  GeometryOptions o;
-  o.scale_mm_per_m = 1000.0;
-  auto plan = plan_parts(h.scene, h.trajectory, h.observations, h.orientation, h.layout, o);
+  const GeometryOptions o = hand_options();
+  auto plan = plan_of(h, o);
   ASSERT_TRUE(plan.has_value()) << plan.error().message;
   // Where a part's feature is in the world at rest (this scene does not turn its parts at frame 0).
   auto world = [&](NodeId n, Vec2 local_mm) {
@@ -163,7 +171,7 @@ TEST(GeometryPlan, HingesApartByMoreThanTheClearanceAreTwoPinsEachInItsHole) {
   EXPECT_NE(c.problems.front().find("1.5 mm apart, too close for 5.0 mm axles"), std::string::npos) << c.problems.front();
   // 0.2 mm apart (within the clearance): one spot, one pin.
   const test::HandScene spot = test::three_parts_on_one_pin(0.012, 0.0002, 20);
-  auto one = plan_parts(spot.scene, spot.trajectory, spot.observations, spot.orientation, spot.layout, o);
+  auto one = plan_of(spot, o);
   ASSERT_TRUE(one.has_value()) << one.error().message;
   for (const BuiltJoint& j : one->joints) EXPECT_EQ(j.owner, 5);
 }
