@@ -197,7 +197,11 @@ struct SplitCause {
   NodeId by = 0;                    ///< the part whose path cuts
   double z0_mm = 0.0, z1_mm = 0.0;  ///< the levels it cuts, bottom of the lowest to top of the highest
   int first_frame = -1, last_frame = -1;  ///< the first and last frame where its outline crosses the part's (-1: none)
-  bool included = false;            ///< the split part includes it (a layout rule): another layout may avoid the split
+  bool included = false;            ///< the carved part includes it (a layout rule): another layout may avoid the split
+  /// The part whose carving by `by` cuts the piece off, when not the split part itself: a
+  /// rigid partner beside a piece of a part fused inside it (0: the split part).
+  NodeId carved = 0;
+  friend bool operator==(const SplitCause&, const SplitCause&) = default;
 };
 
 /// A feature thinner than `--min-wall-mm` (a wall, tooth or spike) grown into the free

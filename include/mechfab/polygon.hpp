@@ -120,6 +120,10 @@ struct Pose2 {
 
 /// Axis-aligned bounds of a region.
 [[nodiscard]] Box2 bounds(const Region& region);
+/// Whether `a`, grown by `grow` (0: as it is), and `b` have more than `min_area` in common:
+/// two faces that overlap, or touch within `grow`. Bounds that are further apart say no
+/// at once.
+[[nodiscard]] bool regions_meet(const Region& a, const Region& b, double grow, double min_area);
 /// Farthest loop point from the origin of the region's frame (0 for an empty region).
 [[nodiscard]] double radius_of(const Region& region);
 

@@ -292,11 +292,14 @@ ordered part_json(const PartSolid& p) {
                         : ordered();
   j["absorbed_into"] = optional_node(p.absorbed_into, 0);
   ordered split = ordered::array();
-  for (const SplitCause& c : p.split_by)
-    split.push_back({{"by", node_name(c.by)},
-                     {"z_mm", ordered::array({c.z0_mm, c.z1_mm})},
-                     {"frames", ordered::array({c.first_frame, c.last_frame})},
-                     {"included", c.included}});
+  for (const SplitCause& c : p.split_by) {
+    ordered cause{{"by", node_name(c.by)},
+                  {"z_mm", ordered::array({c.z0_mm, c.z1_mm})},
+                  {"frames", ordered::array({c.first_frame, c.last_frame})},
+                  {"included", c.included}};
+    if (c.carved != 0) cause["carved"] = node_name(c.carved);  // only for a piece cut off a rigid partner
+    split.push_back(std::move(cause));
+  }
   j["split_by"] = std::move(split);
   ordered thick = ordered::array();
   for (const Thickening& t : p.thickened)
@@ -331,7 +334,7 @@ PartSolid part_of(const nlohmann::json& j) {
   p.absorbed_into = optional_node_of(j.at("absorbed_into"), 0);
   for (const auto& c : j.at("split_by"))
     p.split_by.push_back({node_of(c.at("by")), c.at("z_mm").at(0), c.at("z_mm").at(1), c.at("frames").at(0),
-                          c.at("frames").at(1), c.at("included")});
+                          c.at("frames").at(1), c.at("included"), c.contains("carved") ? node_of(c.at("carved")) : 0});
   for (const auto& t : j.at("thickened"))
     p.thickened.push_back({t.at("z_mm").at(0), t.at("z_mm").at(1), t.at("thinnest_mm"), t.at("grown_mm"), t.at("added_mm2")});
   p.problems = strings_of(j.at("problems"));

@@ -21,12 +21,14 @@
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <numbers>
 #include <optional>
 #include <set>
 #include <string_view>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -309,6 +311,7 @@ class Planner : Context {
     fins();
     drives();
     if (auto r = plan_cuts(); !r) return std::unexpected(r.error());
+    crossed_pins();
     return plan();
   }
 
@@ -513,6 +516,47 @@ class Planner : Context {
               x, y, d, o_.axle_mm, w, a.radius + b.radius + w,
               fits >= 1.5 ? fmt::format(", or build with --axle-mm {:.1f}", fits) : std::string()));
         }
+    }
+  }
+
+  // A part's pin reaches a spacing beyond the levels of the part it holds, into the
+  // includer's walls above and below; two pins of one part close together can then stand in
+  // each other's part: the pin for C through B's material beside B's hole, where nothing
+  // carves B for it (Two_Scissor_...: P255's pins for P263 and P330, 1.7 mm apart, P330's
+  // reaching P263 between P263's levels). Refused as joints too close, with their fix.
+  void crossed_pins() {
+    const double r = o_.axle_mm / 2.0, c = o_.clearance_mm, w = o_.min_wall_mm;
+    std::set<std::tuple<NodeId, NodeId, NodeId>> said;  // owner, the two parts it holds
+    for (const BuiltJoint& held : geo_.joints) {
+      if (held.kind != JointKind::IncludedHinge) continue;
+      for (const BuiltJoint& pin : geo_.joints) {
+        if (&pin == &held || pin.kind != JointKind::IncludedHinge || pin.owner != held.owner || pin.other == held.other)
+          continue;
+        const double d = std::hypot(pin.world_mm.x - held.world_mm.x, pin.world_mm.y - held.world_mm.y);
+        if (d < 0.05 || d >= r + c + w + r) continue;
+        const Part* through = part(held.other);  // the part `pin` may pass through
+        if (!through) continue;
+        const Part& b = *through;
+        const double z0 = std::max(pin.z0_mm, z_lo(b)), z1 = std::min(pin.z1_mm, z_hi(b));
+        if (z1 - z0 <= 1e-6) continue;
+        const bool carved = std::any_of(cuts_[b.node].begin(), cuts_[b.node].end(), [&](const Cut& k) {
+          return k.by == pin.other && k.z0 <= z0 + 1e-6 && k.z1 >= z1 - 1e-6;
+        });
+        if (carved) continue;
+        const Vec2 at = apply(inverse(pose_mm(0, b)), pin.world_mm), hole = apply(inverse(pose_mm(0, b)), held.world_mm);
+        const Region material = difference(b.outline, {circle(hole, r + c)});
+        if (region_area(intersection({circle(at, r)}, material)) <= 1e-6) continue;
+        std::string x = node_name(held.other), y = node_name(pin.other);
+        if (x > y) std::swap(x, y);
+        if (!said.insert({held.owner, std::min(held.other, pin.other), std::max(held.other, pin.other)}).second) continue;
+        const double fits = std::floor((d - w - c) * 10.0) / 10.0;
+        problems_[held.owner].push_back(fmt::format(
+            "its joints with {} and {} are {:.1f} mm apart, too close for {:.1f} mm axles: the pin for {} passes "
+            "through {} at z = {:.2f}–{:.2f} mm, beside {}'s own hole, and a hole, a pin and a {:.1f} mm wall between "
+            "need {:.1f} mm; move them apart in Algodoo{}",
+            x, y, d, o_.axle_mm, node_name(pin.other), node_name(b.node), z0, z1, node_name(b.node), w, r + c + w + r,
+            fits >= 1.5 ? fmt::format(", or build with --axle-mm {:.1f}", fits) : std::string()));
+      }
     }
   }
 
@@ -1137,11 +1181,225 @@ class SolidBuilder : Context {
         }
       }
     }
+    bodies_whole();
     geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
     return std::move(geo_);
   }
 
  private:
+  // Every rigid body of several parts prints as one solid. A part inside a rigid partner is
+  // cut by the partner's outline, so each of its pieces touches the partner, and it is not
+  // checked on its own; but where a third part's path carves the partner beside such a piece,
+  // the piece prints loose (jansen-leg at --axle-mm 3: a piece of P10 at z 16.8-18.8 mm). The
+  // body's pieces are found as the verification finds them: the pieces of every slab of its
+  // parts, placed as assembled, joined where one slab sits on the next with common area and
+  // where two parts' pieces at a common height overlap or touch. Each piece apart from the
+  // largest is a problem of its part, with the paths that border it there.
+  void bodies_whole() {
+    struct Piece {
+      std::size_t solid;  // index into geo_.parts
+      double z0, z1;
+      Region bottom, top;  // world, at rest
+    };
+    constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
+    constexpr double kTouch = 5e-3;  // mm: faces this close touch
+    auto meets = [&](const Region& a, const Region& b, double grow) { return regions_meet(a, b, grow, kArea); };
+    std::map<std::int64_t, std::vector<std::size_t>> bodies;  // the parts of each body, printed or not
+    for (std::size_t i = 0; i < geo_.parts.size(); ++i)
+      if (const Part& q = parts_[index_.at(geo_.parts[i].node)]; q.body > 0) bodies[q.body].push_back(i);
+    for (const auto& [body, all] : bodies) {
+      std::vector<std::size_t> members;  // those with a solid
+      std::copy_if(all.begin(), all.end(), std::back_inserter(members), [&](std::size_t i) { return !geo_.parts[i].slabs.empty(); });
+      if (members.size() < 2) continue;
+      std::vector<Piece> pieces;
+      for (const std::size_t i : members)
+        for (const Slab& s : geo_.parts[i].slabs) {
+          const std::vector<Region> bottoms = region_pieces(s.bottom), tops = region_pieces(s.top);
+          for (std::size_t q = 0; q < bottoms.size(); ++q)
+            pieces.push_back({i, s.z0_mm, s.z1_mm, transformed(bottoms[q], geo_.parts[i].rest_mm),
+                              transformed(q < tops.size() ? tops[q] : bottoms[q], geo_.parts[i].rest_mm)});
+        }
+      std::vector<std::size_t> root(pieces.size());
+      std::iota(root.begin(), root.end(), 0);
+      auto find = [&](std::size_t x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+      };
+      for (std::size_t a = 0; a < pieces.size(); ++a)
+        for (std::size_t b = a + 1; b < pieces.size(); ++b) {
+          if (find(a) == find(b)) continue;
+          const Piece &p = pieces[a], &q = pieces[b];
+          bool joined = false;
+          if (std::fabs(p.z1 - q.z0) < 1e-6) joined = meets(p.top, q.bottom, 0.0);
+          else if (std::fabs(q.z1 - p.z0) < 1e-6) joined = meets(q.top, p.bottom, 0.0);
+          else if (p.solid != q.solid && std::min(p.z1, q.z1) - std::max(p.z0, q.z0) > 1e-6)
+            joined = meets(p.bottom, q.bottom, kTouch) || meets(p.top, q.top, kTouch);
+          if (joined) root[find(a)] = find(b);
+        }
+      std::map<std::size_t, double> volume;  // by root
+      for (std::size_t k = 0; k < pieces.size(); ++k)
+        volume[find(k)] += region_area(pieces[k].bottom) * (pieces[k].z1 - pieces[k].z0);
+      if (volume.size() < 2) continue;
+      const std::size_t main = std::max_element(volume.begin(), volume.end(), [](const auto& x, const auto& y) {
+                                 return x.second < y.second;
+                               })->first;
+      std::string body_names;
+      for (const std::size_t i : members) body_names += (body_names.empty() ? "" : ", ") + geo_.parts[i].name;
+      // Per part, the z-range of its loose pieces and the paths that border them.
+      struct Loose {
+        double z0 = 1e300, z1 = -1e300;
+        std::map<NodeId, SplitCause> by;
+      };
+      std::map<std::size_t, Loose> loose;
+      struct Bridge {  // a part's strip, too thin to keep, that alone joined loose pieces to the rest
+        double z0 = 1e300, z1 = -1e300, width_mm = 1e300;
+        std::set<NodeId> joins;
+      };
+      std::map<std::size_t, Bridge> bridges;
+      for (std::size_t k = 0; k < pieces.size(); ++k) {
+        if (find(k) == main) continue;
+        const Piece& piece = pieces[k];
+        const Part& p = parts_[index_.at(geo_.parts[piece.solid].node)];
+        Loose& l = loose[piece.solid];
+        l.z0 = std::min(l.z0, piece.z0), l.z1 = std::max(l.z1, piece.z1);
+        // The paths that carve the piece's part or a partner beside the piece: their sweeps
+        // (in that part's frame, placed as assembled) reach the piece.
+        const double zm = 0.5 * (piece.z0 + piece.z1);
+        const Region grown = offset(piece.bottom, kTouch + 0.05, 1e-3);
+        for (const std::size_t m : members) {
+          const Part& q = parts_[index_.at(geo_.parts[m].node)];
+          for (const Cut& c : cuts_[q.node]) {
+            if (zm <= c.z0 || zm >= c.z1) continue;
+            auto sw = sweeps_.find({q.node, c.by});
+            if (sw == sweeps_.end() ||
+                region_area(intersection(grown, transformed(sw->second, geo_.parts[m].rest_mm))) <= kArea)
+              continue;
+            auto [it, fresh] = l.by.try_emplace(c.by, SplitCause{c.by, piece.z0, piece.z1});
+            it->second.z0_mm = std::min(it->second.z0_mm, piece.z0);
+            it->second.z1_mm = std::max(it->second.z1_mm, piece.z1);
+            if (!fresh) continue;
+            it->second.included = includes(q.node, c.by);
+            if (&q != &p) it->second.carved = q.node;
+            crossing_frames(q, *part(c.by), it->second);
+          }
+        }
+      }
+      // No path borders a loose piece where the only bridge to the rest was a partner's
+      // strip thinner than a wall, which carved() leaves to the partner's wall (Sliding_Joint
+      // at --size-mm 100: a 0.6 mm bar, P429, is all that joins two blocks). That strip is
+      // the thin wall to refuse, with the size that makes it thick enough.
+      for (std::size_t k = 0; k < pieces.size(); ++k) {
+        if (find(k) == main || !loose.at(pieces[k].solid).by.empty()) continue;
+        const Piece& piece = pieces[k];
+        const Region grown = offset(piece.bottom, kTouch + 0.05, 1e-3);
+        for (const std::size_t m : all) {
+          const Part& q = parts_[index_.at(geo_.parts[m].node)];
+          for (int level = q.iv.l; level <= q.iv.h; ++level) {
+            const double z0 = level_bottom_mm(level, o_), z1 = level_top_mm(level, o_), zm = 0.5 * (z0 + z1);
+            if (z1 <= piece.z0 + 1e-6 || z0 >= piece.z1 - 1e-6) continue;
+            for (const Region& strip : region_pieces(fused_slivers(q, zm))) {
+              if (region_area(intersection(grown, transformed(strip, geo_.parts[m].rest_mm))) <= kArea) continue;
+              Bridge& b = bridges[m];
+              b.z0 = std::min(b.z0, z0), b.z1 = std::max(b.z1, z1);
+              b.width_mm = std::min(b.width_mm, width_of(strip));
+              b.joins.insert(geo_.parts[piece.solid].node);
+            }
+          }
+        }
+      }
+      for (auto& [i, l] : loose) {
+        PartSolid& solid = geo_.parts[i];
+        std::string by;
+        for (auto& [n, c] : l.by) {
+          by += fmt::format("{} the path of {} cuts it off at z = {:.2f}–{:.2f} mm", by.empty() ? ":" : ";", node_name(c.by),
+                            c.z0_mm, c.z1_mm) +
+                (c.first_frame >= 0
+                     ? fmt::format(", frames {}–{} (t = {:.2f}–{:.2f} s)", c.first_frame, c.last_frame,
+                                   traj_.frames[static_cast<std::size_t>(c.first_frame)].time_s,
+                                   traj_.frames[static_cast<std::size_t>(c.last_frame)].time_s)
+                     : std::string());
+          solid.split_by.push_back(c);
+        }
+        std::vector<std::string> strips;
+        for (const auto& [m, b] : bridges)
+          if (b.joins.contains(solid.node)) strips.push_back(fmt::format("{} ({:.2f} mm)", geo_.parts[m].name, floor2(b.width_mm)));
+        const std::string thin =
+            strips.empty() ? std::string()
+                           : fmt::format(": the strips of {} that reach it are thinner than a wall", fmt::join(strips, " and "));
+        // Neither a path nor a thin strip: the geoms of one Algodoo body may not touch at all
+        // (glue.phz: three boxes of one body, a metre apart), which no print can hold together.
+        std::string apart;
+        if (by.empty() && thin.empty()) {
+          const Part& p = parts_[index_.at(solid.node)];
+          const Region at_rest = transformed(p.outline, pose_mm(0, p));
+          const bool meets_one = std::any_of(all.begin(), all.end(), [&](std::size_t m) {
+            const Part& q = parts_[index_.at(geo_.parts[m].node)];
+            return &q != &p && regions_meet(at_rest, transformed(q.outline, pose_mm(0, q)), kTouch, kArea);
+          });
+          apart = meets_one ? std::string()
+                            : ": in the scene it does not meet the other geoms of its body either; in Algodoo, make "
+                              "them overlap where they are glued, or give them bodies of their own";
+        }
+        solid.problems.push_back(fmt::format(
+            "a piece of it at z = {:.2f}–{:.2f} mm does not touch the rest of its rigid body ({}) and would print loose{}",
+            l.z0, l.z1, body_names, !by.empty() ? by : !thin.empty() ? thin : apart));
+      }
+      for (const auto& [m, b] : bridges) {
+        PartSolid& solid = geo_.parts[m];
+        std::vector<std::string> joins;
+        for (const NodeId n : b.joins) joins.push_back(node_name(n));
+        solid.problems.push_back(fmt::format(
+            "a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm: its strip beside {} is {:.2f} mm wide and is left "
+            "out, so {} would print loose",
+            o_.min_wall_mm, b.z0, b.z1, fmt::join(joins, " and "), floor2(b.width_mm), fmt::join(joins, " and ")));
+        solid.min_wall_mm = solid.min_wall_mm > 0.0 ? std::min(solid.min_wall_mm, b.width_mm) : b.width_mm;
+        if (solid.absorbed_into != 0) {  // it is not inside its partner: its strip was left out as too thin
+          const std::string said = fmt::format("{} lies inside {}", solid.name, node_name(solid.absorbed_into));
+          std::erase_if(geo_.warnings, [&](const std::string& w) { return w.starts_with(said); });
+          solid.absorbed_into = 0;
+        }
+      }
+    }
+  }
+
+  // A strip of a part left beside its rigid partners, thinner than a wall: what carved()
+  // leaves to the partners' walls at height z (empty where no partner cuts the part).
+  Region fused_slivers(const Part& p, double z) {
+    std::vector<Region> cutters;
+    bool exact = false;
+    for (const Cut& c : cuts_[p.node])
+      if (z > c.z0 && z < c.z1) cutters.push_back(sweeps_.at({p.node, c.by}));
+    for (const Cut& c : exact_cuts_[p.node])
+      if (z > c.z0 && z < c.z1) cutters.push_back(relative_outline(p, *part(c.by))), exact = true;
+    if (!exact || o_.min_wall_mm <= 0.0) return {};
+    return difference(difference(p.outline, union_of(cutters)), carved(p, z));
+  }
+
+  static double floor2(double mm) { return std::floor(mm * 100.0) / 100.0; }  // a width, said as not more than it is
+
+  // The width of a strip: twice the deepest erosion that leaves something of it (to 1 µm).
+  static double width_of(const Region& strip) {
+    double lo = 0.0, hi = 0.5 * std::max({bounds(strip).max.x - bounds(strip).min.x, bounds(strip).max.y - bounds(strip).min.y});
+    while (hi - lo > 5e-4) {
+      const double d = 0.5 * (lo + hi);
+      (region_area(offset(strip, -d, kArcTol)) > 1e-9 ? lo : hi) = d;
+    }
+    return 2.0 * lo;
+  }
+
+  // The first and last frame where `mover`'s outline crosses `p`'s, into `cause`.
+  void crossing_frames(const Part& p, const Part& mover, SplitCause& cause) const {
+    const Box2 host = bounds(p.outline);
+    for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
+      const Region at = transformed(mover.outline, compose(inverse(pose_mm(f, p)), pose_mm(f, mover)));
+      const Box2 b = bounds(at);
+      if (b.max.x < host.min.x || host.max.x < b.min.x || b.max.y < host.min.y || host.max.y < b.min.y) continue;
+      if (region_area(intersection(at, p.outline)) <= 1e-6) continue;
+      if (cause.first_frame < 0) cause.first_frame = static_cast<int>(f);
+      cause.last_frame = static_cast<int>(f);
+    }
+  }
+
   // The plan back into the maps by part; each part found in the scene and the motion.
   Result<void> unpack() {
     std::map<GeomId, std::size_t> traj_index;
@@ -1444,16 +1702,7 @@ class SolidBuilder : Context {
         it->second.z1_mm = std::max(it->second.z1_mm, z1);
         if (!fresh) continue;
         it->second.included = includes(p.node, by);
-        const Part& mover = *part(by);
-        const Box2 host = bounds(p.outline);
-        for (std::size_t f = 0; f < traj_.frames.size(); ++f) {
-          const Region at = transformed(mover.outline, compose(inverse(pose_mm(f, p)), pose_mm(f, mover)));
-          const Box2 b = bounds(at);
-          if (b.max.x < host.min.x || host.max.x < b.min.x || b.max.y < host.min.y || host.max.y < b.min.y) continue;
-          if (region_area(intersection(at, p.outline)) <= 1e-6) continue;
-          if (it->second.first_frame < 0) it->second.first_frame = static_cast<int>(f);
-          it->second.last_frame = static_cast<int>(f);
-        }
+        crossing_frames(p, *part(by), it->second);
       }
     }
     std::vector<SplitCause> out;

@@ -343,6 +343,17 @@ void geometry_refusal(const Geometry& g, const std::string& thin_advice, BuildRe
               "longer sweeps across {}, or widen {} beyond that path",
               p.name, node_name(c.by), c.z0_mm, c.z1_mm, p.name, node_name(c.by), node_name(c.by), p.name, p.name));
         }
+      } else if (why.starts_with("a piece of it at")) {
+        if (p.split_by.empty() && why.find(" in Algodoo") != std::string::npos)
+          report.what_to_change.push_back(fmt::format("{}: {}", p.name, why));  // it says its fix
+        for (const SplitCause& c : p.split_by) {
+          name_part(report.refused_parts, c.by);
+          const std::string partner = c.carved != 0 ? node_name(c.carved) : p.name;
+          report.what_to_change.push_back(fmt::format(
+              "{}: the path of {} cuts a piece of it off its rigid body at z = {:.1f}–{:.1f} mm, beside {}; in Algodoo, "
+              "move {} so that it no longer sweeps across {} there, or widen {} where the piece joins it",
+              p.name, node_name(c.by), c.z0_mm, c.z1_mm, partner, node_name(c.by), partner, partner));
+        }
       } else if (why.starts_with("nothing of it is left")) {
         gone.push_back(p.name);
         gone_ids.push_back(p.name.substr(1));
@@ -844,13 +855,14 @@ class Build {
         std::vector<std::string> said;
         for (const PartSolid& p : report.geometry->parts)
           for (const SplitCause& c : p.split_by) {
+            const NodeId host = c.carved != 0 ? c.carved : p.node;  // the part that includes the cutter
             const bool user_wants = std::any_of(report.forced.begin(), report.forced.end(), [&](const ForcedRule& f) {
-              return f.kind == ForcedRule::Kind::Include && f.a == p.node && f.b == c.by;
+              return f.kind == ForcedRule::Kind::Include && f.a == host && f.b == c.by;
             });
             if (!c.included || user_wants) continue;
-            more.push_back({ForcedRule::Kind::NoInclude, p.node, c.by,
+            more.push_back({ForcedRule::Kind::NoInclude, host, c.by,
                             fmt::format("the geometry (the path of {} splits {} when {} includes it)", node_name(c.by),
-                                        p.name, p.name)});
+                                        p.name, node_name(host))});
             said.push_back(fmt::format("{} was split by the path of {}", p.name, node_name(c.by)));
           }
         if (more.empty()) break;

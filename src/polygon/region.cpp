@@ -70,6 +70,14 @@ Box2 bounds(const Region& region) {
   return b;
 }
 
+bool regions_meet(const Region& a, const Region& b, double grow, double min_area) {
+  const Box2 ba = bounds(a), bb = bounds(b);
+  if (ba.max.x + grow < bb.min.x || bb.max.x + grow < ba.min.x || ba.max.y + grow < bb.min.y ||
+      bb.max.y + grow < ba.min.y)
+    return false;
+  return region_area(intersection(grow > 0 ? offset(a, grow, 1e-3) : a, b)) > min_area;
+}
+
 double radius_of(const Region& region) {
   double m = 0.0;
   for (const Loop& l : region)

@@ -924,13 +924,7 @@ class Verifier {
     const auto groups = body_groups();
     constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
     constexpr double kTouch = 5e-3;  // mm: faces this close touch (the meshes are float32)
-    auto meets = [&](const Region& a, const Region& b, double grow) {
-      const Box2 ba = bounds(a), bb = bounds(b);
-      if (ba.max.x + grow < bb.min.x || bb.max.x + grow < ba.min.x || ba.max.y + grow < bb.min.y ||
-          bb.max.y + grow < ba.min.y)
-        return false;
-      return region_area(intersection(grow > 0 ? offset(a, grow, 1e-3) : a, b)) > kArea;
-    };
+    auto meets = [&](const Region& a, const Region& b, double grow) { return regions_meet(a, b, grow, kArea); };
     for (const auto& [body, parts] : groups) {
       std::vector<Piece> pieces;
       for (std::size_t i = 0; i < parts.size(); ++i)

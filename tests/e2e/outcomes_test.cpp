@@ -556,6 +556,24 @@ TEST(Real, APartSplitByAPartItIncludesIsLaidOutAgainApart) {
   EXPECT_EQ(r.summary["verification"]["unheld_axles"].get<int>(), 0);
 }
 
+// A rigid body whose only bridge between two blocks is a bar thinner than a wall: the
+// geometry leaves such a strip to the partners' walls, which left Sliding_Joint's block P438
+// loose at --size-mm 100 (its bars P429 and P493 are 0.79 mm there), and the verification
+// refused it as a body in two pieces. The geometry refuses it now as the thin walls they are,
+// with the size that makes them thick enough, and at that size it prints.
+TEST(Real, ABarTooThinToJoinItsRigidBodyIsAThinWallWithItsSize) {
+  const auto save = test::shared_dir() / "scenes/algodoo/algodoo-stuff/Sliding_Joint.phz";
+  const BuildRun thin = build(save, "--size-mm 100", 120.0);
+  ASSERT_EQ(thin.code, 3) << thin.err;
+  EXPECT_NE(thin.err.find("P429: a wall thinner than 0.8 mm"), std::string::npos) << thin.err;
+  EXPECT_NE(thin.err.find("P438: a piece of it"), std::string::npos) << thin.err;
+  EXPECT_NE(thin.err.find("at --size-mm 101 (now 100) it becomes 0.8 mm"), std::string::npos) << thin.err;
+  EXPECT_EQ(thin.err.find("P429 lies inside"), std::string::npos) << "it does not: " << thin.err;
+  const BuildRun wide = build(save, "--size-mm 101", 120.0);
+  ASSERT_EQ(wide.code, 0) << wide.err;
+  EXPECT_TRUE(wide.summary["verification"]["ok"].get<bool>());
+}
+
 // Issue 18, item 2: every refusal says what to change in design terms, once, and marks the
 // parts it names in the report's pictures. See-Saw_vs._Gears is refused in the geometry:
 // parts swept away (a fix: leave them out), joints too close for the axles (move them), walls
@@ -598,18 +616,39 @@ TEST(Real, ARefusalInTheGeometrySaysWhatToChangeAndMarksTheParts) {
   EXPECT_EQ(r.report.find("geometry.parts.P74.problems"), std::string::npos);
 }
 
-// Two_Scissor_… fails the verification: pairs too close and hinges that do not hold.
-TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
+// Two pins of one part close together: each reaches a spacing beyond the levels of the part it
+// holds, so one stands in the other's part. Two_Scissor_…'s slider P255 holds P263 and P330 on
+// pins 1.7 mm apart; the verification found P263 and P255 colliding at rest and refused.
+// The geometry refuses it itself now, as joints too close, with the fix.
+TEST(Real, TwoPinsThatStandInEachOthersPartsAreJointsTooClose) {
   const BuildRun r = build(test::shared_dir() /
                                "scenes/algodoo/algodoo-stuff/"
                                "Two_Scissor_Mechanisms_For_Colinear_Reverse_Reciprocal_Motion_Transmission.phz",
                            "--time-limit-s 60", 120.0);
   ASSERT_EQ(r.code, 3) << r.err;
-  ASSERT_TRUE(r.summary.contains("refusal")) << r.summary.dump(1);
+  EXPECT_NE(r.err.find("P255: its joints with P263 and P330 are 1.7 mm apart, too close for 5.0 mm axles: the pin for "
+                       "P263 passes through P330"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(r.summary.contains("verification")) << "refused before the verification";
   const json& change = r.summary["refusal"]["what_to_change"];
-  EXPECT_TRUE(any_of_has(change, "do not hold as printed")) << change.dump(1);
-  EXPECT_TRUE(any_of_has(change, "give them more room there in Algodoo")) << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "move them apart in Algodoo")) << change.dump(1);
+}
+
+// springman at --axle-mm 3 fails the verification: a hinge whose axle is not attached. (This
+// was Two_Scissor_…, with pairs too close as well, until the geometry refused its pins that
+// stand in each other's parts itself.)
+TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/phun-js-box2d/springman.phz",
+                           "--axle-mm 3 --time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  ASSERT_TRUE(r.summary.contains("refusal")) << r.summary.dump(1);
+  EXPECT_FALSE(r.summary["verification"]["ok"].get<bool>());
+  const json& change = r.summary["refusal"]["what_to_change"];
+  EXPECT_TRUE(any_of_has(change, "the hinge of P44 on P48 does not hold as printed")) << change.dump(1);
   const json& parts = r.summary["refusal"]["parts"];
+  for (const char* p : {"P44", "P48"})
+    EXPECT_NE(std::find(parts.begin(), parts.end(), p), parts.end()) << p << " in " << parts.dump();
   for (const json& v : r.summary["verification"]["pairs"]) {
     if (v["collision"].get<bool>() && v["a"] != "chassis" && v["b"] != "chassis") {
       EXPECT_NE(std::find(parts.begin(), parts.end(), v["a"]), parts.end()) << v.dump();
@@ -774,6 +813,19 @@ TEST(ZooSizes, TheRackAndPinionPrintsAtOtherSizesAndAxles) {
       EXPECT_EQ(part["components"].get<int>(), 1) << name;
     }
   }
+}
+
+// A part inside a rigid partner is cut by the partner's outline; where a third part's path
+// also carves the partner beside one of its pieces, that piece would print loose. Jansen's leg
+// at --axle-mm 3 had one (P10, inside its rigid partners P8 and P9, cut off at level 7 by the
+// path of P12, which P9 included): the verification refused it. The geometry now finds it
+// itself, names the path, and lays out again with that inclusion forbidden; the leg prints.
+TEST(ZooSizes, TheJansenLegWithThinnerAxlesKeepsEveryPieceOfItsRigidBodies) {
+  const BuildRun r = build(test::source_dir() / "examples" / "zoo" / "jansen-leg.phn", "--axle-mm 3", 300);
+  EXPECT_NE(r.err.find("P10 was split by the path of P12; laid out again"), std::string::npos) << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.summary["verification"]["ok"].get<bool>());
+  for (const auto& [name, part] : r.summary["geometry"]["parts"].items()) EXPECT_TRUE(part["problems"].empty()) << name;
 }
 
 TEST(ZooFile, EveryMechanismIsPinned) {
