@@ -65,7 +65,10 @@ std::optional<std::string> check_layout(const Orientation& orientation, const La
   if (objective != layout.objective)
     return fmt::format("the reported objective {} is not the intervals' total {}", layout.objective, objective);
   for (const Rule& r : orientation.rules) {
-    const Interval a = layout.intervals.at(r.a), b = layout.intervals.at(r.b);
+    const auto ia = layout.intervals.find(r.a), ib = layout.intervals.find(r.b);
+    if (ia == layout.intervals.end() || ib == layout.intervals.end())
+      return fmt::format("{} names a part without an interval", describe(r));
+    const Interval a = ia->second, b = ib->second;
     bool ok = true;
     switch (r.kind) {
       case RuleKind::Include: ok = a.l < b.l && a.h > b.h; break;
@@ -117,6 +120,9 @@ Orientation layering_baseline(const Observations& observations) {
   };
   for (const NodePair& p : observations.joints) add(p, true);
   for (const NodePair& p : observations.overlaps) add(p, false);
+  // A contact's parts are nodes too: a part that only slides on the background (glue.phz,
+  // slide.phz) brings the chassis in, which then holds every part, as it does otherwise.
+  for (const NodePair& c : observations.contacts) nodes.insert({c.a, c.b});
   if (nodes.contains(kChassisNode))
     for (const NodeId p : observations.parts)
       if (!contact.contains({kChassisNode, p})) add({kChassisNode, p, 0}, false);

@@ -472,6 +472,30 @@ TEST(Layout, WheelInclusionSupportsMoreHingesThanLayering) {
   }
 }
 
+// The layering baseline of a part that only slides on the background (no joint, no overlap
+// with anything: glue.phz, slide.phz at --layout layering): the contact brings the chassis in,
+// which holds the part. Its rules named the chassis without giving it an interval, and the
+// depth solver's check failed with "map::at" (exit 4).
+TEST(Layout, TheLayeringBaselineOfAPartOnlyTouchingTheBackgroundHasTheChassis) {
+  Observations obs;
+  obs.parts = {5, 6};
+  obs.contacts = {{kChassisNode, 5, 3}};
+  obs.joints = {{kChassisNode, 6, 0}};
+  const Orientation o = layering_baseline(obs);
+  EXPECT_NE(std::find(o.nodes.begin(), o.nodes.end(), kChassisNode), o.nodes.end());
+  for (const Rule& r : o.rules)
+    for (const NodeId n : {r.a, r.b}) EXPECT_NE(std::find(o.nodes.begin(), o.nodes.end(), n), o.nodes.end()) << describe(r);
+  auto layering = layout_mechanism(obs, SolveOptions{}, LayoutMode::Layering);
+  ASSERT_TRUE(layering) << layering.error().message;
+  EXPECT_FALSE(check_layout(layering->orientation, layering->layout).has_value());
+  Observations alone;  // only the contact: the chassis still comes in
+  alone.parts = {5};
+  alone.contacts = {{kChassisNode, 5, 3}};
+  auto one = layout_mechanism(alone, SolveOptions{}, LayoutMode::Layering);
+  ASSERT_TRUE(one) << one.error().message;
+  EXPECT_TRUE(one->layout.intervals.contains(kChassisNode));
+}
+
 }  // namespace
 }  // namespace mechfab
 
