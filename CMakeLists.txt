@@ -131,6 +131,9 @@ mechfab_warnings(mechfab)
 # The CLI contract: the binary lives at build/mechfab whatever the generator.
 set_target_properties(mechfab PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 
+# The scene library and build/mechfab-scenes, which writes examples/ and examples/zoo/.
+add_subdirectory(tools/scenes)
+
 if(MECHFAB_BUILD_TESTS OR MECHFAB_BUILD_BENCH)
   add_subdirectory(support)
 endif()

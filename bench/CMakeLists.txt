@@ -4,7 +4,8 @@ target_link_libraries(mechfab_bench PRIVATE mechfab_support benchmark::benchmark
 mechfab_warnings(mechfab_bench)
 
 # scripts/bench: the MiniZinc export of the depth model, and the per-stage measuring tool (one
-# run of one case per process, JSON on stdout). The synthetic scenes are the support library's.
+# run of one case per process, JSON on stdout). The synthetic scenes are the scene library's
+# (tools/scenes/synthetic.hpp, through mechfab_support).
 add_library(mechfab_bench_support STATIC minizinc_export.cpp)
 target_include_directories(mechfab_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mechfab_bench_support PUBLIC mechfab_support)

@@ -488,7 +488,7 @@ process from reading the file to the last stage, less the kit: the examples also
 of `--print kit` (`--kit`: fused bodies, cuts, pegs and plates) after a verification that
 passes, in its own column.
 
-- Synthetic mechanisms (`support/mechfab_support/synthetic_scene.cpp`, `mechfab_stagebench gen FAMILY N` writes
+- Synthetic mechanisms (`tools/scenes/synthetic.cpp`, `mechfab_stagebench gen FAMILY N` writes
   one as `.phn`): `gears` (chains of five involute gears on background hinges, the first on a
   motor), `fourbars` (crank-rocker four-bars in a grid, each crank on its own motor) and `mixed`
   (a motor gear driving the crank of a four-bar whose coupler crosses both gears). Like every

@@ -2,7 +2,7 @@
 // one run of one case (so that peak memory is the case's own) and prints one JSON object.
 //
 //   mechfab_stagebench gen FAMILY PARTS OUT.phn
-//       writes a synthetic mechanism (support/mechfab_support/synthetic_scene.hpp) as an Algodoo .phn file
+//       writes a synthetic mechanism (tools/scenes/synthetic.hpp) as an Algodoo .phn file
 //   mechfab_stagebench run SCENE [--size-mm MM] [--last STAGE] [--solver-time-s S] [--kit]
 //                          [--compare DIR] [--mzn-time-s S] [--max-time-s S]
 //       read → simulate → analyze → layout → geometry → chassis → verify on SCENE with the
@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <iostream>
 #include <numbers>
@@ -37,7 +38,9 @@
 #include "mechfab/verify.hpp"
 #include "crank_chassis.hpp"
 #include "minizinc_export.hpp"
-#include "mechfab_support/synthetic_scene.hpp"
+#include "scenes/design.hpp"
+#include "scenes/synthetic.hpp"
+#include "scenes/to_scene.hpp"
 
 namespace {
 
@@ -81,16 +84,25 @@ int usage() {
   return 2;
 }
 
+// The scene library's synthetic design, written by its .phn writer; checked first through
+// the core's reader and validation (what `mechfab build` will do with the file).
 int gen(int argc, char** argv) {
   if (argc != 5) return usage();
-  bench::Family family{};
-  if (!bench::family_from_string(argv[2], family)) return usage();
-  const Scene scene = bench::synthetic_scene(family, std::atoi(argv[3]));
-  if (auto ok = validate_scene(scene); !ok) {
-    std::cerr << "generated scene is invalid: " << to_string(ok.error()) << "\n";
+  scenes::Family family{};
+  if (!scenes::family_from_string(argv[2], family)) return usage();
+  std::string text;
+  try {
+    const scenes::Design design = scenes::synthetic_design(family, std::atoi(argv[3]));
+    if (auto ok = validate_scene(scenes::to_scene(design)); !ok) {
+      std::cerr << "generated scene is invalid: " << to_string(ok.error()) << "\n";
+      return 1;
+    }
+    text = scenes::write_phn(design);
+  } catch (const std::exception& e) {
+    std::cerr << "cannot generate the scene: " << e.what() << "\n";
     return 1;
   }
-  std::ofstream(argv[4]) << scene_to_thyme(scene);
+  std::ofstream(argv[4], std::ios::binary) << text;
   return 0;
 }
 

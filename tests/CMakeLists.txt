@@ -94,12 +94,9 @@ if(NOT MECHFAB_SANITIZE)
   gtest_discover_tests(mechfab_real_tests TEST_FILTER "Shared/Real.*:Real.*" PROPERTIES LABELS "real" RUN_SERIAL TRUE TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 endif()
 
-# examples/ and examples/zoo/ are what tools/gen_examples.py and tools/gen_zoo.py make
-# (label "golden": about 35 s of Python, in the Release run only).
-if(NOT MECHFAB_SANITIZE)
-  find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  add_test(NAME Examples.AreWhatTheGeneratorsMake
-    COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/generated_examples
-            -DPYTHON=${Python3_EXECUTABLE} -P ${PROJECT_SOURCE_DIR}/tests/generated_examples_test.cmake)
-  set_tests_properties(Examples.AreWhatTheGeneratorsMake PROPERTIES LABELS "golden" TIMEOUT 300)
-endif()
+# examples/ and examples/zoo/ are what the scene library makes (build/mechfab-scenes, under
+# a second; label "golden", and under ASan too, which checks the library's memory use).
+add_test(NAME Examples.AreWhatTheGeneratorsMake
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/generated_examples
+          -DGENERATOR=$<TARGET_FILE:mechfab-scenes> -P ${PROJECT_SOURCE_DIR}/tests/generated_examples_test.cmake)
+set_tests_properties(Examples.AreWhatTheGeneratorsMake PROPERTIES LABELS "golden" TIMEOUT 300)

@@ -19,7 +19,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -31,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechfab_support/test_support.hpp"
+#include "scenes/test_scenes.hpp"
 
 namespace mechfab {
 namespace {
@@ -57,73 +57,12 @@ struct BuildRun {
   double seconds = 0;
 };
 
-// ---- scene text -------------------------------------------------------------------------
-
-std::string sim(double gravity = 9.8) {
-  return fmt::format("Sim -> {{ gravitySwitch = true; gravityStrength = {}; gravityAngleOffset = 0; frequency = 60 }};\n",
-                     gravity);
-}
-std::string box(int id, long body, double x, double y, double w, double h, double density = 2.0, bool glued = false,
-                int collide = 1) {
-  return fmt::format("Scene.addBox {{ geomID := {}; body := {}; pos := [{}, {}]; angle := 0; size := [{}, {}]; "
-                     "density := {}; friction := 0.5; collideSet := {}; glued := {} }};\n",
-                     id, body, x, y, w, h, density, collide, glued ? "true" : "false");
-}
-std::string circle(int id, long body, double x, double y, double r, double density = 2.0, int collide = 1) {
-  return fmt::format("Scene.addCircle {{ geomID := {}; body := {}; pos := [{}, {}]; radius := {}; density := {}; "
-                     "collideSet := {} }};\n",
-                     id, body, x, y, r, density, collide);
-}
-// geom1 = 0: the background, anchor in world coordinates.
-std::string hinge(int g0, double x0, double y0, int g1, double x1, double y1, bool motor = false, double speed = 1.0,
-                  const std::string& torque = "100") {
-  return fmt::format("Scene.addHinge {{ geom0 := {}; geom0pos := [{}, {}]; geom1 := {}; geom1pos := [{}, {}]; "
-                     "motor := {}; motorSpeed := {}; motorTorque := {}; impulseLimit := +inf }};\n",
-                     g0, x0, y0, g1, x1, y1, motor ? "true" : "false", speed, torque);
-}
-
-// A wheel on a motor, and a block beside it that nothing holds: it falls out of the scene.
-std::string falling_scene() {
-  return sim() + box(1, 0, 0, 0, 4, 0.5, 2.0, true) + box(2, 2, -6, 3, 1, 1) + box(3, 3, 3, 3, 1, 1, 2.0, false, 2) +
-         hinge(3, 0, 0, 0, 3, 3, true);
-}
-
-// The largest motor speed and torque and the most extreme densities validation accepts, a
-// chain whipped around by them under 1000 g.
-std::string whip_scene() {
-  return sim(1e4) + box(1, 0, 0, 0, 4, 0.5, 2.0, true) + circle(2, 2, 0, 2, 0.5, 1e-9) + box(3, 3, 1.5, 2, 2, 0.2, 1e6) +
-         box(4, 4, 3.0, 2, 1, 0.1, 1e-9) + hinge(2, 0, 0, 0, 0, 2, true, 1e4, "+inf") + hinge(3, -1, 0, 2, 0.5, 0) +
-         hinge(4, -0.5, 0, 3, 1, 0) + hinge(4, 0.5, 0, 0, 3.5, 2);
-}
-
-// A frictionless pendulum released from the horizontal: it swings for ever, and with no
-// motor no period is ever detected.
-std::string pendulum_scene() { return sim() + box(1, 0, 0, 0, 4, 0.5, 2.0, true) + box(2, 2, 1, 3, 2, 0.2) + hinge(2, -1, 0, 0, 0, 3); }
-
-// A 10 000-vertex wavy disc on a motor.
-std::string big_polygon_scene() {
-  std::string pts;
-  constexpr int n = 10000;
-  for (int k = 0; k < n; ++k) {
-    const double a = 2 * M_PI * k / n, r = 1 + 0.05 * std::sin(40 * a);
-    pts += fmt::format("{}[{:.6f}, {:.6f}]", k ? ", " : "", r * std::cos(a), r * std::sin(a));
-  }
-  return sim() + box(1, 0, 0, -3, 4, 0.5, 2.0, true) +
-         fmt::format("Scene.addPolygon {{ geomID := 2; body := 2; pos := [0, 0]; surfaces := [[{}]]; collideSet := 1 }};\n",
-                     pts) +
-         hinge(2, 0, 0, 0, 0, 0, true);
-}
-
-// `parts` wheels on a grid, each on its own background hinge, the first on a motor.
-std::string many_parts_scene(int parts) {
-  std::string s = sim() + box(1, 0, 0, -1, 200, 0.5, 2.0, true);
-  for (int k = 0; k < parts; ++k) {
-    const int id = k + 2;
-    const double x = (k % 40) * 1.5, y = (k / 40) * 1.5;
-    s += circle(id, id, x, y, 0.4, 2.0, 2) + hinge(id, 0, 0, 0, x, y, k == 0);
-  }
-  return s;
-}
+// The scenes, as Thyme text: the scene library's (tools/scenes/test_scenes.hpp).
+using scenes::test_scenes::big_polygon_scene;
+using scenes::test_scenes::falling_scene;
+using scenes::test_scenes::many_parts_scene;
+using scenes::test_scenes::pendulum_scene;
+using scenes::test_scenes::whip_scene;
 
 class Hostile : public ::testing::Test {
  protected:

@@ -662,7 +662,7 @@ TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
 // ---- the zoo ------------------------------------------------------------------------------
 
 // examples/zoo (issue 15): classic mechanisms drawn as an Algodoo user draws them
-// (tools/gen_zoo.py). Each build is pinned in tests/golden/zoo.json: the exit code and the
+// (tools/scenes/zoo*.cpp). Each build is pinned in tests/golden/zoo.json: the exit code and the
 // class of the outcome, the layout, the part count, the chassis and the verification's
 // figures. What a print promises is asserted, not only pinned: a mechanism that builds has
 // every body in one piece, a chassis in one piece, a clearance of at least --clearance-mm

@@ -8,7 +8,7 @@
 #include <set>
 
 #include "mechfab_support/built_support.hpp"
-#include "mechfab_support/hand_scenes.hpp"
+#include "scenes/hand_scenes.hpp"
 #include "mechfab/stage_io.hpp"
 
 namespace mechfab {

@@ -1,6 +1,8 @@
 #pragma once
-// Scenes made by hand for the geometry's tests, with their motion, observations, orientation
-// and layout given (nothing simulated or solved): only the parts' shapes and joints matter.
+// Scenes made by hand for the geometry's tests (tests/unit/geometry/), with their motion,
+// observations, orientation and layout given (nothing simulated or solved): only the parts'
+// shapes and joints matter. Stage fixtures, not Designs: they are the core's Scene and stage
+// outputs directly. Header-only; included as "scenes/hand_scenes.hpp".
 #include <cmath>
 
 #include "mechfab/layout.hpp"
