@@ -47,14 +47,14 @@ BENCHMARK(BM_SolveFrogger)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-#include "mechfab_support/synthetic.hpp"
+#include "scenes/synthetic_graphs.hpp"
 
 namespace {
 
 // Orientation + proven optimum (or the best bound at the 10 s limit) on synthetic mechanisms.
 // Args: parts, solver (0: Z3, 1: CBC).
 void BM_LayoutSynthetic(benchmark::State& state) {
-  const auto obs = mechfab::bench::synthetic_mechanism(static_cast<int>(state.range(0)));
+  const auto obs = mechfab::scenes::synthetic_mechanism(static_cast<int>(state.range(0)));
   mechfab::SolveOptions so;
   so.time_limit_s = 10.0;
   so.solver = state.range(1) == 0 ? mechfab::DepthSolver::Z3 : mechfab::DepthSolver::Cbc;

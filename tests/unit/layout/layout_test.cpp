@@ -499,7 +499,7 @@ TEST(Layout, TheLayeringBaselineOfAPartOnlyTouchingTheBackgroundHasTheChassis) {
 }  // namespace
 }  // namespace mechfab
 
-#include "mechfab_support/synthetic.hpp"
+#include "scenes/synthetic_graphs.hpp"
 
 namespace mechfab {
 namespace {
@@ -509,7 +509,7 @@ TEST(Layout, Z3AndCbcAgreeOnTheOptimum) {
   std::vector<Orientation> problems;
   for (const char* name : {"gear-pair.phn", "gear-train.phn", "three-leg.phn", "wheel.phn", "eagle.phn"})
     problems.push_back(orient_graph(test::example(name).observations));
-  for (const int parts : {10, 25}) problems.push_back(orient_graph(bench::synthetic_mechanism(parts)));
+  for (const int parts : {10, 25}) problems.push_back(orient_graph(scenes::synthetic_mechanism(parts)));
   for (const Orientation& o : problems) {
     SolveOptions z3, cbc;
     cbc.solver = DepthSolver::Cbc;

@@ -1,5 +1,6 @@
 #pragma once
-// Synthetic mechanisms at the observation level, for layout benchmarks: a chassis, chains of
+// Synthetic mechanisms at the observation level (graphs, not scenes: no shape, no motion), for
+// the layout's benchmarks and tests: a chassis, chains of
 // four-bar linkages (joints), gear chains (contacts), and bars that overlap their neighbours
 // (overlaps that force inclusion and, where they cross joints, layering). Deterministic per
 // (parts, seed).
@@ -9,7 +10,7 @@
 
 #include "mechfab/observations.hpp"
 
-namespace mechfab::bench {
+namespace mechfab::scenes {
 
 inline Observations synthetic_mechanism(int parts, unsigned seed = 7) {
   std::mt19937 rng(seed);
@@ -46,4 +47,4 @@ inline Observations synthetic_mechanism(int parts, unsigned seed = 7) {
   return o;
 }
 
-}  // namespace mechfab::bench
+}  // namespace mechfab::scenes
