@@ -47,6 +47,11 @@ struct Slab {
   friend bool operator==(const Slab&, const Slab&) = default;
 };
 
+/// The cross-section of a slab at height z (ruled walls: corresponding vertices interpolate).
+[[nodiscard]] Region slab_section(const Slab& slab, double z_mm);
+/// The slab whose open z-range holds z (nullptr: none).
+[[nodiscard]] const Slab* slab_at(const std::vector<Slab>& slabs, double z_mm);
+
 /// Mesh of a slab stack: closed and consistently oriented when the stack is valid.
 [[nodiscard]] Result<Mesh> mesh_stack(const std::vector<Slab>& slabs);
 

@@ -1182,6 +1182,7 @@ class SolidBuilder : Context {
       }
     }
     bodies_whole();
+    pins_held();
     geo_.meshes_ms = std::chrono::duration<double, std::milli>(Clock::now() - t3).count();
     return std::move(geo_);
   }
@@ -1358,6 +1359,50 @@ class SolidBuilder : Context {
           std::erase_if(geo_.warnings, [&](const std::string& w) { return w.starts_with(said); });
           solid.absorbed_into = 0;
         }
+      }
+    }
+  }
+
+  // An included part turns on its includer's pin, which the includer's walls hold on the
+  // levels just below and above it. A third part's path may carve those walls away round the
+  // pin (the bulge warnings say where a path cuts a bulge back): the pin then stands loose
+  // (springman at --axle-mm 3: P48's pin for P44, cut by the path of P45). Checked as the
+  // verification checks it, with the paths whose sweeps reach the pin there; when the
+  // includer includes such a path's part, that cause lets the layout be solved again.
+  void pins_held() {
+    const double r = o_.axle_mm / 2.0;
+    std::set<std::pair<NodeId, NodeId>> said;
+    for (const BuiltJoint& j : geo_.joints) {
+      if (j.kind != JointKind::IncludedHinge) continue;
+      const Part* owner = part(j.owner);
+      const Part* other = part(j.other);
+      if (!owner || !other || !said.insert({j.owner, j.other}).second) continue;
+      PartSolid& solid = geo_.parts[index_.at(j.owner)];
+      if (solid.slabs.empty()) continue;
+      const Vec2 at = apply(inverse(pose_mm(0, *owner)), j.world_mm);
+      const Region pin{circle(at, 0.95 * r, 32)};
+      for (const bool below : {true, false}) {
+        const double z = below ? z_lo(*other) - o_.spacing_mm - 1e-3 : z_hi(*other) + o_.spacing_mm + 1e-3;
+        const Slab* s = slab_at(solid.slabs, z);
+        if (s && region_area(difference(pin, slab_section(*s, z))) < 1e-6 * r * r) continue;
+        std::vector<std::string> by;
+        for (const Cut& c : cuts_[owner->node]) {
+          if (z <= c.z0 || z >= c.z1 || c.by == other->node) continue;
+          auto sw = sweeps_.find({owner->node, c.by});
+          if (sw == sweeps_.end() || region_area(intersection(pin, sw->second)) <= 1e-6) continue;
+          by.push_back(node_name(c.by));
+          SplitCause cause{c.by, z, z};
+          cause.included = includes(owner->node, c.by);
+          crossing_frames(*owner, *part(c.by), cause);
+          solid.split_by.push_back(cause);
+        }
+        solid.problems.push_back(fmt::format(
+            "the pin that {} turns on is not held {} it (z = {:.2f} mm): {}; in Algodoo, keep the paths of other parts "
+            "off that hinge, or move it",
+            node_name(other->node), below ? "below" : "above", z,
+            by.empty() ? fmt::format("{} has no material round it there", solid.name)
+                       : fmt::format("the path{} of {} cut{} {} away round it there", by.size() == 1 ? "" : "s",
+                                     fmt::join(by, " and "), by.size() == 1 ? "s" : "", solid.name)));
       }
     }
   }

@@ -169,6 +169,24 @@ Result<Mesh> mesh_stack_once(const std::vector<Slab>& input, double snap_mm);
 
 }  // namespace
 
+Region slab_section(const Slab& s, double z) {
+  if (s.bottom == s.top) return s.bottom;
+  const double t = std::clamp((z - s.z0_mm) / (s.z1_mm - s.z0_mm), 0.0, 1.0);
+  Region out = s.bottom;
+  for (std::size_t l = 0; l < out.size(); ++l)
+    for (std::size_t k = 0; k < out[l].size(); ++k) {
+      out[l][k].x += t * (s.top[l][k].x - s.bottom[l][k].x);
+      out[l][k].y += t * (s.top[l][k].y - s.bottom[l][k].y);
+    }
+  return out;
+}
+
+const Slab* slab_at(const std::vector<Slab>& slabs, double z) {
+  for (const Slab& s : slabs)
+    if (z > s.z0_mm && z < s.z1_mm) return &s;
+  return nullptr;
+}
+
 Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
   auto closed = [](const Result<Mesh>& m) { return m && is_closed_manifold(*m) && is_closed_manifold_as_float32(*m); };
   Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");

@@ -190,24 +190,7 @@ struct Body {
   const Rigid& motion_at(std::size_t f) const { return rigid.size() == 1 ? rigid[0] : rigid[f]; }
 };
 
-// The cross-section of a slab at height z (ruled walls: corresponding vertices interpolate).
-Region section(const Slab& s, double z) {
-  if (s.bottom == s.top) return s.bottom;
-  const double t = std::clamp((z - s.z0_mm) / (s.z1_mm - s.z0_mm), 0.0, 1.0);
-  Region out = s.bottom;
-  for (std::size_t l = 0; l < out.size(); ++l)
-    for (std::size_t k = 0; k < out[l].size(); ++k) {
-      out[l][k].x += t * (s.top[l][k].x - s.bottom[l][k].x);
-      out[l][k].y += t * (s.top[l][k].y - s.bottom[l][k].y);
-    }
-  return out;
-}
-
-const Slab* slab_at(const std::vector<Slab>& slabs, double z) {
-  for (const Slab& s : slabs)
-    if (z > s.z0_mm && z < s.z1_mm) return &s;
-  return nullptr;
-}
+Region section(const Slab& s, double z) { return slab_section(s, z); }
 
 double radius_of(const std::vector<Slab>& slabs) {
   double m = 0.0;

@@ -635,19 +635,35 @@ TEST(Real, TwoPinsThatStandInEachOthersPartsAreJointsTooClose) {
   EXPECT_TRUE(any_of_has(change, "move them apart in Algodoo")) << change.dump(1);
 }
 
-// springman at --axle-mm 3 fails the verification: a hinge whose axle is not attached. (This
-// was Two_Scissor_…, with pairs too close as well, until the geometry refused its pins that
-// stand in each other's parts itself.)
+// An includer's pin cut loose: springman at --axle-mm 3 (P48's pin for P44, its walls below
+// and above P44 carved away round it by the path of P47). The verification found the axle
+// "not attached"; the geometry finds it now, with the path that cuts it and the fix.
+TEST(Real, APinWhoseWallsAPathCutsAwayIsRefusedWithThatPath) {
+  const BuildRun r =
+      build(test::shared_dir() / "scenes/algodoo/phun-js-box2d/springman.phz", "--axle-mm 3 --time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("P48: the pin that P44 turns on is not held below it (z = 4.40 mm): the path of P47 cuts P48 "
+                       "away round it there"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(r.summary.contains("verification")) << "refused before the verification";
+  EXPECT_TRUE(any_of_has(r.summary["refusal"]["what_to_change"], "keep the paths of other parts off that hinge"));
+}
+
+// car fails the verification: two parts that push each other in the simulation (a 3 mm car
+// at print scale, its wheels on the body) no longer meet as printed. (This was Two_Scissor_…
+// and then springman, until the geometry found their pins standing in each other's parts and
+// their axles cut loose itself.)
 TEST(Real, AFailedVerificationSaysWhatToChangeAndMarksTheParts) {
-  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/phun-js-box2d/springman.phz",
-                           "--axle-mm 3 --time-limit-s 60", 120.0);
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/phun-js-box2d/car.phz", "--time-limit-s 60", 120.0);
   ASSERT_EQ(r.code, 3) << r.err;
   ASSERT_TRUE(r.summary.contains("refusal")) << r.summary.dump(1);
   EXPECT_FALSE(r.summary["verification"]["ok"].get<bool>());
   const json& change = r.summary["refusal"]["what_to_change"];
-  EXPECT_TRUE(any_of_has(change, "the hinge of P44 on P48 does not hold as printed")) << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "P917 and P918 push each other in the simulation but do not meet as printed"))
+      << change.dump(1);
   const json& parts = r.summary["refusal"]["parts"];
-  for (const char* p : {"P44", "P48"})
+  for (const char* p : {"P917", "P918"})
     EXPECT_NE(std::find(parts.begin(), parts.end(), p), parts.end()) << p << " in " << parts.dump();
   for (const json& v : r.summary["verification"]["pairs"]) {
     if (v["collision"].get<bool>() && v["a"] != "chassis" && v["b"] != "chassis") {
