@@ -239,6 +239,25 @@ struct PartSolid {
   std::vector<std::string> problems;  ///< why this part cannot be printed as is
 };
 
+/// Less common area than this (mm²) does not join two pieces of a rigid body.
+inline constexpr double kBodyJoinAreaMm2 = 1e-4;
+/// Faces of two parts of a rigid body this close (mm) touch (the meshes are float32).
+inline constexpr double kBodyTouchMm = 5e-3;
+
+/// One connected piece of a slab of a rigid body's part, placed as assembled (world, at rest).
+struct BodyPiece {
+  std::size_t part = 0;  ///< index into the parts given to body_pieces
+  double z0_mm = 0.0, z1_mm = 0.0;
+  Region bottom, top;
+  std::size_t component = 0;  ///< the connected solid it belongs to: the index of one of its pieces
+};
+
+/// The pieces of a rigid body printed as `parts`, and how they connect: a piece joins the one
+/// it sits on where they have common area, and a piece of another part at a common height
+/// where the two overlap or touch face to face. The geometry and the verification both judge
+/// a body whole by it.
+[[nodiscard]] std::vector<BodyPiece> body_pieces(const std::vector<const PartSolid*>& parts);
+
 /// The geometry's plan (plan_parts): what each part is made of and what carves it, before any
 /// sweep or carving is done. Plain data in millimetres, each part's in its own frame (as
 /// `PartSolid`'s), z up from the bed; build_solids makes the solids from it alone (with the

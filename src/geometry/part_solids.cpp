@@ -1197,14 +1197,7 @@ class SolidBuilder : Context {
   // where two parts' pieces at a common height overlap or touch. Each piece apart from the
   // largest is a problem of its part, with the paths that border it there.
   void bodies_whole() {
-    struct Piece {
-      std::size_t solid;  // index into geo_.parts
-      double z0, z1;
-      Region bottom, top;  // world, at rest
-    };
-    constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
-    constexpr double kTouch = 5e-3;  // mm: faces this close touch
-    auto meets = [&](const Region& a, const Region& b, double grow) { return regions_meet(a, b, grow, kArea); };
+    constexpr double kArea = kBodyJoinAreaMm2, kTouch = kBodyTouchMm;
     std::map<std::int64_t, std::vector<std::size_t>> bodies;  // the parts of each body, printed or not
     for (std::size_t i = 0; i < geo_.parts.size(); ++i)
       if (const Part& q = parts_[index_.at(geo_.parts[i].node)]; q.body > 0) bodies[q.body].push_back(i);
@@ -1212,34 +1205,13 @@ class SolidBuilder : Context {
       std::vector<std::size_t> members;  // those with a solid
       std::copy_if(all.begin(), all.end(), std::back_inserter(members), [&](std::size_t i) { return !geo_.parts[i].slabs.empty(); });
       if (members.size() < 2) continue;
-      std::vector<Piece> pieces;
-      for (const std::size_t i : members)
-        for (const Slab& s : geo_.parts[i].slabs) {
-          const std::vector<Region> bottoms = region_pieces(s.bottom), tops = region_pieces(s.top);
-          for (std::size_t q = 0; q < bottoms.size(); ++q)
-            pieces.push_back({i, s.z0_mm, s.z1_mm, transformed(bottoms[q], geo_.parts[i].rest_mm),
-                              transformed(q < tops.size() ? tops[q] : bottoms[q], geo_.parts[i].rest_mm)});
-        }
-      std::vector<std::size_t> root(pieces.size());
-      std::iota(root.begin(), root.end(), 0);
-      auto find = [&](std::size_t x) {
-        while (root[x] != x) x = root[x] = root[root[x]];
-        return x;
-      };
-      for (std::size_t a = 0; a < pieces.size(); ++a)
-        for (std::size_t b = a + 1; b < pieces.size(); ++b) {
-          if (find(a) == find(b)) continue;
-          const Piece &p = pieces[a], &q = pieces[b];
-          bool joined = false;
-          if (std::fabs(p.z1 - q.z0) < 1e-6) joined = meets(p.top, q.bottom, 0.0);
-          else if (std::fabs(q.z1 - p.z0) < 1e-6) joined = meets(q.top, p.bottom, 0.0);
-          else if (p.solid != q.solid && std::min(p.z1, q.z1) - std::max(p.z0, q.z0) > 1e-6)
-            joined = meets(p.bottom, q.bottom, kTouch) || meets(p.top, q.top, kTouch);
-          if (joined) root[find(a)] = find(b);
-        }
-      std::map<std::size_t, double> volume;  // by root
-      for (std::size_t k = 0; k < pieces.size(); ++k)
-        volume[find(k)] += region_area(pieces[k].bottom) * (pieces[k].z1 - pieces[k].z0);
+      std::vector<const PartSolid*> solids;
+      for (const std::size_t i : members) solids.push_back(&geo_.parts[i]);
+      std::vector<BodyPiece> pieces = body_pieces(solids);
+      for (BodyPiece& piece : pieces) piece.part = members[piece.part];  // index into geo_.parts
+      std::map<std::size_t, double> volume;  // by component
+      for (const BodyPiece& piece : pieces)
+        volume[piece.component] += region_area(piece.bottom) * (piece.z1_mm - piece.z0_mm);
       if (volume.size() < 2) continue;
       const std::size_t main = std::max_element(volume.begin(), volume.end(), [](const auto& x, const auto& y) {
                                  return x.second < y.second;
@@ -1258,14 +1230,14 @@ class SolidBuilder : Context {
       };
       std::map<std::size_t, Bridge> bridges;
       for (std::size_t k = 0; k < pieces.size(); ++k) {
-        if (find(k) == main) continue;
-        const Piece& piece = pieces[k];
-        const Part& p = parts_[index_.at(geo_.parts[piece.solid].node)];
-        Loose& l = loose[piece.solid];
-        l.z0 = std::min(l.z0, piece.z0), l.z1 = std::max(l.z1, piece.z1);
+        if (pieces[k].component == main) continue;
+        const BodyPiece& piece = pieces[k];
+        const Part& p = parts_[index_.at(geo_.parts[piece.part].node)];
+        Loose& l = loose[piece.part];
+        l.z0 = std::min(l.z0, piece.z0_mm), l.z1 = std::max(l.z1, piece.z1_mm);
         // The paths that carve the piece's part or a partner beside the piece: their sweeps
         // (in that part's frame, placed as assembled) reach the piece.
-        const double zm = 0.5 * (piece.z0 + piece.z1);
+        const double zm = 0.5 * (piece.z0_mm + piece.z1_mm);
         const Region grown = offset(piece.bottom, kTouch + 0.05, 1e-3);
         for (const std::size_t m : members) {
           const Part& q = parts_[index_.at(geo_.parts[m].node)];
@@ -1275,9 +1247,9 @@ class SolidBuilder : Context {
             if (sw == sweeps_.end() ||
                 region_area(intersection(grown, transformed(sw->second, geo_.parts[m].rest_mm))) <= kArea)
               continue;
-            auto [it, fresh] = l.by.try_emplace(c.by, SplitCause{c.by, piece.z0, piece.z1});
-            it->second.z0_mm = std::min(it->second.z0_mm, piece.z0);
-            it->second.z1_mm = std::max(it->second.z1_mm, piece.z1);
+            auto [it, fresh] = l.by.try_emplace(c.by, SplitCause{c.by, piece.z0_mm, piece.z1_mm});
+            it->second.z0_mm = std::min(it->second.z0_mm, piece.z0_mm);
+            it->second.z1_mm = std::max(it->second.z1_mm, piece.z1_mm);
             if (!fresh) continue;
             it->second.included = includes(q.node, c.by);
             if (&q != &p) it->second.carved = q.node;
@@ -1290,20 +1262,20 @@ class SolidBuilder : Context {
       // at --size-mm 100: a 0.6 mm bar, P429, is all that joins two blocks). That strip is
       // the thin wall to refuse, with the size that makes it thick enough.
       for (std::size_t k = 0; k < pieces.size(); ++k) {
-        if (find(k) == main || !loose.at(pieces[k].solid).by.empty()) continue;
-        const Piece& piece = pieces[k];
+        if (pieces[k].component == main || !loose.at(pieces[k].part).by.empty()) continue;
+        const BodyPiece& piece = pieces[k];
         const Region grown = offset(piece.bottom, kTouch + 0.05, 1e-3);
         for (const std::size_t m : all) {
           const Part& q = parts_[index_.at(geo_.parts[m].node)];
           for (int level = q.iv.l; level <= q.iv.h; ++level) {
             const double z0 = level_bottom_mm(level, o_), z1 = level_top_mm(level, o_), zm = 0.5 * (z0 + z1);
-            if (z1 <= piece.z0 + 1e-6 || z0 >= piece.z1 - 1e-6) continue;
+            if (z1 <= piece.z0_mm + 1e-6 || z0 >= piece.z1_mm - 1e-6) continue;
             for (const Region& strip : region_pieces(fused_slivers(q, zm))) {
               if (region_area(intersection(grown, transformed(strip, geo_.parts[m].rest_mm))) <= kArea) continue;
               Bridge& b = bridges[m];
               b.z0 = std::min(b.z0, z0), b.z1 = std::max(b.z1, z1);
               b.width_mm = std::min(b.width_mm, width_of(strip));
-              b.joins.insert(geo_.parts[piece.solid].node);
+              b.joins.insert(geo_.parts[piece.part].node);
             }
           }
         }
@@ -1410,14 +1382,9 @@ class SolidBuilder : Context {
   // A strip of a part left beside its rigid partners, thinner than a wall: what carved()
   // leaves to the partners' walls at height z (empty where no partner cuts the part).
   Region fused_slivers(const Part& p, double z) {
-    std::vector<Region> cutters;
-    bool exact = false;
-    for (const Cut& c : cuts_[p.node])
-      if (z > c.z0 && z < c.z1) cutters.push_back(sweeps_.at({p.node, c.by}));
-    for (const Cut& c : exact_cuts_[p.node])
-      if (z > c.z0 && z < c.z1) cutters.push_back(relative_outline(p, *part(c.by))), exact = true;
-    if (!exact || o_.min_wall_mm <= 0.0) return {};
-    return difference(difference(p.outline, union_of(cutters)), carved(p, z));
+    const CuttersAt at = cutters_at(p, z);
+    if (at.exact.empty() || o_.min_wall_mm <= 0.0) return {};
+    return difference(cut_outline(p, at), carved(p, z));
   }
 
   static double floor2(double mm) { return std::floor(mm * 100.0) / 100.0; }  // a width, said as not more than it is
@@ -1546,23 +1513,38 @@ class SolidBuilder : Context {
     return transformed(carved(q, zm), compose(inverse(pose_mm(0, host)), pose_mm(0, q)));
   }
 
+  // The parts that cut p at height z (mid-slab): by their sweeps, and rigid partners by their
+  // outlines as they sit (exact).
+  struct CuttersAt {
+    std::vector<NodeId> swept, exact;
+  };
+  CuttersAt cutters_at(const Part& p, double z) {
+    CuttersAt at;
+    for (const Cut& c : cuts_[p.node])
+      if (z > c.z0 && z < c.z1) at.swept.push_back(c.by);
+    for (const Cut& c : exact_cuts_[p.node])
+      if (z > c.z0 && z < c.z1) at.exact.push_back(c.by);
+    return at;
+  }
+
+  // p's outline less what those parts cut.
+  Region cut_outline(const Part& p, const CuttersAt& at) {
+    std::vector<Region> cutters;
+    for (const NodeId n : at.swept) cutters.push_back(sweeps_.at({p.node, n}));
+    for (const NodeId n : at.exact) cutters.push_back(relative_outline(p, *part(n)));
+    return cutters.empty() ? p.outline : difference(p.outline, union_of(cutters));
+  }
+
   // The carved region at height z (mid-slab), before axles and holes.
   const Region& carved(const Part& p, double z) {
-    std::vector<NodeId> active, exact;
-    for (const Cut& c : cuts_[p.node])
-      if (z > c.z0 && z < c.z1) active.push_back(c.by);
-    for (const Cut& c : exact_cuts_[p.node])
-      if (z > c.z0 && z < c.z1) exact.push_back(c.by);
-    std::vector<NodeId> cache_key = active;
+    const CuttersAt at = cutters_at(p, z);
+    std::vector<NodeId> cache_key = at.swept;
     cache_key.push_back(0);
-    cache_key.insert(cache_key.end(), exact.begin(), exact.end());
+    cache_key.insert(cache_key.end(), at.exact.begin(), at.exact.end());
     auto& cache = carved_[p.node];
     if (auto it = cache.find(cache_key); it != cache.end()) return it->second;
-    std::vector<Region> cutters;
-    for (const NodeId n : active) cutters.push_back(sweeps_.at({p.node, n}));
-    for (const NodeId n : exact) cutters.push_back(relative_outline(p, *part(n)));
-    Region r = cutters.empty() ? p.outline : difference(p.outline, union_of(cutters));
-    if (!exact.empty() && o_.min_wall_mm > 0.0) {
+    Region r = cut_outline(p, at);
+    if (!at.exact.empty() && o_.min_wall_mm > 0.0) {
       // What is left beside a rigid partner is fused to it along the cut; slivers thinner
       // than a wall would not print on their own: the partner's wall stands for them.
       const double h = 0.5 * o_.min_wall_mm;

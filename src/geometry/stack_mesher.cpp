@@ -187,6 +187,38 @@ const Slab* slab_at(const std::vector<Slab>& slabs, double z) {
   return nullptr;
 }
 
+std::vector<BodyPiece> body_pieces(const std::vector<const PartSolid*>& parts) {
+  std::vector<BodyPiece> pieces;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    for (const Slab& s : parts[i]->slabs) {
+      // A ruled slab's top has the bottom's loops, moved: the same pieces, in the same order.
+      const std::vector<Region> bottoms = region_pieces(s.bottom), tops = region_pieces(s.top);
+      for (std::size_t q = 0; q < bottoms.size(); ++q)
+        pieces.push_back({i, s.z0_mm, s.z1_mm, transformed(bottoms[q], parts[i]->rest_mm),
+                          transformed(q < tops.size() ? tops[q] : bottoms[q], parts[i]->rest_mm), 0});
+    }
+  std::vector<std::size_t> root(pieces.size());
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](std::size_t x) {
+    while (root[x] != x) x = root[x] = root[root[x]];
+    return x;
+  };
+  auto meets = [](const Region& a, const Region& b, double grow) { return regions_meet(a, b, grow, kBodyJoinAreaMm2); };
+  for (std::size_t a = 0; a < pieces.size(); ++a)
+    for (std::size_t b = a + 1; b < pieces.size(); ++b) {
+      if (find(a) == find(b)) continue;
+      const BodyPiece &p = pieces[a], &q = pieces[b];
+      bool joined = false;
+      if (std::fabs(p.z1_mm - q.z0_mm) < 1e-6) joined = meets(p.top, q.bottom, 0.0);
+      else if (std::fabs(q.z1_mm - p.z0_mm) < 1e-6) joined = meets(q.top, p.bottom, 0.0);
+      else if (p.part != q.part && std::min(p.z1_mm, q.z1_mm) - std::max(p.z0_mm, q.z0_mm) > 1e-6)
+        joined = meets(p.bottom, q.bottom, kBodyTouchMm) || meets(p.top, q.top, kBodyTouchMm);
+      if (joined) root[find(a)] = find(b);
+    }
+  for (std::size_t k = 0; k < pieces.size(); ++k) pieces[k].component = find(k);
+  return pieces;
+}
+
 Result<Mesh> mesh_stack(const std::vector<Slab>& input) {
   auto closed = [](const Result<Mesh>& m) { return m && is_closed_manifold(*m) && is_closed_manifold_as_float32(*m); };
   Result<Mesh> last = make_error(ErrorCode::Internal, "no mesh");

@@ -899,49 +899,13 @@ class Verifier {
   // (placed as assembled), joined where one slab sits on the next with common area, and
   // across parts where two pieces at a common height overlap or touch face to face.
   void bodies_whole() {
-    struct Piece {
-      NodeId part;
-      double z0, z1;
-      Region bottom, top;  // world, at rest
-    };
-    const auto groups = body_groups();
-    constexpr double kArea = 1e-4;   // mm²: less common area than this is not a join
-    constexpr double kTouch = 5e-3;  // mm: faces this close touch (the meshes are float32)
-    auto meets = [&](const Region& a, const Region& b, double grow) { return regions_meet(a, b, grow, kArea); };
-    for (const auto& [body, parts] : groups) {
-      std::vector<Piece> pieces;
-      for (std::size_t i = 0; i < parts.size(); ++i)
-        for (std::size_t k = 0; k < parts[i]->slabs.size(); ++k) {
-          const Slab& s = parts[i]->slabs[k];
-          // A ruled slab's top has the bottom's loops, moved: the same pieces, in the same order.
-          const std::vector<Region> bottoms = region_pieces(s.bottom), tops = region_pieces(s.top);
-          for (std::size_t q = 0; q < bottoms.size(); ++q)
-            pieces.push_back({parts[i]->node, s.z0_mm, s.z1_mm, transformed(bottoms[q], parts[i]->rest_mm),
-                              transformed(q < tops.size() ? tops[q] : bottoms[q], parts[i]->rest_mm)});
-        }
-      std::vector<std::size_t> root(pieces.size());
-      for (std::size_t k = 0; k < root.size(); ++k) root[k] = k;
-      auto find = [&](std::size_t x) {
-        while (root[x] != x) x = root[x] = root[root[x]];
-        return x;
-      };
-      for (std::size_t a = 0; a < pieces.size(); ++a)
-        for (std::size_t b = a + 1; b < pieces.size(); ++b) {
-          if (find(a) == find(b)) continue;
-          const Piece &p = pieces[a], &q = pieces[b];
-          const bool same_part = p.part == q.part;
-          bool joined = false;
-          if (std::fabs(p.z1 - q.z0) < 1e-6) joined = meets(p.top, q.bottom, 0.0);
-          else if (std::fabs(q.z1 - p.z0) < 1e-6) joined = meets(q.top, p.bottom, 0.0);
-          else if (!same_part && std::min(p.z1, q.z1) - std::max(p.z0, q.z0) > 1e-6)
-            joined = meets(p.bottom, q.bottom, kTouch) || meets(p.top, q.top, kTouch);
-          if (joined) root[find(a)] = find(b);
-        }
+    for (const auto& [body, parts] : body_groups()) {
+      const std::vector<BodyPiece> pieces = body_pieces(parts);
       BodyCheck check;
       for (const PartSolid* p : parts) check.parts.push_back(p->node);
       std::sort(check.parts.begin(), check.parts.end());
       std::map<std::size_t, std::vector<std::size_t>> comps;
-      for (std::size_t k = 0; k < pieces.size(); ++k) comps[find(k)].push_back(k);
+      for (std::size_t k = 0; k < pieces.size(); ++k) comps[pieces[k].component].push_back(k);
       check.pieces = static_cast<int>(comps.size());
       if (check.pieces > 1) {
         ++v_.bodies_in_pieces;
@@ -949,8 +913,8 @@ class Verifier {
           double z0 = 1e300, z1 = -1e300;
           std::set<NodeId> names;
           for (const std::size_t k : members) {
-            z0 = std::min(z0, pieces[k].z0), z1 = std::max(z1, pieces[k].z1);
-            names.insert(pieces[k].part);
+            z0 = std::min(z0, pieces[k].z0_mm), z1 = std::max(z1, pieces[k].z1_mm);
+            names.insert(parts[pieces[k].part]->node);
           }
           std::string n;
           for (const NodeId x : names) {
