@@ -34,9 +34,10 @@ struct SimulateOptions {
   Deadline deadline;
   Progress progress;  ///< the simulated time (or frames) so far, of the most that may be recorded
   /// Geom pairs that push each other but interpenetrate at rest (observations'
-  /// `rest_overlaps`). When any is given, the scene settles first, as Algodoo does in its
-  /// first steps: gravity and motors off, velocities zeroed every step, Box2D pushes the
-  /// pairs apart. The motion is recorded from the settled poses.
+  /// `rest_overlaps`). When any is given, or a joint is stretched as saved
+  /// (TrajectoryJoint::saved_gap_m), the scene settles first, as Algodoo does in its first
+  /// steps: gravity and motors off, velocities zeroed every step, Box2D pushes the pairs
+  /// apart and pulls the joints' ends together. The motion is recorded from the settled poses.
   std::vector<std::pair<GeomId, GeomId>> settle_pairs;
   double settle_max_s = 2.0;  ///< the settling phase ends here at the latest
 };
@@ -88,6 +89,10 @@ struct TrajectoryJoint {
   GeomId geom0 = 0;
   GeomId geom1 = 0;
   bool background = false;  ///< one side is the background (geom 0 or a body-0 geom)
+  /// How far apart its two anchors were as saved, scene metres: a scene saved in mid-motion
+  /// can hold a joint stretched. Beyond 0.05 mm of print the scene settles first and closes
+  /// it, as Algodoo does; 0 when the anchors agree.
+  double saved_gap_m = 0.0;
 };
 
 struct Trajectory {
@@ -100,7 +105,7 @@ struct Trajectory {
   double max_relative_step_m = 0.0;       ///< largest relative motion between consecutive frames
   bool moved = false;                     ///< some part moved more than `sample_m`
   std::string stop_reason;                ///< "period", "max_time", "at_rest" or "max_frames"
-  /// The settling phase before frame 0 (SimulateOptions::settle_pairs): its length and the
+  /// The settling phase before frame 0 (SimulateOptions::settle_pairs, stretched joints): its length and the
   /// geoms it moved by more than 1 µm of print, farthest first. Empty when it did not settle.
   double settle_s = 0.0;
   std::vector<SettleMove> settled;

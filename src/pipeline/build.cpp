@@ -445,6 +445,31 @@ std::string settled_warning(const std::vector<RestOverlap>& overlaps, const Traj
                      pairs, t.settle_s, moves.empty() ? "nothing moved by more than 1 µm" : "moved " + moves);
 }
 
+// Overlaps the settling made, not there as saved (196414_.phz: a box drawn into one fixed
+// flap is pushed out of it into the next, 0.19 m below, and the box is 0.25 m tall): which
+// overlaps the settling started from, so that the maker looks where the file has them.
+std::string pushed_into(const std::vector<RestOverlap>& saved, const std::vector<RestOverlap>& left) {
+  auto was = [&](GeomId a, GeomId b) {
+    return std::any_of(saved.begin(), saved.end(), [&](const RestOverlap& o) {
+      return (o.a == a && o.b == b) || (o.a == b && o.b == a);
+    });
+  };
+  std::string out;
+  std::set<GeomId> said;
+  for (const RestOverlap& o : left) {
+    if (was(o.a, o.b)) continue;
+    for (const auto& [g, into] : {std::pair(o.a, o.b), std::pair(o.b, o.a)}) {
+      std::vector<GeomId> from;
+      for (const RestOverlap& s : saved)
+        if (s.a == g || s.b == g) from.push_back(s.a == g ? s.b : s.a);
+      if (from.empty() || !said.insert(g).second) continue;
+      out += fmt::format(". As saved, geom {} overlapped geom{} {} instead: the settling pushed it out of {} and into geom {}",
+                         g, from.size() == 1 ? "" : "s", fmt::join(from, " and "), from.size() == 1 ? "it" : "them", into);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<Trajectory> simulate_settled(const Scene& scene, const SimulateOptions& options, double scale_mm_per_m,
@@ -454,17 +479,22 @@ Result<Trajectory> simulate_settled(const Scene& scene, const SimulateOptions& o
   SimulateOptions sim = options;
   for (const RestOverlap& o : *overlaps) sim.settle_pairs.push_back({o.a, o.b});
   auto traj = simulate(scene, sim, diagnostics);
-  if (!traj || overlaps->empty()) return traj;
-  // Settled: what is left of the overlaps in the first recorded frame.
+  const bool stretched = traj && std::any_of(traj->joints.begin(), traj->joints.end(),
+                                             [](const TrajectoryJoint& j) { return j.saved_gap_m > 0; });
+  if (!traj || (overlaps->empty() && !stretched)) return traj;
+  // Settled: what is left of the overlaps in the first recorded frame (closing a stretched
+  // joint may also have pushed parts into others).
   auto left = rest_overlaps(scene, scale_mm_per_m, traj->frames.front().poses);
   if (!left) return std::unexpected(left.error());
   if (!left->empty()) {
+    Error e = rest_overlap_error(scene, *left, true);
+    e.message += pushed_into(*overlaps, *left);
     start.overlaps = std::move(*left);
     start.stay = true;
-    return std::unexpected(rest_overlap_error(scene, start.overlaps, true));
+    return std::unexpected(std::move(e));
   }
   start.overlaps = std::move(*overlaps);
-  diagnostics.warn("simulate", settled_warning(start.overlaps, *traj, scale_mm_per_m));
+  if (!start.overlaps.empty()) diagnostics.warn("simulate", settled_warning(start.overlaps, *traj, scale_mm_per_m));
   return traj;
 }
 

@@ -26,6 +26,7 @@ namespace mechfab {
 namespace {
 
 constexpr double kUnitMm = 1.0;  // one Box2D length unit, in millimetres of print
+constexpr double kJointGapMm = 0.05;  // a joint's two anchors closer than this (print) are one point
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
 double dbl(float v) { return static_cast<double>(v); }
@@ -239,12 +240,14 @@ class Simulation {
       // bodyB = geom0's body, so Box2D's motor target (wB - wA) is Algodoo's w0 - w1.
       b2RevoluteJointDef def;
       def.Initialize(b1, b0, to_b2(world_anchor(h.geom0, h.anchor0_m)));
+      const double gap = own_anchors(def, b1, world_anchor(h.geom0, h.anchor0_m), world_anchor(h.geom1, h.anchor1_m));
       def.enableMotor = h.motor;
       def.motorSpeed = static_cast<float>(h.motor_speed_rad_s);
       def.maxMotorTorque = static_cast<float>(std::min(h.motor_torque_nm, 1e12) * L_ * L_ * L_ * L_);
       def.collideConnected = true;  // collisions are filtered per geom, not per body
       b2Joint* j = world_->CreateJoint(&def);
       add_record(TrajectoryJoint::Kind::Hinge, static_cast<int>(k), h.geom0, h.geom1, b0, b1, j);
+      out_.joints.back().saved_gap_m = gap;
       if (h.motor && !driver_) driver_ = static_cast<b2RevoluteJoint*>(j);
       if (std::isfinite(h.impulse_limit) && !warned_breakable_) {
         warned_breakable_ = true;
@@ -263,13 +266,38 @@ class Simulation {
       }
       b2WeldJointDef def;
       def.Initialize(b1, b0, to_b2(world_anchor(f.geom0, f.anchor0_m)));
+      const double gap = own_anchors(def, b1, world_anchor(f.geom0, f.anchor0_m), world_anchor(f.geom1, f.anchor1_m));
       def.collideConnected = true;
       b2Joint* j = world_->CreateJoint(&def);
       add_record(TrajectoryJoint::Kind::Fixed, static_cast<int>(k), f.geom0, f.geom1, b0, b1, j);
+      out_.joints.back().saved_gap_m = gap;
     }
     filter_ = std::make_unique<Filter>(scene_, std::move(hinged));
     world_->SetContactFilter(filter_.get());
     return {};
+  }
+
+  // A joint whose two anchors (at0 on geom0, at1 on geom1, world metres as saved) disagree by
+  // more than 0.05 mm of print: the scene was saved in mid-motion, the joint stretched. Each
+  // body keeps its own anchor (bodyA = geom1's), and the settling phase closes the joint, as
+  // Algodoo does when the scene starts. Returns the gap, 0 when they agree.
+  template <class Def>
+  double own_anchors(Def& def, b2Body* body1, Vec2 at0, Vec2 at1) const {
+    const double gap = len(at0.x - at1.x, at0.y - at1.y);
+    if (gap * opt_.scale_mm_per_m <= kJointGapMm) return 0.0;
+    def.localAnchorA = body1->GetLocalPoint(to_b2(at1));
+    return gap;
+  }
+
+  // The largest gap left in the joints that were stretched as saved, scene metres.
+  double widest_gap() const {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < out_.joints.size(); ++k)
+      if (out_.joints[k].saved_gap_m > 0 && b2joints_[k]) {
+        const b2Vec2 d = b2joints_[k]->GetAnchorA() - b2joints_[k]->GetAnchorB();
+        worst = std::max(worst, dbl(d.Length()) / L_);
+      }
+    return worst;
   }
 
   void add_record(TrajectoryJoint::Kind kind, int index, GeomId g0, GeomId g1, b2Body* b0, b2Body* b1, b2Joint* j) {
@@ -513,29 +541,31 @@ class Simulation {
     return std::move(out_);
   }
 
-  // Deepest interpenetration among the touching contacts of the settle pairs, Box2D units.
-  double deepest(const std::set<std::pair<GeomId, GeomId>>& pairs) const {
-    double worst = 0;
+  // The interpenetration of every touching contact, by geom pair, Box2D units.
+  std::map<std::pair<GeomId, GeomId>, double> contact_depths() const {
+    std::map<std::pair<GeomId, GeomId>, double> out;
     for (b2Contact* c = world_->GetContactList(); c; c = c->GetNext()) {
       if (!c->IsTouching() || !c->IsEnabled()) continue;
       const auto ia = c->GetFixtureA()->GetUserData().pointer, ib = c->GetFixtureB()->GetUserData().pointer;
       if (ia == 0 || ib == 0) continue;
       const GeomId a = scene_.geoms[ia - 1].id, b = scene_.geoms[ib - 1].id;
-      if (!pairs.contains({std::min(a, b), std::max(a, b)})) continue;
       b2WorldManifold m;
       c->GetWorldManifold(&m);
-      for (int k = 0; k < c->GetManifold()->pointCount; ++k) worst = std::max(worst, -dbl(m.separations[k]));
+      double& d = out[{std::min(a, b), std::max(a, b)}];
+      for (int k = 0; k < c->GetManifold()->pointCount; ++k) d = std::max(d, -dbl(m.separations[k]));
     }
-    return worst;
+    return out;
   }
 
-  // The settling phase (SimulateOptions::settle_pairs), before anything is recorded: with
-  // gravity and motors off and every velocity zeroed after each step, only Box2D's position
-  // correction acts, and it pushes interpenetrating outlines apart (joints held) as Algodoo
-  // does in its first steps. Ends when those contacts penetrate no deeper than Box2D leaves
-  // them (it stops correcting at 3 slops), when nothing moves any more, or at settle_max_s.
+  // The settling phase (SimulateOptions::settle_pairs, joints stretched as saved), before
+  // anything is recorded: with gravity and motors off and every velocity zeroed after each
+  // step, only Box2D's position correction acts. It pushes interpenetrating outlines apart
+  // and pulls a stretched joint's ends together, as Algodoo does in its first steps. Ends
+  // when those contacts penetrate no deeper than Box2D leaves them (it stops correcting at 3
+  // slops) and the joints are closed, when nothing moves any more, or at settle_max_s.
   Result<void> settle() {
-    if (opt_.settle_pairs.empty()) return {};
+    const bool stretched = std::any_of(out_.joints.begin(), out_.joints.end(), [](const TrajectoryJoint& j) { return j.saved_gap_m > 0; });
+    if (opt_.settle_pairs.empty() && !stretched) return {};
     std::set<std::pair<GeomId, GeomId>> pairs;
     for (const auto& [a, b] : opt_.settle_pairs) pairs.insert({std::min(a, b), std::max(a, b)});
     const std::vector<Pose2> before = current_poses();
@@ -551,6 +581,20 @@ class Simulation {
     const double dt = opt_.step_s;
     const long max_steps = std::max(1L, static_cast<long>(std::ceil(opt_.settle_max_s / dt)));
     std::vector<Pose2> last = before;
+    // Settled: the settle pairs penetrate no deeper than Box2D leaves them (it stops correcting
+    // at 3 slops), and where a joint was stretched, it is closed and closing it left no contact
+    // deeper than it was as saved (closing a joint moves its parts, maybe into others).
+    const double slop = 4.0 * dbl(b2_linearSlop);
+    if (stretched) world_->Step(0.0f, 0, 0);  // the contacts as saved: Box2D collides, nothing moves
+    const auto saved = stretched ? contact_depths() : std::map<std::pair<GeomId, GeomId>, double>{};
+    auto settled = [&] {
+      for (const auto& [pair, depth] : contact_depths()) {
+        const auto was = saved.find(pair);
+        if (depth > slop && (pairs.contains(pair) || (stretched && depth > (was == saved.end() ? 0.0 : was->second) + slop)))
+          return false;
+      }
+      return widest_gap() * opt_.scale_mm_per_m <= kJointGapMm;
+    };
     long s = 0, still = 0;
     while (s < max_steps) {
       if (opt_.deadline.expired())
@@ -564,7 +608,7 @@ class Simulation {
       std::vector<Pose2> now = current_poses();
       if (auto r = check_finite(now, 0.0); !r) return r;
       // The contacts were last updated at the start of this step: one more step settles them.
-      if (deepest(pairs) <= 4.0 * dbl(b2_linearSlop)) break;
+      if (settled()) break;
       const double moved = relative_motion(last, now) * L_;  // mm of print
       still = moved < 1e-4 ? still + 1 : 0;
       if (still >= 10) break;
@@ -581,7 +625,33 @@ class Simulation {
     }
     std::stable_sort(out_.settled.begin(), out_.settled.end(),
                      [](const SettleMove& x, const SettleMove& y) { return x.moved_m > y.moved_m; });
+    if (stretched) warn_stretched();
     return {};
+  }
+
+  // Which joints were stretched as saved, and whether the settling closed them.
+  void warn_stretched() {
+    std::vector<const TrajectoryJoint*> open;
+    for (const TrajectoryJoint& j : out_.joints)
+      if (j.saved_gap_m > 0) open.push_back(&j);
+    std::stable_sort(open.begin(), open.end(), [](const auto* a, const auto* b) { return a->saved_gap_m > b->saved_gap_m; });
+    std::string which;
+    for (std::size_t k = 0; k < open.size() && k < 3; ++k)
+      which += fmt::format("{}the {} between geoms {} and {} ({:.1f} mm)", k ? ", " : "",
+                           open[k]->kind == TrajectoryJoint::Kind::Hinge ? "hinge" : "fixjoint", open[k]->geom0,
+                           open[k]->geom1, open[k]->saved_gap_m * opt_.scale_mm_per_m);
+    if (open.size() > 3) which += fmt::format(" and {} more", open.size() - 3);
+    const double left_mm = widest_gap() * opt_.scale_mm_per_m;
+    const SourceLocation at = open.front()->kind == TrajectoryJoint::Kind::Hinge
+                                  ? scene_.hinges[static_cast<std::size_t>(open.front()->index)].location
+                                  : scene_.fixjoints[static_cast<std::size_t>(open.front()->index)].location;
+    diag_.warn("simulate",
+               fmt::format("the scene was saved in mid-motion with {} joint{} pulled apart at print scale: {}. It settled "
+                           "for {:.2f} s first, as Algodoo does when it starts, {}; the motion starts from there",
+                           open.size(), open.size() == 1 ? "" : "s", which, out_.settle_s,
+                           left_mm <= kJointGapMm ? std::string("which closed them")
+                                                  : fmt::format("and {:.2f} mm is still open", left_mm)),
+               at);
   }
 
   // The configuration of the last frame equals an earlier one after at least one full turn

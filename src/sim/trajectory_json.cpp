@@ -12,12 +12,14 @@ std::string trajectory_to_json(const Trajectory& t) {
   doc["units"] = "scene SI: metres, radians, seconds, newtons";
   doc["geoms"] = t.geoms;
   ordered joints = ordered::array();
-  for (const TrajectoryJoint& j : t.joints)
+  for (const TrajectoryJoint& j : t.joints) {
     joints.push_back(ordered{{"kind", j.kind == TrajectoryJoint::Kind::Hinge ? "hinge" : "fixjoint"},
                              {"index", j.index},
                              {"geom0", j.geom0},
                              {"geom1", j.geom1},
                              {"background", j.background}});
+    if (j.saved_gap_m > 0) joints.back()["saved_gap_m"] = j.saved_gap_m;  // only stretched ones: older dumps stay as they were
+  }
   doc["joints"] = std::move(joints);
   doc["duration_s"] = t.duration_s;
   doc["period_found"] = t.period_found;
@@ -79,7 +81,7 @@ Result<Trajectory> trajectory_from_json(std::string_view text) {
       const std::string kind = j.at("kind");
       if (kind != "hinge" && kind != "fixjoint") return make_error(ErrorCode::BadInput, "trajectory: joint kind " + kind);
       t.joints.push_back({kind == "hinge" ? TrajectoryJoint::Kind::Hinge : TrajectoryJoint::Kind::Fixed, j.at("index"),
-                          j.at("geom0"), j.at("geom1"), j.at("background")});
+                          j.at("geom0"), j.at("geom1"), j.at("background"), j.value("saved_gap_m", 0.0)});
     }
     t.duration_s = doc.at("duration_s");
     t.period_found = doc.at("period_found");

@@ -650,6 +650,37 @@ TEST(Real, APinWhoseWallsAPathCutsAwayIsRefusedWithThatPath) {
   EXPECT_TRUE(any_of_has(r.summary["refusal"]["what_to_change"], "keep the paths of other parts off that hinge"));
 }
 
+// Ellipse_mechanism_almost_working was saved in mid-motion with five hinges pulled 3-8 mm
+// apart at print. The scene settles first and closes them, as Algodoo does; before, the pin
+// went where Box2D joined the bodies (geom0's anchor) and the hole where geom1's anchor was,
+// and the crank P17154 was refused for "joints with chassis and chassis" 4.6 mm apart.
+TEST(Real, ASaveWithJointsPulledApartIsClosedBeforeTheMotion) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/Ellipse_mechanism_almost_working.phz",
+                           "--time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("saved in mid-motion with 5 joints pulled apart at print scale: the hinge between geoms 17084 "
+                       "and 17154 (8.2 mm)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("which closed them"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("chassis and chassis"), std::string::npos) << r.err;
+  // The crank's two joints are its true radius apart: the motor's pivot and the rod's pin.
+  EXPECT_NE(r.err.find("P17154: its joints with P17084 and chassis are 4.6 mm apart"), std::string::npos) << r.err;
+}
+
+// In 196414_ a 0.25 m box is drawn into a fixed flap, with the next flap 0.19 m below: the
+// settling pushes it out of the one and into the other. The refusal names the pair that
+// stays, and where the file has the overlap.
+TEST(Real, AnOverlapTheSettlingMakesSaysWhereTheFileHasIt) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/196414_.phz", "--time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("do not come apart when the scene settles: geoms 189 and 647"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("As saved, geom 647 overlapped geoms 188 and 615 instead: the settling pushed it out of them and "
+                       "into geom 189"),
+            std::string::npos)
+      << r.err;
+}
+
 // car fails the verification: two parts that push each other in the simulation (a 3 mm car
 // at print scale, its wheels on the body) no longer meet as printed. (This was Two_Scissor_…
 // and then springman, until the geometry found their pins standing in each other's parts and

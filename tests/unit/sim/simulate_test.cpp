@@ -216,6 +216,45 @@ TEST(Simulate, SettlingPushesAFreePartOutOfAFixedOne) {
   EXPECT_LT(t->settle_s, 1.0);
 }
 
+// A crank saved in mid-motion with its rod's hinge pulled 0.22 m apart (each geom's anchor
+// on its own outline, the two apart): the scene settles first and closes the hinge, as
+// Algodoo does when it starts, and the motion starts from there (Ellipse_mechanism_almost_
+// working.phz: five hinges 6-8 mm apart at print). Before, Box2D joined the bodies at geom0's
+// anchor while the geometry put the hole at geom1's: a pin 8 mm off the hole.
+TEST(Simulate, AHingeStretchedAsSavedIsClosedBeforeTheMotion) {
+  const Scene scene = tiny(
+      "Sim -> { gravitySwitch = false };\n"
+      "Scene.addCircle { geomID := 1; body := 1; pos := [0, 0]; radius := 0.5 };\n"
+      "Scene.addBox { geomID := 2; body := 2; pos := [1.6, 0.1]; size := [2, 0.1] };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 0; geom0pos := [0, 0]; geom1pos := [0, 0]; motor := true };\n"
+      "Scene.addHinge { geom0 := 1; geom1 := 2; geom0pos := [0.4, 0]; geom1pos := [-1, 0] };");
+  const double scale = summarize_scene(scene, 150.0).scale_mm_per_m;
+  SimulateOptions o = test::sim_options(summarize_scene(scene, 150.0));
+  o.max_time_s = 0.5;
+  Diagnostics d;
+  auto t = simulate(scene, o, d);
+  ASSERT_TRUE(t.has_value()) << to_string(t.error());
+  ASSERT_EQ(t->joints.size(), 2u);
+  EXPECT_EQ(t->joints[0].saved_gap_m, 0.0);  // the motor's hinge agrees with itself
+  EXPECT_NEAR(t->joints[1].saved_gap_m, std::hypot(0.2, 0.1), 1e-6);
+  EXPECT_GT(t->settle_s, 0.0);
+  // In frame 0 the disc's anchor and the rod's are one point (to 0.05 mm of print).
+  const Pose2 disc = t->frames.front().poses[0], rod = t->frames.front().poses[1];
+  const Vec2 on_disc = apply(disc, Vec2{0.4, 0}), on_rod = apply(rod, Vec2{-1, 0});
+  EXPECT_LT(std::hypot(on_disc.x - on_rod.x, on_disc.y - on_rod.y) * scale, 0.05);
+  ASSERT_FALSE(t->settled.empty());
+  bool said = false;
+  for (const Warning& w : d.warnings)
+    said = said || (w.message.find("saved in mid-motion with 1 joint pulled apart") != std::string::npos &&
+                    w.message.find("geoms 1 and 2") != std::string::npos && w.message.find("which closed them") != std::string::npos);
+  EXPECT_TRUE(said);
+  // The gap is part of trajectory.json, read back as written.
+  auto back = trajectory_from_json(trajectory_to_json(*t));
+  ASSERT_TRUE(back.has_value()) << to_string(back.error());
+  EXPECT_EQ(back->joints[1].saved_gap_m, t->joints[1].saved_gap_m);
+  EXPECT_EQ(back->joints[0].saved_gap_m, 0.0);
+}
+
 class RealSceneSim : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RealSceneSim, SimulatesWithoutExplosion) {
