@@ -1158,6 +1158,12 @@ class SolidBuilder : Context {
                                    traj_.frames[static_cast<std::size_t>(c.first_frame)].time_s,
                                    traj_.frames[static_cast<std::size_t>(c.last_frame)].time_s)
                      : std::string());
+        // No one path alone splits it (two cut it between them, or its levels' pieces do
+        // not overlap): the paths that carve it, all of them.
+        const std::vector<std::string> names = by.empty() ? cutter_names(p.node) : std::vector<std::string>{};
+        if (!names.empty())
+          by = fmt::format("; no one path alone does it, the path{} of {} carve{} it between them", names.size() == 1 ? "" : "s",
+                           fmt::join(names, " and "), names.size() == 1 ? "s" : "");
         p.problems.push_back(fmt::format("carving splits it into {} pieces{}", p.components, by));
       }
       if (p.mesh.triangles.empty()) {
@@ -1177,7 +1183,11 @@ class SolidBuilder : Context {
                                               p.name, node_name(host->node), node_name(host->node)));
           p.closed_manifold = true;  // nothing to print
         } else {
-          p.problems.push_back("nothing of it is left after carving");
+          const std::vector<std::string> names = cutter_names(p.node);  // whose paths took it all
+          p.problems.push_back(names.empty() ? std::string("nothing of it is left after carving")
+                                             : fmt::format("nothing of it is left after carving: the path{} of {} sweep{} over all of it",
+                                                           names.size() == 1 ? "" : "s", fmt::join(names, " and "),
+                                                           names.size() == 1 ? "s" : ""));
         }
       }
     }
@@ -1385,6 +1395,16 @@ class SolidBuilder : Context {
     const CuttersAt at = cutters_at(p, z);
     if (at.exact.empty() || o_.min_wall_mm <= 0.0) return {};
     return difference(cut_outline(p, at), carved(p, z));
+  }
+
+  // The parts whose paths (or outlines, for rigid partners) carve `node`, by name.
+  std::vector<std::string> cutter_names(NodeId node) {
+    std::set<NodeId> by;
+    for (const Cut& c : cuts_[node]) by.insert(c.by);
+    for (const Cut& c : exact_cuts_[node]) by.insert(c.by);
+    std::vector<std::string> names;
+    for (const NodeId n : by) names.push_back(node_name(n));
+    return names;
   }
 
   static double floor2(double mm) { return std::floor(mm * 100.0) / 100.0; }  // a width, said as not more than it is

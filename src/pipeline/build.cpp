@@ -336,6 +336,10 @@ void geometry_refusal(const Geometry& g, const std::string& thin_advice, BuildRe
       if (why.starts_with("a wall thinner than")) {
         if (std::find(thin.begin(), thin.end(), p.name) == thin.end()) thin.push_back(p.name);
       } else if (why.starts_with("carving splits it")) {
+        constexpr std::string_view kJointly = "; no one path alone does it, ";  // then the paths that carve it follow
+        if (const auto by = why.find(kJointly); p.split_by.empty() && by != std::string::npos)
+          report.what_to_change.push_back(fmt::format("{}: {}; in Algodoo, move {} so that fewer paths sweep across it, or widen it",
+                                                      p.name, why.substr(by + kJointly.size()), p.name));
         for (const SplitCause& c : p.split_by) {
           name_part(report.refused_parts, c.by);
           report.what_to_change.push_back(fmt::format(
@@ -355,6 +359,13 @@ void geometry_refusal(const Geometry& g, const std::string& thin_advice, BuildRe
               p.name, node_name(c.by), c.z0_mm, c.z1_mm, partner, node_name(c.by), partner, partner));
         }
       } else if (why.starts_with("nothing of it is left")) {
+        if (const auto by = why.find(": the path"); by != std::string::npos) {  // it names the paths
+          const std::string paths = why.substr(by + 2);
+          report.what_to_change.push_back(fmt::format(
+              "{}: {}: move it off {} in Algodoo, or leave it out of the print with --exclude {}", p.name, paths,
+              paths.starts_with("the paths") ? "those paths" : "that path", p.name.substr(1)));
+          continue;
+        }
         gone.push_back(p.name);
         gone_ids.push_back(p.name.substr(1));
       } else if (why.find(" in Algodoo") != std::string::npos || why.find("--") != std::string::npos) {

@@ -666,6 +666,17 @@ TEST(Real, ASaveWithJointsPulledApartIsClosedBeforeTheMotion) {
   EXPECT_EQ(r.err.find("chassis and chassis"), std::string::npos) << r.err;
   // The crank's two joints are its true radius apart: the motor's pivot and the rod's pin.
   EXPECT_NE(r.err.find("P17154: its joints with P17084 and chassis are 4.6 mm apart"), std::string::npos) << r.err;
+  // A pinion swept away by the ring gear it turns in and the pinion beside it, and a part
+  // that two paths split between them: each refusal names the paths, with its fix.
+  EXPECT_NE(r.err.find("P15523: nothing of it is left after carving: the paths of P15512 and P15522 sweep over all of it"),
+            std::string::npos)
+      << r.err;
+  const json& change = r.summary["refusal"]["what_to_change"];
+  EXPECT_TRUE(any_of_has(change, "P15523: the paths of P15512 and P15522 sweep over all of it: move it off those paths in "
+                                 "Algodoo, or leave it out of the print with --exclude 15523"))
+      << change.dump(1);
+  EXPECT_TRUE(any_of_has(change, "P17255: the paths of P15553 and P15565 carve it between them; in Algodoo, move P17255"))
+      << change.dump(1);
 }
 
 // In 196414_ a 0.25 m box is drawn into a fixed flap, with the next flap 0.19 m below: the
