@@ -1305,7 +1305,7 @@ class SolidBuilder : Context {
         }
         std::vector<std::string> strips;
         for (const auto& [m, b] : bridges)
-          if (b.joins.contains(solid.node)) strips.push_back(fmt::format("{} ({:.2f} mm)", geo_.parts[m].name, floor2(b.width_mm)));
+          if (b.joins.contains(solid.node)) strips.push_back(fmt::format("{} ({})", geo_.parts[m].name, width_words(b.width_mm)));
         const std::string thin =
             strips.empty() ? std::string()
                            : fmt::format(": the strips of {} that reach it are thinner than a wall", fmt::join(strips, " and "));
@@ -1330,11 +1330,16 @@ class SolidBuilder : Context {
       for (const auto& [m, b] : bridges) {
         PartSolid& solid = geo_.parts[m];
         std::vector<std::string> joins;
-        for (const NodeId n : b.joins) joins.push_back(node_name(n));
+        for (const NodeId n : b.joins)
+          if (n != solid.node) joins.push_back(node_name(n));  // its own loose pieces are said below
+        const std::string loose_parts = joins.empty() ? std::string("a piece of it")
+                                                      : fmt::format("{}{}", fmt::join(joins, " and "),
+                                                                    b.joins.contains(solid.node) ? " and a piece of it" : "");
         solid.problems.push_back(fmt::format(
-            "a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm: its strip beside {} is {:.2f} mm wide and is left "
+            "a wall thinner than {:.1f} mm at z = {:.2f}..{:.2f} mm: its strip beside {} is {} wide and is left "
             "out, so {} would print loose",
-            o_.min_wall_mm, b.z0, b.z1, fmt::join(joins, " and "), floor2(b.width_mm), fmt::join(joins, " and ")));
+            o_.min_wall_mm, b.z0, b.z1, joins.empty() ? std::string("its rigid partners") : fmt::format("{}", fmt::join(joins, " and ")),
+            width_words(b.width_mm), loose_parts));
         solid.min_wall_mm = solid.min_wall_mm > 0.0 ? std::min(solid.min_wall_mm, b.width_mm) : b.width_mm;
         if (solid.absorbed_into != 0) {  // it is not inside its partner: its strip was left out as too thin
           const std::string said = fmt::format("{} lies inside {}", solid.name, node_name(solid.absorbed_into));
@@ -1407,7 +1412,12 @@ class SolidBuilder : Context {
     return names;
   }
 
-  static double floor2(double mm) { return std::floor(mm * 100.0) / 100.0; }  // a width, said as not more than it is
+  // A width, said as not more than it is: "0.79 mm", or "under 0.01 mm" for a strip that
+  // only touches (See-Saw_vs._Gears: P44's strips beside P52).
+  static std::string width_words(double mm) {
+    const double w = std::floor(mm * 100.0) / 100.0;
+    return w < 0.01 ? std::string("under 0.01 mm") : fmt::format("{:.2f} mm", w);
+  }
 
   // The width of a strip: twice the deepest erosion that leaves something of it (to 1 µm).
   static double width_of(const Region& strip) {

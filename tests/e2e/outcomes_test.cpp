@@ -692,6 +692,21 @@ TEST(Real, AnOverlapTheSettlingMakesSaysWhereTheFileHasIt) {
       << r.err;
 }
 
+// See-Saw_vs._Gears' P44 joins P52 and a piece of itself only by strips that touch (0.00 mm
+// wide when said to two decimals): said as under 0.01 mm, and the part is not named beside
+// itself.
+TEST(Real, AStripThatOnlyTouchesIsSaidAsUnderAHundredthOfAMillimetre) {
+  const BuildRun r =
+      build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/See-Saw_vs._Gears.phz", "--time-limit-s 60", 120.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("P44: a wall thinner than 0.8 mm at z = 4.80..6.80 mm: its strip beside P52 is under 0.01 mm wide "
+                       "and is left out, so P52 and a piece of it would print loose"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the strips of P44 (under 0.01 mm) that reach it are thinner than a wall"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("(0.00 mm)"), std::string::npos) << r.err;
+}
+
 // car fails the verification: two parts that push each other in the simulation (a 3 mm car
 // at print scale, its wheels on the body) no longer meet as printed. (This was Two_Scissor_…
 // and then springman, until the geometry found their pins standing in each other's parts and
