@@ -70,6 +70,14 @@ std::string summary_to_json(const BuildReport& report) {
     for (const SettleMove& m : t->settled)
       settled.push_back(ordered{{"geom", m.geom}, {"moved_mm", m.moved_m * report.summary.scale_mm_per_m}});
     sim["settled"] = std::move(settled);
+    // Joints stretched as saved (a scene saved in mid-motion), which the settling closed.
+    ordered stretched = ordered::array();
+    for (const TrajectoryJoint& j : t->joints)
+      if (j.saved_gap_m > 0)
+        stretched.push_back(ordered{{"kind", j.kind == TrajectoryJoint::Kind::Hinge ? "hinge" : "fixjoint"},
+                                    {"geoms", ordered::array({j.geom0, j.geom1})},
+                                    {"gap_mm", j.saved_gap_m * report.summary.scale_mm_per_m}});
+    sim["stretched_joints"] = std::move(stretched);
     doc["simulation"] = std::move(sim);
   }
   // Colliding outlines that interpenetrated at rest: settled apart, or staying (exit 3).

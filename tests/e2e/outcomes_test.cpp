@@ -664,6 +664,19 @@ TEST(Real, ASaveWithJointsPulledApartIsClosedBeforeTheMotion) {
       << r.err;
   EXPECT_NE(r.err.find("which closed them"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("chassis and chassis"), std::string::npos) << r.err;
+  // summary.json lists the five, in mm of print: the crank's rod was 0.9057 m off its pin.
+  const json& stretched = r.summary["simulation"]["stretched_joints"];
+  ASSERT_EQ(stretched.size(), 5u) << stretched.dump(1);
+  const double scale = r.summary["scene"]["scale_mm_per_m"].get<double>();
+  bool rod = false;
+  for (const json& j : stretched)
+    if (j["geoms"] == json::array({17084, 17154})) {
+      rod = true;
+      EXPECT_EQ(j["kind"], "hinge");
+      constexpr double kAnchorDigitsM = 1e-4;  // the anchors as the file writes them, 8 digits
+      EXPECT_NEAR(j["gap_mm"].get<double>() / scale, 0.9057, kAnchorDigitsM) << j.dump();
+    }
+  EXPECT_TRUE(rod) << stretched.dump(1);
   // The crank's two joints are its true radius apart: the motor's pivot and the rod's pin.
   EXPECT_NE(r.err.find("P17154: its joints with P17084 and chassis are 4.6 mm apart"), std::string::npos) << r.err;
   // A pinion swept away by the ring gear it turns in and the pinion beside it, and a part
