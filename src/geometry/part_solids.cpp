@@ -511,9 +511,10 @@ class Planner : Context {
           // what its kind adds (a hole's clearance, a cone's head).
           const double fits = std::floor((d - w - (a.radius - r) - (b.radius - r)) * 10.0) / 10.0;
           problems_[p.node].push_back(fmt::format(
-              "its joints with {} and {} are {:.1f} mm apart, too close for {:.1f} mm axles: their holes and a {:.1f} mm "
+              "its {} are {:.1f} mm apart, too close for {:.1f} mm axles: their holes and a {:.1f} mm "
               "wall between need {:.1f} mm; move them apart in Algodoo{}",
-              x, y, d, o_.axle_mm, w, a.radius + b.radius + w,
+              x == y ? fmt::format("two joints with {}", x) : fmt::format("joints with {} and {}", x, y), d, o_.axle_mm, w,
+              a.radius + b.radius + w,
               fits >= 1.5 ? fmt::format(", or build with --axle-mm {:.1f}", fits) : std::string()));
         }
     }

@@ -494,6 +494,38 @@ TEST(Geometry, ALayeredPinTurnsUpWhenTheLowerPartHasNoRoomForItsCone) {
   }
 }
 
+// A bar hinged to the background at two points 4 mm apart: its two holes crowd each other,
+// and the refusal says "its two joints with chassis" (it said "joints with chassis and
+// chassis").
+TEST(Geometry, TwoBackgroundJointsTooCloseAreTheTwoJointsWithTheChassis) {
+  Scene scene;
+  scene.geoms.resize(1);
+  scene.geoms[0].id = 6, scene.geoms[0].kind = ShapeKind::Box, scene.geoms[0].size_m = {0.030, 0.010};
+  scene.geoms[0].body = 6;
+  scene.hinges.resize(2);
+  scene.hinges[0].geom0 = 6, scene.hinges[0].geom1 = 0, scene.hinges[0].anchor0_m = {-0.002, 0}, scene.hinges[0].anchor1_m = {-0.002, 0};
+  scene.hinges[1].geom0 = 6, scene.hinges[1].geom1 = 0, scene.hinges[1].anchor0_m = {0.002, 0}, scene.hinges[1].anchor1_m = {0.002, 0};
+  const Trajectory traj = at_rest(scene);
+  Observations obs;
+  obs.parts = {6};
+  obs.joints = {{kChassisNode, 6, 0}};
+  obs.overlaps = {{kChassisNode, 6, 0}};
+  Orientation orient;
+  orient.nodes = {kChassisNode, 6};
+  orient.rules = {Rule{RuleKind::Include, kChassisNode, 6, "test", false, 0}};
+  Layout layout;
+  layout.intervals = {{kChassisNode, {0, 2}}, {6, {1, 1}}};
+  GeometryOptions o;
+  o.scale_mm_per_m = 1000.0;
+  Diagnostics d;
+  auto g = build_geometry(scene, traj, obs, orient, layout, o, d);
+  ASSERT_TRUE(g.has_value()) << g.error().message;
+  const std::vector<std::string>& problems = part(*g, 6).problems;
+  EXPECT_TRUE(std::any_of(problems.begin(), problems.end(), [](const std::string& w) {
+    return w.starts_with("its two joints with chassis are 4.0 mm apart, too close for 5.0 mm axles");
+  })) << (problems.empty() ? std::string("no problem") : problems.front());
+}
+
 // A ratchet wheel and its lever on one background axle, also hinged to each other there,
 // on adjacent levels: both turn on the chassis' axle through a hole each. A layered pin of
 // the upper one stood where the chassis' axle is, cut by its hole into a loose disc
