@@ -274,11 +274,34 @@ std::vector<NodeId> driven_parts(const Scene& scene, const Observations& obs, Dr
 // The fix for walls thinner than --min-wall-mm, in the maker's terms: walls drawn thin grow
 // with the model, so the size at which the thinnest becomes a wall, whether the model then
 // fits the bed, and otherwise how much to widen the thin parts in Algodoo.
-std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, const SceneSummary& summary) {
+// `by_part` (name and thinnest wall of each part with a thin wall, when known): where the
+// size does not fit the bed because of one part far thinner than the rest (Rubber_band_gun:
+// a 0.02 mm sliver that is too small even to collide), what leaving it out would do.
+std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, const SceneSummary& summary,
+                             std::vector<std::pair<std::string, double>> by_part = {}) {
+  auto size_for = [&](double mm) { return std::ceil(options.load.size_mm * options.min_wall_mm / mm); };
+  auto fits_at = [&](double size) {
+    return summary.size_mm.x * size / options.load.size_mm <= options.bed_x_mm &&
+           summary.size_mm.y * size / options.load.size_mm <= options.bed_y_mm;
+  };
   const double k = options.min_wall_mm / thinnest_mm;
-  const double size = std::ceil(options.load.size_mm * k);
+  const double size = size_for(thinnest_mm);
   const double w = summary.size_mm.x * size / options.load.size_mm, h = summary.size_mm.y * size / options.load.size_mm;
-  const bool fits = w <= options.bed_x_mm && h <= options.bed_y_mm;
+  const bool fits = fits_at(size);
+  std::string without;
+  std::stable_sort(by_part.begin(), by_part.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (!fits && !by_part.empty() && (by_part.size() == 1 || by_part[1].second > by_part[0].second)) {
+    const auto& [name, mm] = by_part.front();
+    if (by_part.size() == 1)
+      without = fmt::format(" Only {} is that thin: left out (--exclude {}), no wall is too thin.", name, name.substr(1));
+    else {
+      const double next = size_for(by_part[1].second);
+      without = fmt::format(" Without {} (--exclude {}), the thinnest is {}'s {:.2f} mm, thick enough at --size-mm {:.0f}, "
+                            "where the model {} the bed.",
+                            name, name.substr(1), by_part[1].first, by_part[1].second, next,
+                            fits_at(next) ? "fits" : "still does not fit");
+    }
+  }
   // Within a hundredth of the wall, two decimals would read as the wall itself.
   const std::string how_thin =
       thinnest_mm > options.min_wall_mm - 0.01 ? fmt::format("{:.3f}", thinnest_mm) : fmt::format("{:.2f}", thinnest_mm);
@@ -289,7 +312,7 @@ std::string thin_wall_advice(double thinnest_mm, const BuildOptions& options, co
       how_thin, size, options.load.size_mm, options.min_wall_mm, w, h, fits ? "fits" : "does not fit",
       options.bed_x_mm, options.bed_y_mm,
       fits ? "" : fmt::format(": widen the parts named above in Algodoo by {:.0f} % instead", 100.0 * (k - 1.0)),
-      options.clearance_mm);
+      options.clearance_mm) + without;
 }
 
 // What to change when the assembly is larger than the bed: the bed it needs as it is, or a
@@ -935,7 +958,13 @@ class Build {
       double thinnest = 0.0;
       for (const PartSolid& p : report.geometry->parts)
         if (p.min_wall_mm > 0.0) thinnest = thinnest > 0.0 ? std::min(thinnest, p.min_wall_mm) : p.min_wall_mm;
-      const std::string thin_advice = thinnest > 0.0 ? thin_wall_advice(thinnest, options, report.summary) : "";
+      std::vector<std::pair<std::string, double>> thin_parts;  // those refused for a thin wall
+      for (const PartSolid& p : report.geometry->parts)
+        if (p.min_wall_mm > 0.0 && std::any_of(p.problems.begin(), p.problems.end(),
+                                               [](const std::string& w) { return w.starts_with("a wall thinner than"); }))
+          thin_parts.push_back({p.name, p.min_wall_mm});
+      const std::string thin_advice =
+          thinnest > 0.0 ? thin_wall_advice(thinnest, options, report.summary, std::move(thin_parts)) : "";
       if (!problems.empty()) problems += thin_advice;
       if (!problems.empty()) {
         geometry_refusal(*report.geometry, thin_advice, report);

@@ -720,6 +720,18 @@ TEST(Real, AStripThatOnlyTouchesIsSaidAsUnderAHundredthOfAMillimetre) {
   EXPECT_EQ(r.err.find("(0.00 mm)"), std::string::npos) << r.err;
 }
 
+// Rubber_band_gun's thinnest wall is a 0.02 mm sliver, P3816 (too small even to collide),
+// which alone would ask for a model 5 m wide: the refusal says what leaving it out gives
+// (the next, P6720, is 0.03 mm: still too thin to fit the bed).
+TEST(Real, AThinWallRefusalSaysWhatLeavingOutTheThinnestPartGives) {
+  const BuildRun r = build(test::shared_dir() / "scenes/algodoo/algodoo-stuff/Rubber_band_gun.phz", "--time-limit-s 60", 60.0);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("Without P3816 (--exclude 3816), the thinnest is P6720's 0.03 mm, thick enough at --size-mm "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("where the model still does not fit the bed."), std::string::npos) << r.err;
+}
+
 // car fails the verification: two parts that push each other in the simulation (a 3 mm car
 // at print scale, its wheels on the body) no longer meet as printed. (This was Two_Scissor_…
 // and then springman, until the geometry found their pins standing in each other's parts and
