@@ -95,6 +95,13 @@ struct TrajectoryJoint {
   double saved_gap_m = 0.0;
 };
 
+/// Whether any of `joints` was stretched as saved (saved_gap_m > 0): the scene settles first.
+[[nodiscard]] inline bool any_stretched(const std::vector<TrajectoryJoint>& joints) {
+  for (const TrajectoryJoint& j : joints)
+    if (j.saved_gap_m > 0) return true;
+  return false;
+}
+
 struct Trajectory {
   std::vector<GeomId> geoms;              ///< every geom of the scene, in scene order
   std::vector<TrajectoryJoint> joints;    ///< every joint of the scene (joints within one rigid body included)

@@ -513,9 +513,7 @@ Result<Trajectory> simulate_settled(const Scene& scene, const SimulateOptions& o
   SimulateOptions sim = options;
   for (const RestOverlap& o : *overlaps) sim.settle_pairs.push_back({o.a, o.b});
   auto traj = simulate(scene, sim, diagnostics);
-  const bool stretched = traj && std::any_of(traj->joints.begin(), traj->joints.end(),
-                                             [](const TrajectoryJoint& j) { return j.saved_gap_m > 0; });
-  if (!traj || (overlaps->empty() && !stretched)) return traj;
+  if (!traj || (overlaps->empty() && !any_stretched(traj->joints))) return traj;
   // Settled: what is left of the overlaps in the first recorded frame (closing a stretched
   // joint may also have pushed parts into others).
   auto left = rest_overlaps(scene, scale_mm_per_m, traj->frames.front().poses);

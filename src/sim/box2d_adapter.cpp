@@ -564,7 +564,7 @@ class Simulation {
   // when those contacts penetrate no deeper than Box2D leaves them (it stops correcting at 3
   // slops) and the joints are closed, when nothing moves any more, or at settle_max_s.
   Result<void> settle() {
-    const bool stretched = std::any_of(out_.joints.begin(), out_.joints.end(), [](const TrajectoryJoint& j) { return j.saved_gap_m > 0; });
+    const bool stretched = any_stretched(out_.joints);
     if (opt_.settle_pairs.empty() && !stretched) return {};
     std::set<std::pair<GeomId, GeomId>> pairs;
     for (const auto& [a, b] : opt_.settle_pairs) pairs.insert({std::min(a, b), std::max(a, b)});
